@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "solver.hpp"
+#include "unsteady.hpp"
 
 #define CFD_API extern "C" __attribute__((visibility("default")))
 
@@ -35,7 +36,7 @@ int guarded(char* error, size_t size, Body&& body) {
 CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
                        const long* faces, const int* face_tags, int n_tags, const int* kinds, const char* flux,
                        const char* gradient, int order, double entropy_fix, double venkatakrishnan_k, double gamma,
-                       double mach, double alpha_deg, int sweeps, void** solver, char* error, size_t error_size) {
+                       double mach, double alpha_deg, int sweeps, int sweep_blocks, void** solver, char* error, size_t error_size) {
     *solver = nullptr;
     return guarded(error, error_size, [&] {
         if (!flux || !gradient || !x || !elements || !faces || !face_tags || !kinds)
@@ -56,6 +57,7 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
         config.mach = mach;
         config.alpha_deg = alpha_deg;
         config.sweeps = sweeps;
+        config.sweep_blocks = sweep_blocks;
         *solver = cfd::make_solver(std::move(mesh), tag_kinds, config).release();
     });
 }
@@ -125,4 +127,50 @@ CFD_API void cfd_geometry(void* solver, double* volume, long* boundary_node, int
         boundary_tag[b] = mesh.boundary[b].tag;
         for (int k = 0; k < 3; k++) boundary_normal[3 * b + k] = mesh.boundary[b].normal[k];
     }
+}
+
+// ---- time accuracy and the modal wall (issue 5) ----
+
+CFD_API void cfd_get_limiter(void* solver, double* phi) {
+    const auto& limiter = static_cast<cfd::SteadySolver*>(solver)->limiter();
+    std::memcpy(phi, limiter.data(), limiter.size() * sizeof(double));
+}
+
+CFD_API void cfd_set_limiter(void* solver, const double* phi) { static_cast<cfd::SteadySolver*>(solver)->set_limiter(phi); }
+
+// One physical step (q_nm1 NULL: BDF1); report = iterations, first and last residual, converged, status, bad node.
+CFD_API int cfd_dual_time_step(void* solver, double dt, const double* q_n, const double* q_nm1, double cfl,
+                               double tolerance, double floor, int max_iterations, int* iterations, double* residuals,
+                               int* converged, int* status, long* bad_node, char* error, size_t error_size) {
+    return guarded(error, error_size, [&] {
+        cfd::InnerControls controls;
+        controls.cfl = cfl, controls.tolerance = tolerance, controls.floor = floor;
+        controls.max_iterations = max_iterations;
+        const cfd::StepReport r = cfd::dual_time_step(*static_cast<cfd::SteadySolver*>(solver), dt, q_n, q_nm1, controls);
+        *iterations = r.iterations;
+        residuals[0] = r.first_residual, residuals[1] = r.last_residual;
+        *converged = r.converged, *status = r.status, *bad_node = r.bad_node;
+    });
+}
+
+CFD_API int cfd_modal_wall_create(void* solver, int n_wall_tags, const int* wall_tags, int modes, const double* phi,
+                                  const double* dnormal, void** wall, char* error, size_t error_size) {
+    *wall = nullptr;
+    return guarded(error, error_size, [&] {
+        const std::vector<int> tags(wall_tags, wall_tags + n_wall_tags);
+        *wall = new cfd::ModalWall(cfd::make_modal_wall(*static_cast<cfd::SteadySolver*>(solver), tags, modes, phi, dnormal));
+    });
+}
+
+CFD_API void cfd_modal_wall_free(void* wall) { delete static_cast<cfd::ModalWall*>(wall); }
+
+CFD_API void cfd_apply_modal_motion(void* solver, void* wall, const double* q, const double* qdot,
+                                    double velocity_scale, int renormalize) {
+    std::vector<double> normal, velocity;
+    cfd::wall_motion(*static_cast<cfd::ModalWall*>(wall), q, qdot, velocity_scale, renormalize != 0, normal, velocity);
+    static_cast<cfd::SteadySolver*>(solver)->set_wall_motion(normal.data(), velocity.data());
+}
+
+CFD_API void cfd_generalized_forces(void* solver, void* wall, double gamma, double* fa) {
+    cfd::generalized_forces(*static_cast<cfd::ModalWall*>(wall), *static_cast<cfd::SteadySolver*>(solver), gamma, fa);
 }

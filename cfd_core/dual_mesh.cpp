@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numeric>
 #include <unordered_map>
 
 namespace cfd {
@@ -128,9 +129,21 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
                 add(v[a], v[b], n);
             }
     }
-    mesh.edge_normal.resize(dim * mesh.n_edges());
-    for (long e = 0; e < mesh.n_edges(); e++)
-        for (int k = 0; k < dim; k++) mesh.edge_normal[dim * e + k] = normals[3 * e + k];
+    // edges sorted by their nodes: with the nodes in bandwidth-reducing order, an edge loop then
+    // walks the node arrays nearly in sequence instead of in the elements' order
+    std::vector<long> order(mesh.n_edges());
+    std::iota(order.begin(), order.end(), 0L);
+    std::sort(order.begin(), order.end(), [&](long a, long b) {
+        return std::make_pair(mesh.edges[2 * a], mesh.edges[2 * a + 1]) < std::make_pair(mesh.edges[2 * b], mesh.edges[2 * b + 1]);
+    });
+    std::vector<long> sorted_edges(2 * order.size());
+    mesh.edge_normal.resize(dim * order.size());
+    for (size_t e = 0; e < order.size(); e++) {
+        const long from = order[e];
+        sorted_edges[2 * e] = mesh.edges[2 * from], sorted_edges[2 * e + 1] = mesh.edges[2 * from + 1];
+        for (int k = 0; k < dim; k++) mesh.edge_normal[dim * e + k] = normals[3 * from + k];
+    }
+    mesh.edges = std::move(sorted_edges);
     // boundary: each face's outward normal shared equally by its nodes (exact for the median dual of
     // a planar face); outward is away from the element's centroid, found through the node sums
     std::vector<Point> closure(n_nodes, Point{0.0, 0.0, 0.0});  // sum of edge normals leaving each node

@@ -46,6 +46,8 @@ class Solver final : public SteadySolver {
         if (!(config.entropy_fix >= 0.0) || !std::isfinite(config.entropy_fix))
             throw std::invalid_argument("entropy_fix = " + std::to_string(config.entropy_fix) + ": must be >= 0");
         if (config.sweeps < 1) throw std::invalid_argument("sweeps = " + std::to_string(config.sweeps) + ": must be >= 1");
+        if (config.sweep_blocks < 1)
+            throw std::invalid_argument("sweep_blocks = " + std::to_string(config.sweep_blocks) + ": must be >= 1");
         for (const BoundaryNode& b : mesh_.boundary)
             if (b.tag < 0 || b.tag >= (int)kinds_.size())
                 throw std::invalid_argument("boundary tag " + std::to_string(b.tag) + " has no kind");
@@ -75,7 +77,8 @@ class Solver final : public SteadySolver {
         sound_.resize(n);
         diagonal_.resize(n);
         dq_.resize(V * n);
-        build_colours();
+        dq_previous_.resize(V * n);
+        build_blocks();
     }
 
     IterationReport iterate(double cfl) override {
@@ -95,24 +98,28 @@ class Solver final : public SteadySolver {
         return update(residual);
     }
 
-    // q += dq, unless that makes a state non-physical (then q is kept and the node reported)
+    // q += dq, unless that makes a state non-physical (then q is kept and the lowest such node reported)
     IterationReport update(double residual) {
         IterationReport report;
         report.residual = residual;
         const long n = mesh_.n_nodes;
-        std::vector<double> previous = q_;
-        for (long i = 0; i < V * n; i++) q_[i] += dq_[i];
+        long bad_node = n;
+#pragma omp parallel for schedule(static) reduction(min : bad_node)
         for (long i = 0; i < n; i++) {
-            const S w = primitive<D>(node_state(i), gas_);
+            S q;
+            for (int v = 0; v < V; v++) q[v] = q_[V * i + v] + dq_[V * i + v];
+            const S w = primitive<D>(q, gas_);
             bool bad = !(w[0] > 0.0) || !(w[V - 1] > 0.0);
-            for (int v = 0; v < V; v++) bad = bad || !std::isfinite(q_[V * i + v]);
-            if (bad) {
-                q_ = previous;
-                report.status = 1;
-                report.bad_node = i;
-                return report;
-            }
+            for (int v = 0; v < V; v++) bad = bad || !std::isfinite(q[v]);
+            if (bad) bad_node = std::min(bad_node, i);
         }
+        if (bad_node < n) {
+            report.status = 1;
+            report.bad_node = bad_node;
+            return report;
+        }
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < V * n; i++) q_[i] += dq_[i];
         return report;
     }
 
@@ -140,16 +147,35 @@ class Solver final : public SteadySolver {
         wall_velocity_.assign(velocity, velocity + D * nb);
     }
 
+    void set_time_derivative(double dt, const double* c, const double* q_n, const double* q_nm1) override {
+        if (!(dt >= 0.0) || !std::isfinite(dt)) throw std::invalid_argument("physical time step " + std::to_string(dt));
+        time_step_ = dt;
+        if (dt == 0.0) {
+            time_levels_.clear();
+            return;
+        }
+        const size_t size = q_.size();
+        time_levels_.resize(size);
+        for (int k = 0; k < 3; k++) time_coefficients_[k] = c[k];
+        for (size_t i = 0; i < size; i++)  // the old levels enter only through c1 q_n + c2 q_nm1
+            time_levels_[i] = c[1] * q_n[i] + (c[2] != 0.0 ? c[2] * q_nm1[i] : 0.0);
+    }
+
+    const std::vector<double>& limiter() const override { return limiter_; }
+    void set_limiter(const double* phi) override {
+        std::copy(phi, phi + limiter_.size(), limiter_.begin());
+        limiter_frozen_ = true;
+    }
+
     size_t memory_bytes() const override {
         auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
         size_t total = bytes(mesh_.x) + bytes(mesh_.edges) + bytes(mesh_.edge_normal) + bytes(mesh_.volume) +
                        bytes(mesh_.boundary);
-        for (const auto* v : {&q_, &w_, &residual_, &gradient_, &limiter_, &edge_flux_, &edge_radius_, &radius_, &dq_,
-                              &epsilon2_, &sound_, &edge_weight_, &boundary_flux_, &wall_normal_, &wall_velocity_})
+        for (const auto* v : {&q_, &w_, &residual_, &gradient_, &limiter_, &edge_flux_, &edge_radius_, &radius_, &dq_, &dq_previous_,
+                              &epsilon2_, &sound_, &edge_weight_, &boundary_flux_, &wall_normal_, &wall_velocity_, &time_levels_})
             total += bytes(*v);
         return total + bytes(incidence_start_) + bytes(incidence_edge_) + bytes(incidence_other_) +
-               bytes(incidence_sign_) + bytes(lsq_inverse_) + bytes(diagonal_) + bytes(colour_start_) +
-               bytes(colour_nodes_);
+               bytes(incidence_sign_) + bytes(lsq_inverse_) + bytes(diagonal_) + bytes(boundary_jacobian_) + bytes(block_start_);
     }
 
     void evaluate_residual() override {
@@ -180,6 +206,14 @@ class Solver final : public SteadySolver {
             radius_[i] = radius;
         }
         boundary_residual();
+        if (time_step_ > 0.0) {
+#pragma omp parallel for schedule(static)
+            for (long i = 0; i < n; i++) {
+                const double scale = mesh_.volume[i] / time_step_;
+                for (int v = 0; v < V; v++)
+                    residual_[V * i + v] += scale * (time_coefficients_[0] * q_[V * i + v] + time_levels_[V * i + v]);
+            }
+        }
     }
 
   private:
@@ -190,18 +224,22 @@ class Solver final : public SteadySolver {
     FluxFunction<D> flux_ = nullptr;
     bool limiter_frozen_ = false;
     S w_inf_{};
-    std::vector<double> q_, w_, residual_, gradient_, limiter_, edge_flux_, edge_radius_, radius_, dq_;
+    std::vector<double> q_, w_, residual_, gradient_, limiter_, edge_flux_, edge_radius_, radius_, dq_, dq_previous_;
     std::vector<double> epsilon2_, sound_;  // the limiter's epsilon^2 per node; the speed of sound per node
     std::vector<double> edge_weight_;      // the least-squares weight of each edge
     std::vector<double> boundary_flux_;    // per boundary entry: its flux and spectral radius
     std::vector<double> wall_normal_, wall_velocity_;  // per boundary entry (walls): transpiration
+    double time_step_ = 0.0;                 // the physical step of dual time stepping (0: steady)
+    double time_coefficients_[3] = {1.0, -1.0, 0.0};
+    std::vector<double> time_levels_;        // c1 q_n + c2 q_nm1
     // per node i, its edges in a fixed order: edge, the other node, +1 if i is the edge's first node
     std::vector<long> incidence_start_;
     std::vector<int32_t> incidence_edge_, incidence_other_;
     std::vector<int8_t> incidence_sign_;
     std::vector<Eigen::Matrix<double, D, D>> lsq_inverse_;
     std::vector<Mat> diagonal_;  // inverted diagonal blocks of the implicit operator
-    std::vector<long> colour_start_, colour_nodes_;  // nodes by colour: no edge joins two of one colour
+    std::vector<Mat> boundary_jacobian_;  // per boundary entry, the derivative of its flux
+    std::vector<long> block_start_;  // the Gauss-Seidel blocks: nodes [block_start_[b], block_start_[b + 1])
 
     S node_state(long i) const {
         S q;
@@ -251,30 +289,13 @@ class Solver final : public SteadySolver {
         return d;
     }
 
-    // Greedy colouring in node order: the nodes of one colour share no edge, so a Gauss-Seidel sweep
-    // relaxes each colour's nodes in parallel and the result does not depend on the thread count.
-    void build_colours() {
+    // Fixed blocks of consecutive nodes (RCM order keeps most edges inside a block); their number
+    // does not depend on the thread count, so neither do the results.
+    void build_blocks() {
         const long n = mesh_.n_nodes;
-        std::vector<int> colour(n, -1);
-        int colours = 0;
-        std::vector<char> used;
-        for (long i = 0; i < n; i++) {
-            used.assign(colours + 1, 0);
-            for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
-                const int c = colour[incidence_other_[k]];
-                if (c >= 0) used[c] = 1;
-            }
-            int c = 0;
-            while (used[c]) c++;
-            colour[i] = c;
-            colours = std::max(colours, c + 1);
-        }
-        colour_start_.assign(colours + 1, 0);
-        for (long i = 0; i < n; i++) colour_start_[colour[i] + 1]++;
-        for (int c = 0; c < colours; c++) colour_start_[c + 1] += colour_start_[c];
-        colour_nodes_.resize(n);
-        std::vector<long> fill(colour_start_.begin(), colour_start_.end() - 1);
-        for (long i = 0; i < n; i++) colour_nodes_[fill[colour[i]]++] = i;
+        const long blocks = std::min((long)config_.sweep_blocks, std::max(n, 1L));
+        block_start_.resize(blocks + 1);
+        for (long b = 0; b <= blocks; b++) block_start_[b] = b * n / blocks;
     }
 
     void build_least_squares() {
@@ -463,7 +484,9 @@ class Solver final : public SteadySolver {
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) {
             const S w = node_primitive(i);
-            Mat block = Mat::Identity() * (radius_[i] / cfl);  // V / dt
+            // V / dtau, plus c0 V / dt in dual time stepping
+            const double physical = time_step_ > 0.0 ? time_coefficients_[0] * mesh_.volume[i] / time_step_ : 0.0;
+            Mat block = Mat::Identity() * (radius_[i] / cfl + physical);
             Vec<D> closure{};
             double lambda = 0.0;
             for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
@@ -475,30 +498,37 @@ class Solver final : public SteadySolver {
             block += 0.5 * to_mat(flux_jacobian<D>(w, closure, gas_)) + 0.5 * lambda * Mat::Identity();
             diagonal_[i] = block;
         }
-        for (long k = 0; k < (long)mesh_.boundary.size(); k++) {  // finite differences of the boundary function
-            const BoundaryNode& b = mesh_.boundary[k];
-            const S q = node_state(b.node);
+        // finite differences of the boundary functions, per entry in parallel, then added in the
+        // boundary list's order (a node may have entries under several tags)
+        const long nb = (long)mesh_.boundary.size();
+        boundary_jacobian_.resize(nb);
+#pragma omp parallel for schedule(static)
+        for (long k = 0; k < nb; k++) {
+            const S q = node_state(mesh_.boundary[k].node);
             const S f0 = boundary_flux(k, primitive<D>(q, gas_));
             for (int c = 0; c < V; c++) {
                 S qp = q;
                 const double h = 1e-7 * std::max(std::fabs(q[c]), 1e-3);
                 qp[c] += h;
                 const S f = boundary_flux(k, primitive<D>(qp, gas_));
-                for (int r = 0; r < V; r++) diagonal_[b.node](r, c) += (f[r] - f0[r]) / h;
+                for (int r = 0; r < V; r++) boundary_jacobian_[k](r, c) = (f[r] - f0[r]) / h;
             }
         }
+        for (long k = 0; k < nb; k++) diagonal_[mesh_.boundary[k].node] += boundary_jacobian_[k];
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) diagonal_[i] = diagonal_[i].inverse().eval();
     }
 
-    // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2
-    void relax(long i) {
+    // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2;
+    // dq_j is this sweep's value inside node i's block [lo, hi) and the previous sweep's outside it
+    void relax(long i, long lo, long hi) {
         Eigen::Matrix<double, V, 1> rhs;
         for (int v = 0; v < V; v++) rhs(v) = -residual_[V * i + v];
         for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
             const long e = incidence_edge_[k], j = incidence_other_[k];
+            const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
             S dqj;
-            for (int v = 0; v < V; v++) dqj[v] = dq_[V * j + v];
+            for (int v = 0; v < V; v++) dqj[v] = source[v];
             const S Adq = flux_jacobian_times<D>(node_primitive(j), edge_normal(e), dqj, gas_);
             const double sign = incidence_sign_[k], lambda = edge_radius_[e];
             for (int v = 0; v < V; v++) rhs(v) -= 0.5 * (sign * Adq[v] - lambda * dqj[v]);
@@ -507,17 +537,27 @@ class Solver final : public SteadySolver {
         update = diagonal_[i] * rhs;
     }
 
-    // symmetric Gauss-Seidel by colours, forward then backward
+    // Symmetric Gauss-Seidel within each block (forward, then backward, in node order) and Jacobi
+    // between blocks: the blocks relax in parallel, each reading the others' values of the last
+    // half-sweep, so there are no races and no colouring.
     void solve() {
-        std::fill(dq_.begin(), dq_.end(), 0.0);
-        const long colours = (long)colour_start_.size() - 1;
-        for (int sweep = 0; sweep < config_.sweeps; sweep++)
-            for (int direction = 0; direction < 2; direction++)
-                for (long step = 0; step < colours; step++) {
-                    const long c = direction == 0 ? step : colours - 1 - step;
+        const long n = V * mesh_.n_nodes;
 #pragma omp parallel for schedule(static)
-                    for (long k = colour_start_[c]; k < colour_start_[c + 1]; k++) relax(colour_nodes_[k]);
+        for (long i = 0; i < n; i++) dq_[i] = dq_previous_[i] = 0.0;
+        const long blocks = (long)block_start_.size() - 1;
+        for (int sweep = 0; sweep < config_.sweeps; sweep++)
+            for (int direction = 0; direction < 2; direction++) {
+#pragma omp parallel for schedule(static)
+                for (long b = 0; b < blocks; b++) {
+                    const long lo = block_start_[b], hi = block_start_[b + 1];
+                    if (direction == 0)
+                        for (long i = lo; i < hi; i++) relax(i, lo, hi);
+                    else
+                        for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi);
                 }
+#pragma omp parallel for schedule(static)
+                for (long i = 0; i < n; i++) dq_previous_[i] = dq_[i];
+            }
     }
 };
 

@@ -30,6 +30,7 @@ struct Config {
     double gamma = 1.4;
     double mach = 0.5, alpha_deg = 0.0;   // free stream: rho = 1, p = 1 / gamma, |u| = mach
     int sweeps = 4;                       // symmetric Gauss-Seidel sweeps per implicit iteration
+    int sweep_blocks = 8;                 // blocks of consecutive nodes relaxed in parallel (Jacobi between)
 };
 
 struct IterationReport {
@@ -58,6 +59,13 @@ class SteadySolver {
     // normal the wall flux uses (area-weighted, turned by the motion) and the wall's velocity; the
     // mesh never moves. Entries that are not walls are ignored.
     virtual void set_wall_motion(const double* normal, const double* velocity) = 0;
+    // Dual time stepping: the residual becomes R*(q) = V (c[0] q + c[1] q_n + c[2] q_nm1) / dt + R(q)
+    // (BDF1: 1, -1, 0; BDF2: 3/2, -2, 1/2) and the implicit operator gains c[0] V / dt. The levels are
+    // copied. dt = 0 goes back to the steady residual.
+    virtual void set_time_derivative(double dt, const double* c, const double* q_n, const double* q_nm1) = 0;
+    // Limiter values per node and variable (n_nodes x (dim + 2)): read, and set (then frozen).
+    virtual const std::vector<double>& limiter() const = 0;
+    virtual void set_limiter(const double* phi) = 0;
 };
 
 // Throws std::invalid_argument naming the bad configuration value.

@@ -65,6 +65,7 @@ class SolverConfig:
     mach: float = 0.5
     alpha_deg: float = 0.0
     sweeps: int = 4
+    sweep_blocks: int = 8
 
     def __post_init__(self):
         if self.flux not in FLUXES:
@@ -77,6 +78,8 @@ class SolverConfig:
             raise ValueError(f"order = {self.order} must be 1 or 2")
         if not (isinstance(self.sweeps, int) and self.sweeps >= 1):
             raise ValueError(f"sweeps = {self.sweeps} must be an integer >= 1")
+        if not (isinstance(self.sweep_blocks, int) and self.sweep_blocks >= 1):
+            raise ValueError(f"sweep_blocks = {self.sweep_blocks} must be an integer >= 1")
         if not (np.isfinite(self.gamma) and self.gamma > 1):
             raise ValueError(f"gamma = {self.gamma} must be > 1")
 
@@ -87,7 +90,8 @@ def _library():
     lib.cfd_create.argtypes = [ctypes.c_int, ctypes.c_long, c_double_p, ctypes.c_long, c_long_p, ctypes.c_long,
                                c_long_p, c_int_p, ctypes.c_int, c_int_p, ctypes.c_char_p, ctypes.c_char_p,
                                ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                               ctypes.c_double, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p,
+                               ctypes.c_double, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
+                               ctypes.c_char_p,
                                ctypes.c_size_t]
     lib.cfd_iterate.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, ctypes.c_char_p,
                                 ctypes.c_size_t]
@@ -146,7 +150,7 @@ class SteadyEuler:
                                       _pointer(tags, ctypes.c_int), len(kinds), _pointer(kinds, ctypes.c_int),
                                       config.flux.encode(), config.gradient.encode(), config.order, config.entropy_fix,
                                       config.venkatakrishnan_k, config.gamma, config.mach, config.alpha_deg,
-                                      config.sweeps, ctypes.byref(handle), self._error, len(self._error))
+                                      config.sweeps, config.sweep_blocks, ctypes.byref(handle), self._error, len(self._error))
         if status != 0:
             raise CfdError(f"cfd_core: {self._error.value.decode()}")
         self._handle = handle

@@ -58,6 +58,7 @@ STEADY_SCHEMA = {
         "entropy_fix": (Number, 0.05, in_range(0.0, 0.5)),
         "venkatakrishnan_k": (Number, 20.0, positive),
         "sweeps": (int, 4, positive_int),
+        "sweep_blocks": (int, 8, positive_int),
     },
     "iterations": {
         "max_iterations": (int, 2000, positive_int),
@@ -175,7 +176,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
     config = SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
                           entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
                           gamma=flow["gamma"], mach=flow["mach"], alpha_deg=flow["alpha_deg"],
-                          sweeps=numerics["sweeps"])
+                          sweeps=numerics["sweeps"], sweep_blocks=numerics["sweep_blocks"])
     solver = SteadyEuler(mesh, config)
     forces_history = []
 
