@@ -14,7 +14,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
 
-from aeroarma.cfd import CflRamp, SolverConfig, SteadyEuler, run  # noqa: E402
+from aeroarma.cfd import CflRamp, SolverConfig, EulerSolver, run  # noqa: E402
 from aeroarma.steady import build_mesh, load_steady_case  # noqa: E402
 
 
@@ -27,7 +27,7 @@ def main() -> None:
         flow = case["flow"]
         runs = {}
         for explicit, ramp, cap in ((True, CflRamp(0.9, 0.9, 1.0), 200000), (False, CflRamp(5, 1000, 1.3), 5000)):
-            solver = SteadyEuler(mesh, SolverConfig(mach=flow["mach"], alpha_deg=flow["alpha_deg"], order=1))
+            solver = EulerSolver(mesh, SolverConfig(mach=flow["mach"], alpha_deg=flow["alpha_deg"], order=1))
             t = time.perf_counter()
             history = run(solver, cap, ramp, orders=8, explicit=explicit)
             runs[explicit] = (len(history.residuals), time.perf_counter() - t, history.stopped)

@@ -25,7 +25,7 @@ WORKER = r"""
 import json, resource, sys, time
 import numpy as np
 from aeroarma import cfd_mesh
-from aeroarma.cfd import SteadyEuler, SolverConfig, CflRamp, run
+from aeroarma.cfd import EulerSolver, SolverConfig, CflRamp, run
 from aeroarma.wing import Planform, airfoil_thickness
 
 def rss_mb():
@@ -41,7 +41,7 @@ else:
     mesh = cfd_mesh.half_wing(Planform(1.0089, 1.0089, 2.0178, 0.0), thickness, 61, 0.021, 0.0105, 2.0, 0.6, 1.25)
     config = SolverConfig(mach=2.0, alpha_deg=1.0, entropy_fix=0.25, sweeps=int(sys.argv[2]))
 before = rss_mb()
-solver = SteadyEuler(mesh, config)
+solver = EulerSolver(mesh, config)
 run(solver, 30, CflRamp(2, 50, 1.15))  # a developed flow, so the limiter works
 after = rss_mb()
 n = len(mesh.points)

@@ -6,6 +6,22 @@
 
 namespace cfd {
 
+namespace {
+
+// positive density and pressure at every node, finite values
+bool physical(int dim, const std::vector<double>& q) {
+    const int V = dim + 2;
+    for (size_t i = 0; i < q.size(); i += V) {
+        double kinetic = 0.0;
+        for (int a = 0; a < dim; a++) kinetic += q[i + 1 + a] * q[i + 1 + a];
+        const double energy = q[i + V - 1] - 0.5 * kinetic / q[i];  // p / (gamma - 1)
+        if (!(q[i] > 0.0) || !(energy > 0.0) || !std::isfinite(energy)) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
 StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, const double* q_nm1,
                           const InnerControls& controls) {
     if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("physical time step dt = " + std::to_string(dt) + ": must be > 0");
@@ -15,6 +31,12 @@ StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, co
                                     ": must all be > 0");
     static const double bdf1[3] = {1.0, -1.0, 0.0}, bdf2[3] = {1.5, -2.0, 0.5};
     solver.set_time_derivative(dt, q_nm1 ? bdf2 : bdf1, q_n, q_nm1);
+    solver.set_state(q_n);
+    if (q_nm1) {  // the linear extrapolation 2 q_n - q_nm1 as the first guess, if it is physical
+        std::vector<double> guess(solver.state().size());
+        for (size_t i = 0; i < guess.size(); i++) guess[i] = 2.0 * q_n[i] - q_nm1[i];
+        if (physical(solver.mesh().dim, guess)) solver.set_state(guess.data());
+    }
     StepReport report;
     for (int k = 0; k < controls.max_iterations; k++) {
         const IterationReport r = solver.iterate(controls.cfl);
@@ -106,7 +128,7 @@ void generalized_forces(const ModalWall& wall, const SteadySolver& solver, doubl
         for (int m = 0; m < N; m++) {
             double normal_shape = 0.0;
             for (int a = 0; a < D; a++) normal_shape += wall.normal[D * k + a] * wall.phi[(k * N + m) * D + a];
-            fa[m] -= gauge * normal_shape;
+            fa[m] += gauge * normal_shape;  // the mesh's boundary normal points out of the fluid: -n0
         }
     }
 }

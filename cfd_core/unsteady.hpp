@@ -8,7 +8,8 @@
 //                        entry the area-weighted normal A0 (n0 + sum_k q_k dn_k) (optionally
 //                        renormalized to the area A0) and the velocity sum_k phi_k qdot_k
 //   generalized forces   fa_k = - sum_wall (p - p_inf) A0 (n0 . phi_k), gauge pressure, A0 n0 the
-//                        undeformed face
+//                        undeformed face, n0 into the fluid (the dual mesh's boundary normals point
+//                        out of the fluid, -n0)
 //
 // Everything is in the solver's units (rho_inf = 1, a_inf = 1, lengths of the mesh); the FMU scales.
 #pragma once
@@ -34,8 +35,9 @@ struct StepReport {
     long bad_node = -1;
 };
 
-// One physical step of size dt from q_n (and q_nm1, or nullptr for BDF1); the solver's state is the
-// initial guess on entry and q_{n+1} on return. The wall motion must already be set for t_{n+1}.
+// One physical step of size dt from q_n (and q_nm1, or nullptr for BDF1), from the first guess
+// 2 q_n - q_nm1 (q_n for BDF1, or if that guess is not physical); the solver's state is q_{n+1} on
+// return. The wall motion must already be set for t_{n+1}.
 StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, const double* q_nm1,
                           const InnerControls& controls);
 

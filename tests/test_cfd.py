@@ -11,7 +11,7 @@ import pytest
 
 from aeroarma import cfd_mesh
 from aeroarma.case import CaseError
-from aeroarma.cfd import CfdError, CflRamp, Mesh, SolverConfig, SteadyEuler, pressure_coefficient, run
+from aeroarma.cfd import CfdError, CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run
 from aeroarma.steady import build_mesh, load_steady_case, run_steady, wall_forces
 
 GAMMA = 1.4
@@ -40,7 +40,7 @@ def square(n: int, perturb: float, seed: int = 0, wall_on_bottom: bool = True) -
 @pytest.mark.parametrize("gradient", ["least_squares", "green_gauss"])
 def test_free_stream_is_preserved_on_a_perturbed_mesh(order, flux, gradient):
     """2D, a wall along the stream on the bottom, interior nodes moved by up to 35% of a cell."""
-    solver = SteadyEuler(square(16, 0.35), SolverConfig(mach=0.7, order=order, flux=flux, gradient=gradient))
+    solver = EulerSolver(square(16, 0.35), SolverConfig(mach=0.7, order=order, flux=flux, gradient=gradient))
     assert np.abs(solver.residual()).max() < 1e-13
 
 
@@ -57,7 +57,7 @@ def test_free_stream_is_preserved_in_3d():
     inner = np.all((mesh.points > 1e-9) & (mesh.points < 1 - 1e-9), axis=1)
     mesh.points[inner] += 0.02 * np.random.default_rng(2).uniform(-1, 1, (inner.sum(), 3))
     for flux in ("roe", "hllc"):
-        solver = SteadyEuler(mesh, SolverConfig(mach=1.5, alpha_deg=7.0, flux=flux))
+        solver = EulerSolver(mesh, SolverConfig(mach=1.5, alpha_deg=7.0, flux=flux))
         assert np.abs(solver.residual()).max() < 1e-13
 
 
@@ -77,7 +77,7 @@ def oblique_shock(mach: float, theta: float, gamma: float = GAMMA) -> tuple[floa
 def test_oblique_shock_of_a_wedge_at_mach_2():
     case = load_steady_case("models/wedge_m2")
     mesh = build_mesh(case["geometry"])
-    solver = SteadyEuler(mesh, SolverConfig(mach=2.0))
+    solver = EulerSolver(mesh, SolverConfig(mach=2.0))
     history = run(solver, 400, CflRamp(5, 1000, 1.3), orders=8)
     assert history.stopped == "converged" and history.drop >= 8
     beta, ratio = oblique_shock(2.0, math.radians(10.0))
@@ -160,9 +160,9 @@ def test_3d_wing_converges_and_is_symmetric_at_zero_incidence(tmp_path):
 def test_results_do_not_depend_on_the_thread_count(tmp_path):
     script = ("import sys, numpy as np\n"
               "from aeroarma.steady import load_steady_case, build_mesh\n"
-              "from aeroarma.cfd import SteadyEuler, SolverConfig, CflRamp, run\n"
+              "from aeroarma.cfd import EulerSolver, SolverConfig, CflRamp, run\n"
               "mesh = build_mesh(load_steady_case('models/wedge_m2')['geometry'])\n"
-              "s = SteadyEuler(mesh, SolverConfig(mach=2.0))\n"
+              "s = EulerSolver(mesh, SolverConfig(mach=2.0))\n"
               "run(s, 60, CflRamp(5, 1000, 1.3))\n"
               "np.save(sys.argv[1], s.state)\n")
     states = []
@@ -179,14 +179,14 @@ def test_bad_meshes_are_named():
     inverted = mesh.elements.copy()
     inverted[5] = inverted[5][[1, 0, 2]]
     with pytest.raises(CfdError, match="element 5 is inverted"):
-        SteadyEuler(Mesh(mesh.points, inverted, mesh.faces, mesh.face_tags, mesh.tags, mesh.kinds), SolverConfig())
+        EulerSolver(Mesh(mesh.points, inverted, mesh.faces, mesh.face_tags, mesh.tags, mesh.kinds), SolverConfig())
     degenerate = mesh.points.copy()
     a, b, c = mesh.elements[3]
     degenerate[c] = 0.5 * (degenerate[a] + degenerate[b])  # a triangle with no area
     with pytest.raises(CfdError, match="element 3 is degenerate|is inverted"):
-        SteadyEuler(Mesh(degenerate, mesh.elements, mesh.faces, mesh.face_tags, mesh.tags, mesh.kinds), SolverConfig())
+        EulerSolver(Mesh(degenerate, mesh.elements, mesh.faces, mesh.face_tags, mesh.tags, mesh.kinds), SolverConfig())
     with pytest.raises(CfdError, match="does not close"):  # a boundary face missing
-        SteadyEuler(Mesh(mesh.points, mesh.elements, mesh.faces[1:], mesh.face_tags[1:], mesh.tags, mesh.kinds),
+        EulerSolver(Mesh(mesh.points, mesh.elements, mesh.faces[1:], mesh.face_tags[1:], mesh.tags, mesh.kinds),
                     SolverConfig())
 
 
@@ -222,7 +222,7 @@ def test_a_non_physical_free_stream_is_refused(tmp_path, key, value, message):
 
 def test_divergence_stops_with_the_iteration_and_the_node():
     mesh = square(8, 0.2)
-    solver = SteadyEuler(mesh, SolverConfig(mach=0.5))
+    solver = EulerSolver(mesh, SolverConfig(mach=0.5))
     q = solver.state
     q[17, -1] = 0.0  # energy below the kinetic energy: negative pressure at node 17
     solver.state = q
@@ -235,7 +235,7 @@ def test_wall_forces_of_a_uniform_pressure_vanish():
     """A closed wall under a uniform pressure other than the free stream's feels no force and no
     moment: the wall's dual boundary normals close, and their moments cancel."""
     mesh = build_mesh(load_steady_case("models/biconvex_m2")["geometry"])
-    solver = SteadyEuler(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
+    solver = EulerSolver(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
     q = solver.state
     q[:, -1] *= 1.7  # a uniform state of higher pressure (and energy)
     solver.state = q
@@ -252,7 +252,7 @@ def test_a_pitch_by_transpiration_matches_a_mesh_at_incidence_at_mach_2():
     mesh = build_mesh(load_steady_case("models/naca0012_m2")["geometry"])
 
     def lift(alpha, pitch=None):
-        solver = SteadyEuler(mesh, SolverConfig(mach=2.0, alpha_deg=alpha))
+        solver = EulerSolver(mesh, SolverConfig(mach=2.0, alpha_deg=alpha))
         if pitch is not None:
             pitch_by_transpiration(solver, pitch)
         assert run(solver, 600, CflRamp(2, 100, 1.1)).stopped == "converged"

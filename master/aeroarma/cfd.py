@@ -1,5 +1,6 @@
-"""The steady Euler solver of cfd_core through its C interface (ctypes), and what the master computes
-from its state: primitive variables, the pressure coefficient, forces and moments.
+"""The Euler solver of cfd_core through its C interface (ctypes), and what the master computes from
+its state: primitive variables, the pressure coefficient, forces and moments. Physical time steps
+and the modal wall are in cfd_unsteady.py.
 
 Non-dimensional variables: free-stream density 1, pressure 1/gamma (speed of sound 1), speed Mach;
 lengths those of the mesh. So Cp = (p - 1/gamma) / (M^2 / 2).
@@ -109,6 +110,18 @@ def _library():
     lib.cfd_set_wall_motion.argtypes = [ctypes.c_void_p, c_double_p, c_double_p]
     lib.cfd_memory_bytes.argtypes = [ctypes.c_void_p]
     lib.cfd_memory_bytes.restype = ctypes.c_long
+    lib.cfd_get_limiter.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_set_limiter.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_dual_time_step.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_double_p, ctypes.c_double,
+                                       ctypes.c_double, ctypes.c_double, ctypes.c_int, c_int_p, c_double_p, c_int_p,
+                                       c_int_p, c_long_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cfd_modal_wall_create.argtypes = [ctypes.c_void_p, ctypes.c_int, c_int_p, ctypes.c_int, c_double_p,
+                                          c_double_p, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p,
+                                          ctypes.c_size_t]
+    lib.cfd_modal_wall_free.argtypes = [ctypes.c_void_p]
+    lib.cfd_apply_modal_motion.argtypes = [ctypes.c_void_p, ctypes.c_void_p, c_double_p, c_double_p,
+                                           ctypes.c_double, ctypes.c_int]
+    lib.cfd_generalized_forces.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, c_double_p]
     return lib
 
 
@@ -125,11 +138,11 @@ class Boundary:
     normal: np.ndarray  # (nb, dim)
 
 
-class SteadyEuler:
-    """The steady solver on one mesh and free stream.
+class EulerSolver:
+    """The Euler solver on one mesh and free stream: steady iterations, and physical steps by dual time stepping.
 
-    >>> solver = SteadyEuler(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
-    >>> history = solver.run(iterations=200, cfl=CflRamp())
+    >>> solver = EulerSolver(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
+    >>> history = run(solver, 200, CflRamp())
     """
 
     def __init__(self, mesh: Mesh, config: SolverConfig):
@@ -232,6 +245,21 @@ class SteadyEuler:
         """Keep the limiter's values (see run's freeze_orders)."""
         self._lib.cfd_freeze_limiter(self._handle, int(frozen))
 
+    @property
+    def limiter(self) -> np.ndarray:
+        """The limiter's values per node and primitive variable, (n, dim + 2)."""
+        phi = np.empty((len(self.mesh.points), self.n_vars))
+        self._lib.cfd_get_limiter(self._handle, _pointer(phi, ctypes.c_double))
+        return phi
+
+    @limiter.setter
+    def limiter(self, phi) -> None:
+        """Set the limiter's values (they stay frozen)."""
+        phi = np.ascontiguousarray(phi, float)
+        if phi.shape != (len(self.mesh.points), self.n_vars) or not np.all((phi >= 0) & (phi <= 1)):
+            raise ValueError(f"limiter must have shape {(len(self.mesh.points), self.n_vars)} and values in [0, 1]")
+        self._lib.cfd_set_limiter(self._handle, _pointer(phi, ctypes.c_double))
+
     def residual_norms(self) -> np.ndarray:
         out = np.empty(self.n_vars)
         self._lib.cfd_residual_norms(self._handle, _pointer(out, ctypes.c_double))
@@ -293,7 +321,7 @@ class Convergence:
         return float(np.log10(r[: max(1, min(5, len(r)))].max() / r[-1])) if len(r) and r[-1] > 0 else np.inf
 
 
-def run(solver: SteadyEuler, iterations: int, cfl: CflRamp, orders: float = 8.0, floor: float = 1e-14,
+def run(solver: EulerSolver, iterations: int, cfl: CflRamp, orders: float = 8.0, floor: float = 1e-14,
         progress=None, freeze_orders: float | None = 3.0, explicit: bool = False) -> Convergence:
     """Iterate until the density residual has fallen `orders` orders (or below `floor`, round-off), or
     for `iterations`. A non-physical update stops the run with the node (the last good state kept).

@@ -21,7 +21,7 @@ import numpy as np
 from . import cfd_mesh
 from .case import Number, REQUIRED, Case, CaseError, in_range, non_negative, one_of, positive, positive_int, \
     read_toml, validate_sections
-from .cfd import CflRamp, Mesh, SolverConfig, SteadyEuler, pressure_coefficient, run, sonic_pressure_coefficient
+from .cfd import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
 log = logging.getLogger(__name__)
 
@@ -121,7 +121,7 @@ class Forces:
         return f"Forces(CL={self.CL:.5f}, CD={self.CD:.6f}, CM={self.CM:.5f})"
 
 
-def wall_forces(solver: SteadyEuler, reference=(0.25, 0.0, 0.0), area: float = 1.0, chord: float = 1.0) -> Forces:
+def wall_forces(solver: EulerSolver, reference=(0.25, 0.0, 0.0), area: float = 1.0, chord: float = 1.0) -> Forces:
     """Integrated gauge pressure over the wall nodes' dual faces (on the body: the fluid's outward normal)."""
     config, mesh, b = solver.config, solver.mesh, solver.boundary
     dim = mesh.dim
@@ -138,7 +138,7 @@ def wall_forces(solver: SteadyEuler, reference=(0.25, 0.0, 0.0), area: float = 1
                   (total[0] * math.cos(alpha) + total[up] * math.sin(alpha)) / q, moment / (q * chord))
 
 
-def pitch_by_transpiration(solver: SteadyEuler, angle_deg: float, pivot=(0.25, 0.0), nonlinear: bool = False) -> None:
+def pitch_by_transpiration(solver: EulerSolver, angle_deg: float, pivot=(0.25, 0.0), nonlinear: bool = False) -> None:
     """Pitch the walls nose up by angle_deg about the pivot without moving the mesh (2D): the wall
     normals turned by the rotation, exactly (nonlinear: the rotated normal) or to first order
     (n + theta x n, whose length grows as sqrt(1 + theta^2)); no wall velocity (a steady pitch)."""
@@ -177,7 +177,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
                           entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
                           gamma=flow["gamma"], mach=flow["mach"], alpha_deg=flow["alpha_deg"],
                           sweeps=numerics["sweeps"], sweep_blocks=numerics["sweep_blocks"])
-    solver = SteadyEuler(mesh, config)
+    solver = EulerSolver(mesh, config)
     forces_history = []
 
     def progress(k, residual, cfl):
@@ -209,7 +209,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
     return result
 
 
-def surface_table(solver: SteadyEuler) -> np.ndarray:
+def surface_table(solver: EulerSolver) -> np.ndarray:
     """Per wall node: its coordinates, Cp, upper (1) or lower (0), ordered by x on each side."""
     mesh, b = solver.mesh, solver.boundary
     wall = solver.wall_entries()
@@ -223,7 +223,7 @@ def surface_table(solver: SteadyEuler) -> np.ndarray:
     return table[np.lexsort((table[:, 0], -table[:, -1]))]
 
 
-def shock_positions(solver: SteadyEuler) -> dict:
+def shock_positions(solver: EulerSolver) -> dict:
     """The chordwise positions where the surface Cp crosses the sonic value upward (compressions)
     behind the suction peak, on each side: the shock positions of a transonic section."""
     cp_sonic = sonic_pressure_coefficient(solver.config)
@@ -239,7 +239,7 @@ def shock_positions(solver: SteadyEuler) -> dict:
     return out
 
 
-def write_results(solver: SteadyEuler, history, out_dir: Path, flow: dict) -> None:
+def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> None:
     import meshio
 
     from . import steady_plots
