@@ -19,3 +19,5 @@ add_unit(arma arma/arma.cpp)
 add_unit(piston piston/piston.cpp)
 add_unit(controller controller/controller.cpp)
 add_unit(null null/null.cpp)  # does no work: the floor of bench/master_overhead.py
+add_unit(cfd cfd/cfd.cpp)  # the Euler solver (cfd_core) as an aerodynamic unit
+target_link_libraries(cfd PRIVATE cfd_solver)

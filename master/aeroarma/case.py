@@ -69,6 +69,44 @@ def in_range(lo, hi):
 Number = (int, float)
 Key = tuple[Any, Any, Callable | None]  # (type, default or REQUIRED, check)
 
+
+# The CFD sections, shared by steady cases (aeroarma steady) and by flutter cases whose aerodynamic
+# unit is cfd.fmu.
+CFD_GEOMETRY: dict[str, Key] = {
+    "kind": (str, REQUIRED, one_of("airfoil", "biconvex", "wedge", "half_wing")),
+    "airfoil": (str, "NACA 0012", None),              # airfoil, half_wing: the section
+    "root_chord": (Number, 1.0, positive),            # half_wing [m]
+    "tip_chord": (Number, 1.0, positive),
+    "semispan": (Number, 1.0, positive),
+    "quarter_chord_sweep_deg": (Number, 0.0, in_range(-80.0, 80.0)),
+    "thickness": (Number, 0.05, in_range(0.001, 0.3)),  # biconvex: thickness / chord
+    "wedge_angle_deg": (Number, 10.0, in_range(0.5, 30.0)),
+    "surface_points": (int, 161, lambda x: (x >= 11, "must be >= 11")),
+    "wall_size": (Number, 0.01, positive),             # chords
+    "leading_edge_size": (Number, 0.0025, positive),
+    "trailing_edge_size": (Number, 0.0025, positive),
+    "farfield_chords": (Number, 25.0, lambda x: (x >= 1.5, "must be >= 1.5 chords")),  # half_wing: box margin
+    "farfield_size": (Number, 2.0, positive),
+    "growth": (Number, 1.12, lambda x: (1.0 < x <= 2.0, "must be in (1, 2]")),
+}
+CFD_NUMERICS: dict[str, Key] = {
+    "flux": (str, "roe", one_of("roe", "hllc")),
+    "gradient": (str, "least_squares", one_of("least_squares", "green_gauss")),
+    "order": (int, 2, one_of(1, 2)),
+    "entropy_fix": (Number, 0.05, in_range(0.0, 0.5)),
+    "venkatakrishnan_k": (Number, 20.0, positive),
+    "sweeps": (int, 4, positive_int),
+    "sweep_blocks": (int, 8, positive_int),
+}
+CFD_ITERATIONS: dict[str, Key] = {
+    "max_iterations": (int, 2000, positive_int),
+    "orders": (Number, 8.0, positive),
+    "cfl_start": (Number, 2.0, positive),
+    "cfl_end": (Number, 100.0, positive),
+    "cfl_growth": (Number, 1.1, lambda x: (x >= 1.0, "must be >= 1")),
+    "freeze_limiter_orders": (Number, 3.0, non_negative),  # 0: never frozen
+}
+
 SCHEMA: dict[str, dict[str, Key]] = {
     "case": {"description": (str, "", None)},
     "structure": {
@@ -145,10 +183,22 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "training_density": (Number, REQUIRED, positive),
     },
     "aerodynamics": {
-        "unit": (str, "piston", one_of("piston")),
+        "unit": (str, "piston", one_of("piston", "cfd")),  # steps 1a, 2 and the TM reference
         "panels": (int, 4, positive_int),  # typical section: chordwise panels
         "chordwise_panels": (int, 24, positive_int),  # wing surface
         "spanwise_panels": (int, 24, positive_int),
+    },
+    # with [aerodynamics] unit = "cfd": the section's mesh ([geometry], 2D: airfoil or biconvex, chord 1
+    # mesh length = the section's chord), the numerics and the steady iterations as in a steady case
+    "geometry": CFD_GEOMETRY,
+    "numerics": CFD_NUMERICS,
+    "iterations": dict(CFD_ITERATIONS, orders=(Number, 12.0, positive), cfl_end=(Number, 200.0, positive)),
+    "cfd": {
+        "inner_cfl": (Number, 1000.0, positive),
+        "inner_tolerance": (Number, 1e-3, in_range(1e-12, 0.5)),
+        "inner_max_iterations": (int, 30, positive_int),
+        "renormalize_normals": (bool, False, None),
+        "checkpoint_every": (int, 50, non_negative_int),  # steps between training checkpoints; 0: none
     },
     "time": {
         "dt": (Number, REQUIRED, positive),
@@ -213,6 +263,8 @@ MODEL_SECTIONS = {"typical_section": ("typical_section", "flap", "actuator", "co
                   "plate_wing": ("wing", "material", "modes")}
 # sections that exist only with [flap] (filled with their defaults when it is there)
 FLAP_SECTIONS = ("flap", "actuator", "control")
+# sections that exist only with [aerodynamics] unit = "cfd"
+CFD_SECTIONS = ("geometry", "numerics", "iterations", "cfd")
 
 
 def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
@@ -230,8 +282,13 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
                 if name in raw and model in MODEL_SECTIONS:
                     raise CaseError(f"{source}: section [{name}] does not apply to [structure] model = {model!r}")
                 skipped.add(name)
+    aero = raw.get("aerodynamics", {}).get("unit", "piston") if isinstance(raw.get("aerodynamics"), dict) else None
     for name, keys in SCHEMA.items():
         if name in skipped and name not in MODEL_SECTIONS.get(model, ()):
+            continue
+        if name in CFD_SECTIONS and aero != "cfd":
+            if name in raw:
+                raise CaseError(f"{source}: section [{name}] needs [aerodynamics] unit = \"cfd\"")
             continue
         if name in FLAP_SECTIONS and "flap" not in raw:
             if name in raw:
@@ -337,12 +394,32 @@ def check_wing(wing: dict, source: str) -> None:
             raise CaseError(f"{source}: [wing] lumped_masses[{i}] at x = {x:g}, y = {y:g} m is off the planform")
 
 
+def check_cfd(sections: dict, source: str) -> None:
+    """cfd.fmu drives a 2D section of the typical section for now (no flap: its hinge needs a split wall)."""
+    if sections["structure"]["model"] != "typical_section":
+        raise CaseError(f"{source}: [aerodynamics] unit = \"cfd\" is available for the typical section only "
+                        f"(the plate wing's modes are not yet transferred to a CFD wall)")
+    if "flap" in sections:
+        raise CaseError(f"{source}: [aerodynamics] unit = \"cfd\" does not model a [flap] yet")
+    kind = sections["geometry"]["kind"]
+    if kind not in ("airfoil", "biconvex"):
+        raise CaseError(f"{source}: [geometry] kind = {kind!r}: a typical section's CFD mesh is 'airfoil' or 'biconvex'")
+    if kind == "airfoil":
+        from .wing import airfoil_thickness
+        try:
+            airfoil_thickness(sections["geometry"]["airfoil"])
+        except ValueError as error:
+            raise CaseError(f"{source}: [geometry] airfoil = {sections['geometry']['airfoil']!r}: {error}") from None
+
+
 def load_case(path: str | Path) -> Case:
     """Read and validate ``path`` (a case.toml, or a folder holding one)."""
     path, raw = read_toml(path)
-    if "geometry" in raw:
+    if "geometry" in raw and "structure" not in raw:
         raise CaseError(f"{path}: a [geometry] case is a steady CFD case: run it with `aeroarma steady`")
     sections = validate(raw, str(path))
+    if sections["aerodynamics"]["unit"] == "cfd":
+        check_cfd(sections, str(path))
     check_sizes(sections, str(path), mode_count(sections))
     if "wing" in sections:
         check_wing(sections["wing"], str(path))

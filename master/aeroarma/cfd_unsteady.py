@@ -32,7 +32,7 @@ class InnerControls:
 
     cfl: float = 1000.0
     tolerance: float = 1e-3
-    floor: float = 1e-12
+    floor: float = 1e-10
     max_iterations: int = 30
 
     def __post_init__(self):

@@ -47,7 +47,11 @@ def _flutter(args) -> int:
             return "none in range"
         return f"{rho[method]:.6g}" + (f" ({100 * error[method]:+.3f}%)" if method in error else "")
 
-    print(f"\nflutter density [kg/m^3]: exact {shown('exact')} | TM {shown('tm')} | ARMA {shown('arma')}")
+    if result["aerodynamics"] == "cfd":  # TM through cfd.fmu is the reference
+        print(f"\nflutter density [kg/m^3]: TM (CFD) {shown('tm')} | ARMA {shown('arma')} | "
+              f"piston theory {shown('piston_theory')}")
+    else:
+        print(f"\nflutter density [kg/m^3]: exact {shown('exact')} | TM {shown('tm')} | ARMA {shown('arma')}")
     for method, reason in result["notes"].items():
         print(f"  {method}: {reason}")
     print(f"results in {args.out}/flutter.json; total {result['timing_s']['total']:.1f} s")

@@ -18,7 +18,9 @@ fmpy loaded, on buffers allocated once: no Python lists or FMI wrappers per step
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import logging
+import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -266,7 +268,7 @@ def _check_controller(structure: CoSimUnit, controller: CoSimUnit, measured: int
 
 def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, forcing=None,
                 order: str = "gauss-seidel", start_time: float = 0.0, initial_transfer: bool = True,
-                controller: CoSimUnit | None = None, measurements: str = "q_qdot") -> Response:
+                controller: CoSimUnit | None = None, measurements: str = "q_qdot", progress=None) -> Response:
     """Step structure + aerodynamic unit (+ controller), all initialized, for ``n_steps`` steps of ``dt``.
 
     Parameters
@@ -278,6 +280,8 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
         the feedthrough sees q(0); pass False when continuing a run.
     controller : a controller unit closing the loop: its inputs y are the structure's q and qdot
         (measurements "q_qdot") or q ("q") at t_k, its outputs u the structure's delta_cmd.
+    progress : called as progress(steps done, n_steps) at each step, after the outputs at t_k are
+        read and before doStep (so that it may read more outputs without a new computation).
 
     Returns
     -------
@@ -350,6 +354,8 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
         if controller is not None:
             st |= s_set(cs, vr_cmd, nu, p_command) << 32
             st |= c_step(cc, t, dt, 1) << 36
+        if progress is not None and not st & 0xEEEEEEEEEE:  # before doStep: the outputs at t_k are valid
+            progress(k + 1, n_steps)
         st |= s_step(cs, t, dt, 1) << 16
         st |= a_step(ca, t, dt, 1) << 20
         if st & 0xEEEEEEEEEE:  # any status >= fmi2Discard in one of the nibbles
@@ -364,10 +370,12 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
 
 
 def run_driven(aero: CoSimUnit, q: np.ndarray, qdot: np.ndarray, dt: float, start_time: float = 0.0,
-               progress=None) -> np.ndarray:
+               progress=None, checkpoint: "Checkpoint | None" = None) -> np.ndarray:
     """Drive an (initialized) aerodynamic unit by a prescribed q(t_k), qdot(t_k); return fa(t_k).
 
-    This is the training run of the paper's step 2 (and step 1a with q = 0).
+    This is the training run of the paper's step 2 (and step 1a with q = 0). With a checkpoint the
+    unit's serialized state and the forces so far are saved every checkpoint.every steps, and a run
+    that finds a checkpoint of the same unit and inputs resumes from it (bitwise the same result).
     """
     q, qdot = _real_array(q), _real_array(qdot)
     n = aero.count("q")
@@ -380,13 +388,76 @@ def run_driven(aero: CoSimUnit, q: np.ndarray, qdot: np.ndarray, dt: float, star
     fa = np.zeros(n)
     p_fa = fa.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
     ca, a_get, a_set, a_step = aero.component, aero._get_real, aero._set_real, aero.dll.fmi2DoStep
-    for k in range(len(q)):
+    first = 0
+    if checkpoint is not None:
+        first = checkpoint.resume(aero, inputs, record)
+    for k in range(first, len(q)):
         t = start_time + k * dt
         row = inputs[k].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         aero.check(a_set(ca, vr_in, 2 * n, row), f"fmi2SetReal(q, qdot) at t = {t:.6g} s")
         aero.check(a_get(ca, vr_fa, n, p_fa), f"fmi2GetReal(fa) at t = {t:.6g} s")
+        if progress is not None:  # before doStep: the unit's outputs at t_k are valid
+            progress(k + 1, len(q))
         aero.check(a_step(ca, t, dt, 1), f"fmi2DoStep at t = {t:.6g} s")
         record[k] = fa
-        if progress is not None:
-            progress(k + 1, len(q))
+        if checkpoint is not None and (k + 1) % checkpoint.every == 0 and k + 1 < len(q):
+            checkpoint.save(aero, inputs, record, k + 1)
+    if checkpoint is not None:
+        checkpoint.finish()
     return record
+
+
+class Checkpoint:
+    """A driven run's restart file: after `steps` steps, the unit's serialized FMU state, the forces
+    so far and fingerprints of the unit (GUID) and of the inputs, so that only the same run resumes.
+
+    Written to a temporary name and renamed, so a run killed while writing leaves the previous one.
+    """
+
+    def __init__(self, path: Path, every: int):
+        if every < 1:
+            raise ValueError(f"checkpoint every {every} steps: must be >= 1")
+        self.path, self.every = Path(path), every
+
+    def __repr__(self):
+        return f"Checkpoint({self.path}, every {self.every} steps)"
+
+    @staticmethod
+    def _fingerprint(aero: CoSimUnit, inputs: np.ndarray) -> str:
+        return hashlib.sha256(aero.model.guid.encode() + inputs.tobytes()).hexdigest()
+
+    def save(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray, steps: int) -> None:
+        state = aero.slave.getFMUstate()
+        try:
+            serialized = aero.slave.serializeFMUstate(state)
+        finally:
+            aero.slave.freeFMUstate(state)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        partial = self.path.with_name(self.path.name + ".partial")
+        with open(partial, "wb") as f:
+            np.savez(f, steps=steps, fingerprint=self._fingerprint(aero, inputs), forces=record[:steps],
+                     state=np.frombuffer(bytes(serialized), np.uint8))
+        os.replace(partial, self.path)
+        log.debug("%s: checkpoint at step %d: %s", aero.name, steps, self.path)
+
+    def resume(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray) -> int:
+        """The step to continue from (0 without a matching checkpoint); the unit and record restored."""
+        if not self.path.exists():
+            return 0
+        with np.load(self.path) as saved:
+            if str(saved["fingerprint"]) != self._fingerprint(aero, inputs):
+                log.warning("%s: %s is of another unit or input: starting from the beginning", aero.name, self.path)
+                return 0
+            steps = int(saved["steps"])
+            record[:steps] = saved["forces"]
+            state = aero.slave.deSerializeFMUstate(saved["state"].tobytes())
+        try:
+            aero.slave.setFMUstate(state)
+        finally:
+            aero.slave.freeFMUstate(state)
+        log.info("%s: resumed from %s at step %d", aero.name, self.path, steps)
+        return steps
+
+    def finish(self) -> None:
+        """The run is complete: its checkpoint is no longer needed."""
+        self.path.unlink(missing_ok=True)

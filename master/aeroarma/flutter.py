@@ -64,13 +64,15 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     tm = coupled.AeroStateSpace.quasi_steady(E, D)
     G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
     grid = np.linspace(densities[0], densities[-1], 400)
+    # with CFD, piston theory is a comparison whose flutter may lie well outside the CFD's densities
+    piston_grid = grid if model.aero_unit == "piston" else np.linspace(densities[0], 3 * densities[-1], 1200)
     notes: dict[str, str] = {}
     exact = _attempt(lambda: coupled.continuous_flutter(
-        lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), grid),
+        lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
         notes, "exact")
     arma_roots = _attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
-    tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, tm, r), grid,
-                                                          model.dt, "tm_matrix"), notes, "tm_matrix")
+    tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, tm, r),
+                                                          piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 
@@ -81,9 +83,9 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         writer = csv.writer(f)
         writer.writerow(["method", "density"] + [f"frequency{i + 1}_hz" for i in range(model.free)]
                         + [f"damping{i + 1}" for i in range(model.free)])
-        for label, fmu in (("arma", model.fmus["arma"]), ("tm", model.fmus["piston"])):
+        for label, fmu in (("arma", model.fmus["arma"]), ("tm", model.fmus[model.aero_unit])):
             t0 = time.perf_counter()
-            sweep = ImpulseSweep(model, fmu, label)
+            sweep = ImpulseSweep(model, fmu, label, steady_force=np.asarray(ident["f0"]) / flow["training_density"])
             rows_f, rows_d = [], []
             for i, rho in enumerate(densities):
                 modes = sweep.modes(rho)
@@ -110,13 +112,22 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
 
     flutter_density = {"exact": exact[0], "tm": crossings["tm"][0], "arma": arma_roots[0],
                        "arma_response": crossings["arma"][0], "tm_matrix": tm_matrix[0]}
+    flutter_frequency = {"exact": exact[1], "tm": crossings["tm"][1], "arma": arma_roots[1],
+                         "arma_response": crossings["arma"][1], "tm_matrix": tm_matrix[1]}
+    # with CFD the piston-theory values are a comparison, not the reference: TM through cfd.fmu is
+    reference = "exact"
+    if model.aero_unit == "cfd":
+        reference = "tm"
+        for values in (flutter_density, flutter_frequency):
+            values["piston_theory"], values["piston_tm_matrix"] = values.pop("exact"), values.pop("tm_matrix")
+    base = flutter_density[reference]
     result = {
-        "case": case.name, "dt": model.dt, "hold": model.hold, "training_density": flow["training_density"],
+        "case": case.name, "aerodynamics": model.aero_unit, "reference": reference, "dt": model.dt,
+        "hold": model.hold, "training_density": flow["training_density"],
         "flutter_density": flutter_density,
-        "flutter_frequency_hz": {"exact": exact[1], "tm": crossings["tm"][1], "arma": arma_roots[1],
-                                 "arma_response": crossings["arma"][1], "tm_matrix": tm_matrix[1]},
-        "relative_error": {k: (v - exact[0]) / exact[0] for k, v in flutter_density.items()
-                           if k != "exact" and v is not None and exact[0] is not None},
+        "flutter_frequency_hz": flutter_frequency,
+        "relative_error": {k: (v - base) / base for k, v in flutter_density.items()
+                           if k != reference and v is not None and base is not None},
         "notes": notes,
         "densities": densities.tolist(), "damping": damping, "frequency_hz": frequency,
         "identification": {k: ident[k] for k in ("chosen", "f0", "training_density")},

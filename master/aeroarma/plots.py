@@ -24,8 +24,8 @@ def damping_and_frequency(result: dict, path: Path) -> None:
         for mode in range(d.shape[1]):
             top.plot(rho, d[:, mode], color=f"C{mode}", **{**style, "label": style["label"] if mode == 0 else None})
             bottom.plot(rho, f[:, mode], color=f"C{mode}", **{**style, "label": None})
-    for name, ls in (("exact", "-"), ("tm", "--"), ("arma", ":")):
-        if result["flutter_density"][name] is None:
+    for name, ls in (("exact", "-"), ("piston_theory", "-."), ("tm", "--"), ("arma", ":")):
+        if result["flutter_density"].get(name) is None:
             continue
         top.axvline(result["flutter_density"][name], color="k", ls=ls, lw=0.8,
                     label=f"flutter, {name}: {result['flutter_density'][name]:.4g} kg/m$^3$")

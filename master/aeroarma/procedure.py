@@ -28,7 +28,8 @@ from . import units
 from .arx import search_orders
 from .case import Case
 from .coupled import FlutterPoint
-from .cosim import CoSimUnit, run_coupled, run_driven
+from .cosim import Checkpoint, CoSimUnit, run_coupled, run_driven
+from .progress import progress_bar
 from .damping import dominant_modes, matrix_pencil
 from .signals import bdf2_velocity, per_mode_signals, training_signals
 from .actuators import Actuators
@@ -59,6 +60,7 @@ class Model:
     hold: str
     actuators: Actuators | None = None
     fmus: dict[str, Path] = field(default_factory=dict)
+    aero_unit: str = "piston"  # the unit of steps 1a and 2 and of the TM reference: "piston" or "cfd"
 
     @property
     def n(self) -> int:
@@ -128,6 +130,10 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
                                                   actuators)
     model.fmus["piston"] = units.piston_fmu(surface, model.n, flow["mach"], flow["speed_of_sound"],
                                             flow["training_density"], model.dt, coordinates, fmu_dir, case.name)
+    if case["aerodynamics"]["unit"] == "cfd":
+        from .cfd_section import section_cfd_fmu
+        model.fmus["cfd"] = section_cfd_fmu(case, model.dt, coordinates, out_dir)
+        model.aero_unit = "cfd"
     return model
 
 
@@ -143,13 +149,21 @@ def _signals(config: dict, n: int, dt: float) -> list[np.ndarray]:
                              tail_steps=tail_steps, seed=config["seed"])]
 
 
-def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Run the aerodynamic unit on the configured multistep signals; (q, fa) per run."""
+def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: str,
+               checkpoints: Path | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Run the aerodynamic unit on the configured multistep signals; (q, fa) per run. With a
+    checkpoint folder (CFD), each run saves the unit's state every [cfd] checkpoint_every steps and
+    resumes from the last one it finds (a killed run restarts where it was)."""
     runs = []
-    for q in _signals(config, model.n, model.dt):
+    every = model.case["cfd"]["checkpoint_every"] if model.aero_unit == "cfd" else 0
+    for r, q in enumerate(_signals(config, model.n, model.dt)):
         aero.reset()
         aero.initialize(rho=rho)
-        runs.append((q, run_driven(aero, q, bdf2_velocity(q, model.dt), model.dt)))
+        checkpoint = None
+        if checkpoints is not None and every:
+            checkpoint = Checkpoint(checkpoints / f"{label}_{r}.npz", every)
+        runs.append((q, run_driven(aero, q, bdf2_velocity(q, model.dt), model.dt,
+                                   progress=progress_bar(f"{label} {r + 1}", aero), checkpoint=checkpoint)))
     return runs
 
 
@@ -157,14 +171,16 @@ def identify(model: Model, out_dir: Path) -> dict:
     """Steps 1a to 4: f0, training, fits, evaluation; writes arma.fmu and identification.json."""
     flow, ident = model.case["flow"], model.case["identification"]
     rho_hat = flow["training_density"]
-    with CoSimUnit(model.fmus["piston"], "training") as aero:
+    checkpoints = out_dir / "checkpoints"
+    with CoSimUnit(model.fmus[model.aero_unit], "training") as aero:
         aero.initialize(rho=rho_hat)
-        clamped = run_driven(aero, np.zeros((CLAMPED_STEPS, model.n)), np.zeros((CLAMPED_STEPS, model.n)), model.dt)
+        clamped = run_driven(aero, np.zeros((CLAMPED_STEPS, model.n)), np.zeros((CLAMPED_STEPS, model.n)), model.dt,
+                             progress=progress_bar("step 1a", aero))
         f0 = clamped[-1]
         flatness = float(np.abs(clamped - f0).max() / max(np.abs(f0).max(), 1e-300)) if np.any(f0) else 0.0
         log.info("step 1a: clamped run of %d steps, f0 = %s, variation %.2e", CLAMPED_STEPS, f0, flatness)
-        training = drive_runs(model, aero, model.case["training"], rho_hat)
-        evaluation = drive_runs(model, aero, model.case["evaluation"], rho_hat)
+        training = drive_runs(model, aero, model.case["training"], rho_hat, "training", checkpoints)
+        evaluation = drive_runs(model, aero, model.case["evaluation"], rho_hat, "evaluation", checkpoints)
     training_scaled = [(q, (fa - f0) / rho_hat) for q, fa in training]
     held_out = [(q, (fa - f0) / rho_hat) for q, fa in evaluation]
     _write_runs(out_dir / "training.csv", training, model.dt)
@@ -209,11 +225,16 @@ class ImpulseSweep:
     t = 0) at any density, and their damping.
 
     The instances are made once and reset for each density (fmi2Reset), as a master would.
+
+    steady_force : the aerodynamic unit's steady generalized force per unit density, f0 / rho_hat (step
+        1a). The structure then gets the constant trim force -rho f0 / rho_hat too, so that it
+        oscillates about the undeformed equilibrium: the steady load (a mesh's asymmetry, camber)
+        would otherwise add a static deflection to the response, a pole at z = 1 that is no mode.
     """
 
     def __init__(self, model: Model, aero_fmu: Path, label: str, controller_fmu: Path | None = None,
                  measurements: str = "q_qdot", mode_count: int | None = None, impulse=None,
-                 duration: float | None = None):
+                 duration: float | None = None, steady_force=None):
         self.model, self.label, self.measurements = model, label, measurements
         # the modes kept from each response: one per free coordinate, unless told (a closed loop has
         # more, and its critical mode need not be among the largest `free`)
@@ -226,6 +247,7 @@ class ImpulseSweep:
         forces = np.zeros(model.n)  # on the free coordinates (a commanded flap takes no force)
         forces[: model.free] = sweep["impulse"] if impulse is None else impulse
         self.forcing = forces[None, :] / model.dt  # an impulse over one step
+        self.steady_force = None if steady_force is None or not np.any(steady_force) else np.asarray(steady_force, float)
         self.responses: dict[float, object] = {}
         self.limit_steps: dict[float, tuple[int, int]] = {}  # stroke and rate limit steps, with actuators
 
@@ -242,8 +264,13 @@ class ImpulseSweep:
         if self.controller is not None:
             self.controller.initialize(switch_on_time=switch_on_time)
             self.controller.set(enable=int(enable))
-        result = run_coupled(self.structure, self.aero, self.n_steps, self.model.dt, self.forcing,
-                             controller=self.controller, measurements=self.measurements)
+        forcing = self.forcing
+        if self.steady_force is not None:  # the trim, on every step
+            forcing = np.repeat(-rho * self.steady_force[None, :], self.n_steps, axis=0)
+            forcing[: len(self.forcing)] += self.forcing
+        result = run_coupled(self.structure, self.aero, self.n_steps, self.model.dt, forcing,
+                             controller=self.controller, measurements=self.measurements,
+                             progress=progress_bar(f"{self.label} rho {rho:.4g}", self.aero))
         self.responses[rho] = result
         if self.model.actuators is not None:
             self.limit_steps[rho] = (self.structure.get_integer("stroke_limit_steps"),

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import cfd_mesh
-from .case import Number, REQUIRED, Case, CaseError, in_range, non_negative, one_of, positive, positive_int, \
+from .case import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS, Number, REQUIRED, Case, CaseError, in_range, positive, \
     read_toml, validate_sections
 from .cfd import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
@@ -27,23 +27,7 @@ log = logging.getLogger(__name__)
 
 STEADY_SCHEMA = {
     "case": {"description": (str, "", None)},
-    "geometry": {
-        "kind": (str, REQUIRED, one_of("airfoil", "biconvex", "wedge", "half_wing")),
-        "airfoil": (str, "NACA 0012", None),              # airfoil, half_wing: the section
-        "root_chord": (Number, 1.0, positive),            # half_wing [m]
-        "tip_chord": (Number, 1.0, positive),
-        "semispan": (Number, 1.0, positive),
-        "quarter_chord_sweep_deg": (Number, 0.0, in_range(-80.0, 80.0)),
-        "thickness": (Number, 0.05, in_range(0.001, 0.3)),  # biconvex: thickness / chord
-        "wedge_angle_deg": (Number, 10.0, in_range(0.5, 30.0)),
-        "surface_points": (int, 161, lambda x: (x >= 11, "must be >= 11")),
-        "wall_size": (Number, 0.01, positive),             # chords
-        "leading_edge_size": (Number, 0.0025, positive),
-        "trailing_edge_size": (Number, 0.0025, positive),
-        "farfield_chords": (Number, 25.0, lambda x: (x >= 1.5, "must be >= 1.5 chords")),  # half_wing: box margin
-        "farfield_size": (Number, 2.0, positive),
-        "growth": (Number, 1.12, lambda x: (1.0 < x <= 2.0, "must be in (1, 2]")),
-    },
+    "geometry": CFD_GEOMETRY,
     "flow": {
         "mach": (Number, REQUIRED, positive),
         "alpha_deg": (Number, 0.0, in_range(-20.0, 20.0)),
@@ -51,23 +35,8 @@ STEADY_SCHEMA = {
         "pressure": (Number, 101325.0, positive),  # [Pa] for dimensional values only
         "density": (Number, 1.225, positive),      # [kg/m^3]
     },
-    "numerics": {
-        "flux": (str, "roe", one_of("roe", "hllc")),
-        "gradient": (str, "least_squares", one_of("least_squares", "green_gauss")),
-        "order": (int, 2, one_of(1, 2)),
-        "entropy_fix": (Number, 0.05, in_range(0.0, 0.5)),
-        "venkatakrishnan_k": (Number, 20.0, positive),
-        "sweeps": (int, 4, positive_int),
-        "sweep_blocks": (int, 8, positive_int),
-    },
-    "iterations": {
-        "max_iterations": (int, 2000, positive_int),
-        "orders": (Number, 8.0, positive),
-        "cfl_start": (Number, 2.0, positive),
-        "cfl_end": (Number, 100.0, positive),
-        "cfl_growth": (Number, 1.1, lambda x: (x >= 1.0, "must be >= 1")),
-        "freeze_limiter_orders": (Number, 3.0, non_negative),  # 0: never frozen
-    },
+    "numerics": CFD_NUMERICS,
+    "iterations": CFD_ITERATIONS,
 }
 
 

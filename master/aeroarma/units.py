@@ -102,3 +102,41 @@ def controller_fmu(A, B, C, D, dt: float, out_dir: Path, model_name: str, E=None
                                              "switch_on_time": "the command is 0 before this time"},
                    variable_step=False)
     return build_fmu(spec, out_dir)  # switch_on_time is a parameter: set it at initialization
+
+
+FLUX_CODES, GRADIENT_CODES = {"roe": 0, "hllc": 1}, {"least_squares": 0, "green_gauss": 1}
+
+
+def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_scale: float, dt: float,
+            inner, coordinates, out_dir: Path, model_name: str, renormalize: bool = False) -> Path:
+    """cfd.fmu of a converged solver (its mesh, numerics, state and frozen limiter are the unit's
+    data), with the wall's modal shapes per boundary entry: phi in metres per unit q and dnormal per
+    unit q, shape (entries, N, dim); length_scale is the metres of one mesh length."""
+    from .cfd import KINDS
+    mesh, config = solver.mesh, solver.config
+    n = phi.shape[1]
+    names = sorted(mesh.tags, key=mesh.tags.get)
+    units, text = _labels(coordinates, ("q", "qdot", "fa"))
+    units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s")
+    text.update(rho="free-stream density (the forces scale with it)", a_inf="free-stream speed of sound",
+                length_scale="metres of one mesh length", step_size="the physical time step (the only one accepted)",
+                inner_cfl="pseudo-time CFL of the inner iterations",
+                inner_tolerance="an inner iteration stops when the unsteady residual has fallen by this factor",
+                inner_max_iterations="the cap on inner iterations per step",
+                renormalize_normals="1: the turned wall normals keep their length (large deflections)",
+                inner_iterations="inner iterations of the last step",
+                inner_residual_drop="last over first unsteady residual of the last step")
+    records = dict(
+        dim=mesh.dim, nodes=len(mesh.points), elements=len(mesh.elements), faces=len(mesh.faces), tags=len(names),
+        flux=FLUX_CODES[config.flux], gradient=GRADIENT_CODES[config.gradient], order=config.order,
+        sweeps=config.sweeps, sweep_blocks=config.sweep_blocks, points=mesh.points, element_nodes=mesh.elements,
+        face_nodes=mesh.faces, face_tags=mesh.face_tags, kinds=[KINDS[mesh.kinds[name]] for name in names],
+        steady_state=solver.state, limiter=solver.limiter,
+        flow=[config.mach, config.alpha_deg, config.gamma, config.entropy_fix, config.venkatakrishnan_k],
+        N=n, boundary_entries=len(solver.boundary.node), phi=phi, dnormal=dnormal,
+        rho=rho, a_inf=speed_of_sound, length_scale=length_scale, step_size=dt, inner_cfl=inner.cfl,
+        inner_tolerance=inner.tolerance, inner_max_iterations=inner.max_iterations, renormalize=int(renormalize))
+    spec = FmuSpec("cfd", records, dt, f"{model_name} Euler CFD",
+                   f"Unsteady Euler (dual time stepping, transpiration wall) on {len(mesh.points)} nodes, "
+                   f"Mach {config.mach:g}", units, text, variable_step=False)
+    return build_fmu(spec, out_dir)

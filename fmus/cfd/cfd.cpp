@@ -1,0 +1,263 @@
+// cfd.fmu: the unsteady Euler solver of cfd_core as an aerodynamic unit (DESIGN.md): inputs q[i],
+// qdot[i], output fa[i] (generalized aerodynamic forces, SI), parameter rho (tunable).
+//
+// The mesh never moves: the modes turn the wall normals and give the wall velocity (the
+// transpiration wall). Timing: when fa at t_k is first asked for after q(k), qdot(k) changed, the unit
+// takes the implicit step t_{k-1} -> t_k (dual time stepping, BDF2 after a BDF1 first step) to the
+// wall at q(k); doStep(t_k, h) commits that flow. The initial (steady) flow is the flow at t_{-1}, so
+// that fa(0) responds to q(0) as every later fa(k) to q(k): the unit is time invariant, as the ARMA
+// surrogate that is identified from it.
+// Internal state: [levels, Q_k, Q_{k-1}, pending], the conservative flows by value, so FMU state
+// get/set/serialize copies the flow and its history and a rollback reproduces the outputs bitwise.
+//
+// Units: the solver's flow is non-dimensional (rho_inf = 1, a_inf = 1, mesh lengths); a mesh length
+// is length_scale metres. So dt = h a_inf / length_scale, the wall velocity is sum phi_k qdot_k / a_inf
+// (phi in metres per unit q), and fa_k = rho a_inf^2 length_scale^(dim-1) x the solver's forces.
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "solver.hpp"
+#include "unit.h"
+#include "unit_data.hpp"
+#include "unsteady.hpp"
+
+namespace {
+
+struct Cfd {
+    int n = 0, dim = 2, vars = 4;
+    long nodes = 0;
+    std::unique_ptr<cfd::SteadySolver> solver;
+    cfd::ModalWall wall;
+    std::vector<double> steady;  // the initial flow
+    double gamma = 1.4, mach = 0.0;
+    int vr_q = 0, vr_qdot = 0, vr_fa = 0, vr_rho = 0, vr_a_inf = 0, vr_length = 0, vr_step = 0;
+    int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0;
+    bool warned_cap = false;
+    long flow_size() const { return vars * nodes; }
+    // internal layout
+    double* levels(UnitState* s) const { return s->internal; }
+    double* current(UnitState* s) const { return s->internal + 1; }
+    double* previous(UnitState* s) const { return s->internal + 1 + flow_size(); }
+    double* pending(UnitState* s) const { return s->internal + 1 + 2 * flow_size(); }
+};
+
+const char* const kFluxes[] = {"roe", "hllc"};
+const char* const kGradients[] = {"least_squares", "green_gauss"};
+
+// The mesh, the numerics and the steady flow from the data file; the solver is built here.
+bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
+    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks;
+    if (data_file_integer(data, "dim", 2, 3, &dim, log) != 0 ||
+        data_file_integer(data, "nodes", 3, 100000000, &nodes, log) != 0 ||
+        data_file_integer(data, "elements", 1, 1000000000, &elements, log) != 0 ||
+        data_file_integer(data, "faces", 1, 100000000, &faces, log) != 0 ||
+        data_file_integer(data, "tags", 1, 64, &tags, log) != 0 || data_file_integer(data, "flux", 0, 1, &flux, log) != 0 ||
+        data_file_integer(data, "gradient", 0, 1, &gradient, log) != 0 ||
+        data_file_integer(data, "order", 1, 2, &order, log) != 0 ||
+        data_file_integer(data, "sweeps", 1, 100, &sweeps, log) != 0 ||
+        data_file_integer(data, "sweep_blocks", 1, 1000000, &blocks, log) != 0)
+        return false;
+    Eigen::VectorXd x, element_nodes, face_nodes, face_tags, kinds, steady, limiter, numbers;
+    if (!aeroarma::read_record(data, "points", dim * nodes, x, log) ||
+        !aeroarma::read_record(data, "element_nodes", (dim + 1) * elements, element_nodes, log) ||
+        !aeroarma::read_record(data, "face_nodes", dim * faces, face_nodes, log) ||
+        !aeroarma::read_record(data, "face_tags", faces, face_tags, log) ||
+        !aeroarma::read_record(data, "kinds", tags, kinds, log) ||
+        !aeroarma::read_record(data, "steady_state", (dim + 2) * nodes, steady, log) ||
+        !aeroarma::read_record(data, "limiter", (dim + 2) * nodes, limiter, log) ||
+        !aeroarma::read_record(data, "flow", 5, numbers, log))  // mach, alpha_deg, gamma, entropy_fix, K
+        return false;
+    std::vector<long> element_index(element_nodes.size()), face_index(face_nodes.size());
+    for (long i = 0; i < (long)element_index.size(); i++) element_index[i] = std::lround(element_nodes[i]);
+    for (long i = 0; i < (long)face_index.size(); i++) face_index[i] = std::lround(face_nodes[i]);
+    std::vector<int> tag_of_face(faces);
+    for (long i = 0; i < faces; i++) tag_of_face[i] = (int)std::lround(face_tags[i]);
+    std::vector<cfd::BoundaryKind> tag_kinds;
+    std::vector<int> wall_tags;
+    for (long t = 0; t < tags; t++) {
+        const long kind = std::lround(kinds[t]);
+        if (kind < 0 || kind > 2) {
+            log_error(log, "data file '%s': kinds[%ld] = %g is not 0 (wall), 1 (far field) or 2 (symmetry)",
+                      data_file_path(data), t, kinds[t]);
+            return false;
+        }
+        tag_kinds.push_back(static_cast<cfd::BoundaryKind>(kind));
+        if (kind == 0) wall_tags.push_back((int)t);
+    }
+    cfd::Config config;
+    config.flux = kFluxes[flux];
+    config.gradient = kGradients[gradient];
+    config.order = (int)order;
+    config.mach = numbers[0], config.alpha_deg = numbers[1], config.gamma = numbers[2];
+    config.entropy_fix = numbers[3], config.venkatakrishnan_k = numbers[4];
+    config.sweeps = (int)sweeps, config.sweep_blocks = (int)blocks;
+    self.solver = cfd::make_solver(
+        cfd::build_dual_mesh((int)dim, nodes, x.data(), elements, element_index.data(), faces, face_index.data(),
+                             tag_of_face.data()),
+        tag_kinds, config);
+    self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
+    self.mach = config.mach;
+    self.steady.assign(steady.data(), steady.data() + steady.size());
+    self.solver->set_limiter(limiter.data());  // frozen: the steady flow's limiter, so the scheme stays fixed
+    // the modal wall, per boundary entry of the dual mesh (the order the master saw)
+    long entries, n;
+    if (data_file_integer(data, "N", 1, 1000, &n, log) != 0 ||
+        data_file_integer(data, "boundary_entries", 1, 100000000, &entries, log) != 0)
+        return false;
+    if (entries != (long)self.solver->mesh().boundary.size()) {
+        log_error(log, "data file '%s': boundary_entries = %ld, but the mesh has %zu boundary entries",
+                  data_file_path(data), entries, self.solver->mesh().boundary.size());
+        return false;
+    }
+    Eigen::VectorXd phi, dnormal;
+    if (!aeroarma::read_record(data, "phi", entries * n * dim, phi, log) ||
+        !aeroarma::read_record(data, "dnormal", entries * n * dim, dnormal, log))
+        return false;
+    self.n = (int)n;
+    self.wall = cfd::make_modal_wall(*self.solver, wall_tags, (int)n, phi.data(), dnormal.data());
+    return true;
+}
+
+bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log) {
+    double rho, a_inf, length, step, cfl, tolerance;
+    long max_inner, renormalize;
+    if (data_file_reals(data, "rho", 1, &rho, log) != 0 || data_file_reals(data, "a_inf", 1, &a_inf, log) != 0 ||
+        data_file_reals(data, "length_scale", 1, &length, log) != 0 ||
+        data_file_reals(data, "step_size", 1, &step, log) != 0 ||
+        data_file_reals(data, "inner_cfl", 1, &cfl, log) != 0 ||
+        data_file_reals(data, "inner_tolerance", 1, &tolerance, log) != 0 ||
+        data_file_integer(data, "inner_max_iterations", 1, 100000, &max_inner, log) != 0 ||
+        data_file_integer(data, "renormalize", 0, 1, &renormalize, log) != 0)
+        return false;
+    const double inf = HUGE_VAL, tiny = 1e-300;
+    const int n = self.n;
+    self.vr_q = unit_add_real_array(b, "q", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
+    self.vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
+    self.vr_fa = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
+    self.vr_rho = unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, rho, 0.0, inf);
+    self.vr_a_inf = unit_add_real(b, "a_inf", CAUSALITY_PARAMETER, VARIABILITY_FIXED, a_inf, tiny, inf);
+    self.vr_length = unit_add_real(b, "length_scale", CAUSALITY_PARAMETER, VARIABILITY_FIXED, length, tiny, inf);
+    self.vr_step = unit_add_real(b, "step_size", CAUSALITY_PARAMETER, VARIABILITY_FIXED, step, tiny, inf);
+    self.vr_cfl = unit_add_real(b, "inner_cfl", CAUSALITY_PARAMETER, VARIABILITY_FIXED, cfl, tiny, inf);
+    self.vr_tolerance = unit_add_real(b, "inner_tolerance", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, tolerance, tiny, 1.0);
+    self.vr_max_inner = unit_add_integer(b, "inner_max_iterations", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE,
+                                         (int)max_inner, 1, 100000, nullptr);
+    self.vr_renormalize = unit_add_integer(b, "renormalize_normals", CAUSALITY_PARAMETER, VARIABILITY_FIXED,
+                                           (int)renormalize, 0, 1, nullptr);
+    self.vr_inner = unit_add_integer(b, "inner_iterations", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0, 100000, nullptr);
+    self.vr_drop = unit_add_real(b, "inner_residual_drop", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0.0, 0.0, inf);
+    const int refs[] = {self.vr_q, self.vr_qdot, self.vr_fa, self.vr_rho, self.vr_a_inf, self.vr_length, self.vr_step,
+                        self.vr_cfl, self.vr_tolerance, self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop};
+    for (int r : refs)
+        if (r < 0) return false;
+    unit_set_internal_size(b, 1 + 3 * self.flow_size());
+    return true;
+}
+
+void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
+    return aeroarma::guarded_load("cfd", log, [&]() -> void* {
+        auto self = std::make_unique<Cfd>();
+        if (!build_solver(*self, data, log) || !declare(*self, b, data, log)) return nullptr;
+        return self.release();
+    });
+}
+
+void unload(void* self) { delete static_cast<Cfd*>(self); }
+
+int initialize(void* p, UnitState* s, const Logger* log) {
+    auto* self = static_cast<Cfd*>(p);
+    *self->levels(s) = 1.0;  // the initial flow is the level before t_0 (the flow was at rest)
+    std::memcpy(self->current(s), self->steady.data(), self->flow_size() * sizeof(double));
+    std::memcpy(self->previous(s), self->steady.data(), self->flow_size() * sizeof(double));
+    std::memcpy(self->pending(s), self->steady.data(), self->flow_size() * sizeof(double));
+    self->warned_cap = false;
+    const double* v = s->values;
+    log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
+              "(%g flow times), inner: cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
+              self->mach, v[self->vr_rho], v[self->vr_a_inf], v[self->vr_length],
+              v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], v[self->vr_cfl],
+              v[self->vr_tolerance], (int)v[self->vr_max_inner]);
+    return 0;
+}
+
+void forces(Cfd* self, UnitState* s) {
+    std::vector<double> fa(self->n);
+    cfd::generalized_forces(self->wall, *self->solver, self->gamma, fa.data());
+    const double* v = s->values;
+    const double scale = v[self->vr_rho] * v[self->vr_a_inf] * v[self->vr_a_inf] * std::pow(v[self->vr_length], self->dim - 1);
+    for (int k = 0; k < self->n; k++) s->values[self->vr_fa + k] = scale * fa[k];
+}
+
+int compute_outputs(void* p, UnitState* s, const Logger* log) {
+    auto* self = static_cast<Cfd*>(p);
+    double* v = s->values;
+    for (int k = 0; k < self->n; k++)
+        if (!std::isfinite(v[self->vr_q + k]) || !std::isfinite(v[self->vr_qdot + k])) {
+            log_error(log, "cfd: t = %g s: input q[%d] = %g, qdot[%d] = %g is not finite", s->time, k + 1,
+                      v[self->vr_q + k], k + 1, v[self->vr_qdot + k]);
+            return -1;
+        }
+    const int levels = (int)*self->levels(s);
+    std::vector<double> normal, velocity;
+    cfd::wall_motion(self->wall, v + self->vr_q, v + self->vr_qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,
+                     normal, velocity);
+    self->solver->set_wall_motion(normal.data(), velocity.data());
+    cfd::InnerControls controls;
+    controls.cfl = v[self->vr_cfl], controls.tolerance = v[self->vr_tolerance];
+    controls.max_iterations = (int)v[self->vr_max_inner];
+    const double dt = v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length];
+    cfd::StepReport r;
+    try {
+        r = cfd::dual_time_step(*self->solver, dt, self->current(s), levels >= 2 ? self->previous(s) : nullptr, controls);
+    } catch (const std::exception& e) {
+        log_error(log, "cfd: t = %g s: %s", s->time, e.what());
+        return -1;
+    }
+    if (r.status != 0) {
+        log_error(log, "cfd: t = %g s: the inner iterations diverged (non-physical state at node %ld in inner iteration "
+                  "%d, residual %.3e from %.3e); the flow of the last step is kept", s->time, r.bad_node, r.iterations,
+                  r.last_residual, r.first_residual);
+        return -1;
+    }
+    std::memcpy(self->pending(s), self->solver->state().data(), self->flow_size() * sizeof(double));
+    v[self->vr_inner] = r.iterations;
+    v[self->vr_drop] = r.first_residual > 0.0 ? r.last_residual / r.first_residual : 0.0;
+    if (!r.converged && !self->warned_cap)
+        log_warning(log, "cfd: t = %g s: the inner iterations reached the cap of %d with the residual fallen only to "
+                    "%.2e of its first value (tolerance %g); further such steps are not reported", s->time, r.iterations,
+                    v[self->vr_drop], controls.tolerance);
+    self->warned_cap = self->warned_cap || !r.converged;
+    log_event(log, "cfd: t = %g s: %d inner iterations, residual %.3e -> %.3e", s->time, r.iterations, r.first_residual,
+              r.last_residual);
+    forces(self, s);
+    return 0;
+}
+
+int do_step(void* p, UnitState* s, double h, const Logger* log) {
+    auto* self = static_cast<Cfd*>(p);
+    const double step = s->values[self->vr_step];
+    if (std::fabs(h - step) > 1e-9 * step) {
+        log_error(log, "cfd: communicationStepSize = %.17g, but the unit's step_size is %.17g (set it as a parameter)",
+                  h, step);
+        return -1;
+    }
+    const size_t bytes = self->flow_size() * sizeof(double);
+    std::memcpy(self->previous(s), self->current(s), bytes);
+    std::memcpy(self->current(s), self->pending(s), bytes);
+    *self->levels(s) = std::min(2.0, *self->levels(s) + 1.0);
+    return 0;
+}
+
+int depends(const void* p, int output_vr, int input_vr) {
+    const auto* self = static_cast<const Cfd*>(p);
+    if (output_vr < self->vr_fa || output_vr >= self->vr_fa + self->n) return 0;
+    return (input_vr >= self->vr_q && input_vr < self->vr_q + self->n) ||
+           (input_vr >= self->vr_qdot && input_vr < self->vr_qdot + self->n);
+}
+
+}  // namespace
+
+extern "C" const UnitApi unit_api = {"cfd", load, unload, initialize, compute_outputs, do_step, depends};

@@ -1,0 +1,43 @@
+"""A progress bar for the long runs (every run through cfd.fmu): steps done, the unit's inner
+iterations per step and the time left, on stderr, at most every REFRESH seconds and at the end."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+REFRESH = 2.0  # s
+WIDTH = 24
+
+
+class ProgressBar:
+    """Callable as progress(done, total) at each step of a run, while the unit's outputs are valid
+    (before its doStep), so reading inner_iterations costs no computation."""
+
+    def __init__(self, label: str, unit=None, stream=None):
+        self.label, self.unit, self.stream = label, unit, stream or sys.stderr
+        self.start = self.shown = time.perf_counter()
+        self.inner = 0
+
+    def __repr__(self):
+        return f"ProgressBar({self.label!r})"
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.unit is not None:
+            self.inner += self.unit.get_integer("inner_iterations")
+        now = time.perf_counter()
+        if now - self.shown < REFRESH and done < total:
+            return
+        self.shown = now
+        elapsed = now - self.start
+        left = elapsed / done * (total - done) if done else float("nan")
+        filled = int(WIDTH * done / total) if total else WIDTH
+        inner = f", {self.inner / done:.1f} inner iterations/step" if self.unit is not None and done else ""
+        self.stream.write(f"\r{self.label}: [{'#' * filled}{'.' * (WIDTH - filled)}] {done}/{total} steps{inner}, "
+                          f"{elapsed:.0f} s, {left:.0f} s left" + ("\n" if done >= total else ""))
+        self.stream.flush()
+
+
+def progress_bar(label: str, unit) -> ProgressBar | None:
+    """A bar for a run of `unit` if it is a CFD unit (it reports inner iterations), else None."""
+    return ProgressBar(label, unit) if "inner_iterations" in unit.variables else None
