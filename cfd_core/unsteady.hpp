@@ -22,7 +22,7 @@ namespace cfd {
 
 struct InnerControls {
     double cfl = 1000.0;      // pseudo-time CFL of the inner iterations
-    double tolerance = 1e-3;  // stop when the unsteady density residual fell this much from the step's first
+    double tolerance = 1e-2;  // stop when the unsteady density residual fell this much from the step's first
     double floor = 1e-10;     // ... or below this (a flow at rest: round-off would never meet the tolerance)
     int max_iterations = 30;  // the cap
 };

@@ -193,13 +193,7 @@ void forces(Cfd* self, UnitState* s) {
 
 int compute_outputs(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
-    double* v = s->values;
-    for (int k = 0; k < self->n; k++)
-        if (!std::isfinite(v[self->vr_q + k]) || !std::isfinite(v[self->vr_qdot + k])) {
-            log_error(log, "cfd: t = %g s: input q[%d] = %g, qdot[%d] = %g is not finite", s->time, k + 1,
-                      v[self->vr_q + k], k + 1, v[self->vr_qdot + k]);
-            return -1;
-        }
+    double* v = s->values;  // finite: the FMI layer refuses non-finite inputs (fmi2SetReal)
     const int levels = (int)*self->levels(s);
     std::vector<double> normal, velocity;
     cfd::wall_motion(self->wall, v + self->vr_q, v + self->vr_qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,

@@ -195,7 +195,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "iterations": dict(CFD_ITERATIONS, orders=(Number, 12.0, positive), cfl_end=(Number, 200.0, positive)),
     "cfd": {
         "inner_cfl": (Number, 1000.0, positive),
-        "inner_tolerance": (Number, 1e-3, in_range(1e-12, 0.5)),
+        "inner_tolerance": (Number, 1e-2, in_range(1e-12, 0.5)),
         "inner_max_iterations": (int, 30, positive_int),
         "renormalize_normals": (bool, False, None),
         "checkpoint_every": (int, 50, non_negative_int),  # steps between training checkpoints; 0: none

@@ -31,7 +31,7 @@ class InnerControls:
     """
 
     cfl: float = 1000.0
-    tolerance: float = 1e-3
+    tolerance: float = 1e-2
     floor: float = 1e-10
     max_iterations: int = 30
 

@@ -1,0 +1,181 @@
+"""cfd.fmu: the Euler solver as an FMI unit. Its forces against the solver driven directly, a flat
+clamped run, bitwise rollback and restart after SIGKILL, fmpy's validation, bad input; and the
+typical section's flutter by ARMA against TM, both through cfd.fmu."""
+
+import math
+import signal
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from aeroarma.case import load_case
+from aeroarma.cfd_unsteady import ModalWall, TimeMarching, section_shapes
+from aeroarma.cosim import Checkpoint, CoSimUnit, FmuError, run_driven
+from aeroarma.procedure import build_model
+
+CASE = "models/typical_section_cfd"
+COARSE = dict(surface_points=121, wall_size=0.02, leading_edge_size=0.004, trailing_edge_size=0.008,
+              farfield_size=0.4, growth=1.2)  # 1.7k nodes
+
+
+def coarse_case():
+    case = load_case(CASE)
+    case["geometry"].update(COARSE)
+    return case
+
+
+@pytest.fixture(scope="module")
+def model(tmp_path_factory):
+    return build_model(coarse_case(), tmp_path_factory.mktemp("cfd_fmu"))
+
+
+def pitch_signal(steps, dt, amplitude=0.004, frequency=20.0):
+    """h and alpha moving smoothly from rest, and their rates."""
+    t = dt * np.arange(steps)
+    q = amplitude * np.c_[np.sin(np.pi * frequency * t) ** 2, np.sin(2 * np.pi * frequency * t) * t / t[-1]]
+    return q, np.gradient(q, dt, axis=0)
+
+
+def test_cfd_fmu_passes_fmpy_validation(model):
+    assert validate_fmu(str(model.fmus["cfd"])) == []
+
+
+def test_forces_equal_the_solver_driven_directly(model):
+    """The unit's SI scaling and timing against the Python path: fa(k) is the flow stepped to q(k)."""
+    from aeroarma.cfd_section import steady_section_flow
+    case = model.case
+    solver, _ = steady_section_flow(case)
+    b, a_inf, rho = case["typical_section"]["semichord"], case["flow"]["speed_of_sound"], 0.7
+    chord, dt = 2 * b, model.dt
+    phi, dnormal = section_shapes(solver, ((1 + case["typical_section"]["elastic_axis"]) / 2, 0.0))
+    phi[:, 1] *= chord
+    wall = ModalWall(solver, phi, dnormal)
+    flow = TimeMarching(solver)
+    q, qdot = pitch_signal(12, dt)
+    expected = []
+    for k in range(len(q)):
+        wall.apply(q[k], qdot[k], velocity_scale=1 / a_inf)
+        flow.step(dt * a_inf / chord)
+        expected.append(rho * a_inf**2 * chord * wall.generalized_forces())
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=rho)
+        fa = run_driven(unit, q, qdot, dt)
+    np.testing.assert_allclose(fa, np.array(expected), rtol=1e-12, atol=1e-9 * np.abs(expected).max())
+
+
+def test_clamped_run_is_flat(model):
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        fa = run_driven(unit, np.zeros((200, 2)), np.zeros((200, 2)), model.dt)
+    variation = np.abs(fa - fa[0]).max() / np.abs(fa[0]).max()
+    assert variation < 1e-8, f"fa varied by {variation:.2e} of its size over 200 clamped steps"
+
+
+def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitwise(model):
+    q, qdot = pitch_signal(20, model.dt)
+    with CoSimUnit(model.fmus["cfd"], "first") as unit, CoSimUnit(model.fmus["cfd"], "second") as fresh:
+        unit.initialize(rho=0.915)
+        run_driven(unit, q[:10], qdot[:10], model.dt)
+        state = unit.slave.getFMUstate()
+        serialized = unit.slave.serializeFMUstate(state)
+        ahead = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
+        unit.slave.setFMUstate(state)
+        unit.slave.freeFMUstate(state)
+        again = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
+        fresh.initialize(rho=0.915)
+        restored = fresh.slave.deSerializeFMUstate(serialized)
+        fresh.slave.setFMUstate(restored)
+        fresh.slave.freeFMUstate(restored)
+        elsewhere = run_driven(fresh, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
+    assert np.array_equal(ahead, again) and np.array_equal(ahead, elsewhere)
+
+
+KILLED_RUN = """
+import logging, os, signal, sys
+import numpy as np
+from aeroarma.cosim import Checkpoint, CoSimUnit, run_driven
+fmu, signals, checkpoint, out, kill_at = sys.argv[1:6]
+logging.basicConfig(level=logging.INFO)
+data = np.load(signals)
+def progress(done, total):
+    if done == int(kill_at):
+        os.kill(os.getpid(), signal.SIGKILL)
+with CoSimUnit(fmu) as unit:
+    unit.initialize(rho=0.915)
+    fa = run_driven(unit, data["q"], data["qdot"], float(data["dt"]), progress=progress,
+                    checkpoint=Checkpoint(checkpoint, 10))
+np.save(out, fa)
+"""
+
+
+def test_a_training_run_killed_by_sigkill_restarts_from_its_checkpoint_bitwise(model, tmp_path):
+    q, qdot = pitch_signal(45, model.dt)
+    np.savez(tmp_path / "signals.npz", q=q, qdot=qdot, dt=model.dt)
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        uninterrupted = run_driven(unit, q, qdot, model.dt)
+    script = tmp_path / "run.py"
+    script.write_text(KILLED_RUN)
+    checkpoint = tmp_path / "training.npz"
+    args = [sys.executable, str(script), str(model.fmus["cfd"]), str(tmp_path / "signals.npz"), str(checkpoint),
+            str(tmp_path / "fa.npy")]
+    killed = subprocess.run(args + ["35"], capture_output=True, text=True)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    with np.load(checkpoint) as saved:
+        assert int(saved["steps"]) == 30  # the last checkpoint before the kill
+    resumed = subprocess.run(args + ["0"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resumed from" in resumed.stderr and "at step 30" in resumed.stderr
+    assert np.array_equal(np.load(tmp_path / "fa.npy"), uninterrupted)
+    assert not checkpoint.exists()  # a finished run removes its checkpoint
+
+
+def test_a_checkpoint_of_another_input_is_not_resumed(model, tmp_path):
+    q, qdot = pitch_signal(25, model.dt)
+    checkpoint = Checkpoint(tmp_path / "run.npz", 10)
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        record = np.zeros((25, 2))
+        run_driven(unit, q[:11], qdot[:11], model.dt)  # leaves no checkpoint: it finished
+        checkpoint.save(unit, np.ascontiguousarray(np.hstack([q, qdot])), record, 11)
+        unit.reset()
+        unit.initialize(rho=0.915)
+        assert checkpoint.resume(unit, np.ascontiguousarray(np.hstack([2 * q, qdot])), record) == 0
+
+
+def test_bad_input_is_refused_with_a_message(model, tmp_path):
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        with pytest.raises(FmuError, match=r"the value of 'q\[2\]' is not finite \(nan\)"):
+            run_driven(unit, np.array([[0.0, math.nan]]), np.zeros((1, 2)), model.dt)
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        with pytest.raises(FmuError, match="but the unit's step_size is 0.001"):
+            run_driven(unit, np.zeros((2, 2)), np.zeros((2, 2)), 2 * model.dt)
+    with CoSimUnit(model.fmus["cfd"]) as unit:  # a wall moving at 30 times the speed of sound
+        unit.initialize(rho=0.915)
+        with pytest.raises(FmuError, match="the inner iterations diverged .* the flow of the last step is kept"):
+            run_driven(unit, np.zeros((3, 2)), np.array([[0.0, 0.0], [1e4, 0.0], [1e4, 0.0]]), model.dt)
+    broken = tmp_path / "broken.fmu"
+    with zipfile.ZipFile(model.fmus["cfd"]) as source, zipfile.ZipFile(broken, "w") as target:
+        for item in source.infolist():
+            if item.filename != "resources/cfd.dat":
+                target.writestr(item, source.read(item))
+    with pytest.raises(FmuError, match="cfd.dat"):
+        CoSimUnit(broken)
+
+
+def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fmu(tmp_path):
+    from aeroarma.flutter import run_flutter
+    case = coarse_case()
+    case["sweep"].update(densities=[0.47, 0.48, 0.49, 0.50], duration=0.6, refine=False)  # flutter near 0.48
+    result = run_flutter(case, tmp_path)
+    rho = result["flutter_density"]
+    assert result["aerodynamics"] == "cfd" and result["reference"] == "tm"
+    assert rho["tm"] is not None and rho["arma"] is not None, result["notes"]
+    assert abs(rho["arma"] - rho["tm"]) / rho["tm"] < 0.01, rho
+    assert rho["piston_theory"] is not None and rho["piston_theory"] > 1.5 * rho["tm"], rho
