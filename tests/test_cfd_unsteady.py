@@ -43,7 +43,9 @@ def test_clamped_flow_stays_steady(thin_section):
     solver, wall, steady = thin_section
     solver.state = steady
     f0 = wall.generalized_forces()
-    forces, _ = march(solver, wall, steady, 0.2, 200, lambda t: ([0, 0], [0, 0]), InnerControls())
+    # the symmetric section's f0 is only the mesh's asymmetry (3e-5 of q c): relative to it this is
+    # strict, so the inner floor is lowered to round-off (the default 1e-10 drifts 1.1e-8 of f0)
+    forces, _ = march(solver, wall, steady, 0.2, 200, lambda t: ([0, 0], [0, 0]), InnerControls(floor=1e-12))
     drift = np.max(np.abs(forces - f0)) / np.max(np.abs(f0))
     assert drift < 1e-8, f"fa drifted by {drift:.2e} of its size over 200 clamped steps"
 
