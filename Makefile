@@ -35,6 +35,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/modal_analysis.py
 	$(BIN)/python bench/cfd_performance.py
 	$(BIN)/python bench/cfd_explicit_vs_implicit.py
+	$(BIN)/python bench/cfd_unsteady_performance.py
 	bash bench/leak_check.sh
 
 clean:

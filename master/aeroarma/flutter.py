@@ -78,6 +78,7 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
 
     # step 5 and TM: impulse responses at each density, damping by the matrix pencil
     damping, frequency, crossings, histories = {}, {}, {}, {}
+    steps = {"identification": ident["aero_steps"]}  # steps of the aerodynamic unit (CFD steps with cfd)
     sweep_csv = out_dir / "sweep.csv"
     with open(sweep_csv, "w", newline="") as f:
         writer = csv.writer(f)
@@ -102,6 +103,7 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
             histories[label] = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
             sweep.close()
             timing[label] = time.perf_counter() - t0
+            steps[label] = sweep.steps_run
     matrix_rows = [structural_roots(np.linalg.eigvals(G_sa(r)), model.dt, model.free) for r in densities]
     frequency["arma_matrix"] = [f.tolist() for f, _ in matrix_rows]
     damping["arma_matrix"] = [d.tolist() for _, d in matrix_rows]
@@ -133,6 +135,7 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         "identification": {k: ident[k] for k in ("chosen", "f0", "training_density")},
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
         "timing_s": timing,
+        "steps": steps,
     }
     (out_dir / "flutter.json").write_text(json.dumps(result, indent=2))
     plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")

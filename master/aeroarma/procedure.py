@@ -191,6 +191,7 @@ def identify(model: Model, out_dir: Path) -> dict:
     best = candidates[0]
     report = dict(
         training_density=rho_hat, f0=f0.tolist(), clamped_variation=flatness, dt=model.dt,
+        aero_steps=CLAMPED_STEPS + sum(len(q) for q, _ in training + evaluation),
         chosen=dict(na=best.na, nb=best.nb, evaluation_nrmse=best.evaluation_nrmse,
                     condition_number=best.fit.condition_number, rank=best.fit.rank,
                     residual_rms=best.fit.residual_rms.tolist()),
@@ -249,6 +250,7 @@ class ImpulseSweep:
         self.forcing = forces[None, :] / model.dt  # an impulse over one step
         self.steady_force = None if steady_force is None or not np.any(steady_force) else np.asarray(steady_force, float)
         self.responses: dict[float, object] = {}
+        self.steps_run = 0  # co-simulation steps over all responses (the cost of a CFD sweep)
         self.limit_steps: dict[float, tuple[int, int]] = {}  # stroke and rate limit steps, with actuators
 
     @property
@@ -272,6 +274,7 @@ class ImpulseSweep:
                              controller=self.controller, measurements=self.measurements,
                              progress=progress_bar(f"{self.label} rho {rho:.4g}", self.aero))
         self.responses[rho] = result
+        self.steps_run += self.n_steps
         if self.model.actuators is not None:
             self.limit_steps[rho] = (self.structure.get_integer("stroke_limit_steps"),
                                      self.structure.get_integer("rate_limit_steps"))
