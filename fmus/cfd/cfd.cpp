@@ -247,7 +247,9 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
 
 int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Cfd*>(p);
-    if (output_vr < self->vr_fa || output_vr >= self->vr_fa + self->n) return 0;
+    // fa and the step's inner-iteration report come from the step to the wall at q, qdot
+    const bool forces = output_vr >= self->vr_fa && output_vr < self->vr_fa + self->n;
+    if (!forces && output_vr != self->vr_inner && output_vr != self->vr_drop) return 0;
     return (input_vr >= self->vr_q && input_vr < self->vr_q + self->n) ||
            (input_vr >= self->vr_qdot && input_vr < self->vr_qdot + self->n);
 }
