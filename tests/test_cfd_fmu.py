@@ -179,3 +179,18 @@ def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fm
     assert rho["tm"] is not None and rho["arma"] is not None, result["notes"]
     assert abs(rho["arma"] - rho["tm"]) / rho["tm"] < 0.01, rho
     assert rho["piston_theory"] is not None and rho["piston_theory"] > 1.5 * rho["tm"], rho
+
+
+@pytest.mark.parametrize("edit, message", [
+    (('unit = "cfd"', 'unit = "piston"'), r'section \[geometry\] needs \[aerodynamics\] unit = "cfd"'),
+    (('kind = "airfoil"', 'kind = "wedge"'), "kind = 'wedge': a typical section's CFD mesh is 'airfoil' or 'biconvex'"),
+    (('airfoil = "NACA 0012"', 'airfoil = "NACA 2412"'), "airfoil = 'NACA 2412': unknown airfoil"),
+    (("inner_max_iterations = 30", "inner_max_iterations = 0"), r"\[cfd\] inner_max_iterations"),
+])
+def test_bad_cfd_case_keys_are_refused(tmp_path, edit, message):
+    from aeroarma.case import CaseError
+    text = open(f"{CASE}/case.toml").read()
+    assert edit[0] in text
+    (tmp_path / "case.toml").write_text(text.replace(edit[0], edit[1]))
+    with pytest.raises(CaseError, match=message):
+        load_case(tmp_path)

@@ -14,7 +14,7 @@ DESCRIPTION = """\
 CFD-based aeroelastic analysis by the ARMA system-identification method of Gupta & Bach (2007),
 with the structure, the aerodynamics and the identified surrogate as FMI 2.0 co-simulation units.
 A case is a folder models/<case>/ with a case.toml (see docs/cases.md); a steady CFD case has a
-[geometry] section and runs with `aeroarma steady`."""
+[geometry] section and no [structure], and runs with `aeroarma steady`."""
 
 FLUTTER_HELP = """\
 Run the paper's procedure on a case: build structure.fmu and the aerodynamic unit, the clamped run
@@ -124,7 +124,9 @@ def _modes(args) -> int:
 def _check(args) -> int:
     from .case import read_toml
     from .steady import load_steady_case
-    case = load_steady_case(args.case) if "geometry" in read_toml(args.case)[1] else load_case(args.case)
+    raw = read_toml(args.case)[1]
+    steady = "geometry" in raw and "structure" not in raw  # a flutter case with CFD has a [geometry] too
+    case = load_steady_case(args.case) if steady else load_case(args.case)
     print(f"{case.path}: valid")
     return 0
 
