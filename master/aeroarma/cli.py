@@ -21,8 +21,12 @@ Run the paper's procedure on a case: build structure.fmu and the aerodynamic uni
 (f0), training on a multistep input, least-squares ARX fits over (na, nb) ranked on a held-out
 response, arma.fmu, impulse responses over the densities with structure.fmu + arma.fmu (ARMA) and
 with structure.fmu + the aerodynamic unit (TM), damping by the matrix pencil, the flutter density
-(exact, TM, ARMA) and the root locus of G_sa. Writes to OUT: flutter.json, sweep.csv,
-identification.json, training.csv, root_locus.csv, PNG plots, fmus/, run.log."""
+(exact, TM, ARMA) and the root locus of G_sa. With [aerodynamics] unit = "cfd" the aerodynamic unit
+is cfd.fmu, the unsteady Euler solver on the case's [geometry] (steady flow first, progress bars on
+every CFD run, training checkpoints in OUT/checkpoints/ that a rerun into the same OUT resumes
+from): a long run (models/typical_section_cfd: about an hour on one core). Writes to OUT:
+flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG plots, fmus/,
+run.log (and cfd_steady.json)."""
 
 
 def _configure_logging(out: Path | None, verbose: bool) -> None:
