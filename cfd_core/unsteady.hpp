@@ -3,7 +3,8 @@
 //   dual time stepping   one physical step solves R*(q) = V (c0 q + c1 q_n + c2 q_nm1) / dt + R(q) = 0
 //                        by implicit pseudo-time iterations (the steady solver's, with c0 V / dt added
 //                        to its operator); BDF2 (3/2, -2, 1/2), or BDF1 (1, -1, 0) when there is no
-//                        second level (the first step: its O(dt^2) local error keeps BDF2's order)
+//                        second level (a start without history: its O(dt^2) local error keeps
+//                        BDF2's order; a start from a steady flow has the exact history q_nm1 = q_n)
 //   modal wall           the transpiration wall of DESIGN.md from generalized coordinates: per wall
 //                        entry the area-weighted normal A0 (n0 + sum_k q_k dn_k) (optionally
 //                        renormalized to the area A0) and the velocity sum_k phi_k qdot_k
@@ -50,7 +51,9 @@ struct ModalWall {
     long entries() const { return (long)wall.size(); }
 };
 
-// Checks sizes and finiteness; throws std::invalid_argument naming the record and the entry.
+// phi and dnormal hold boundary entries x modes x dim values (the caller's duty: the FMU and the
+// master check the record sizes); checks their finiteness and throws std::invalid_argument naming
+// the record, the entry and the mode.
 ModalWall make_modal_wall(const SteadySolver& solver, const std::vector<int>& wall_tags, int modes, const double* phi,
                           const double* dnormal);
 

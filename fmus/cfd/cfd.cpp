@@ -3,7 +3,8 @@
 //
 // The mesh never moves: the modes turn the wall normals and give the wall velocity (the
 // transpiration wall). Timing: when fa at t_k is first asked for after q(k), qdot(k) changed, the unit
-// takes the implicit step t_{k-1} -> t_k (dual time stepping, BDF2 after a BDF1 first step) to the
+// takes the implicit step t_{k-1} -> t_k (dual time stepping, BDF2; the flow at rest before t_0 is its
+// first history, Q_{-2} = Q_{-1} = the steady flow) to the
 // wall at q(k); doStep(t_k, h) commits that flow. The initial (steady) flow is the flow at t_{-1}, so
 // that fa(0) responds to q(0) as every later fa(k) to q(k): the unit is time invariant, as the ARMA
 // surrogate that is identified from it.
@@ -169,7 +170,7 @@ void unload(void* self) { delete static_cast<Cfd*>(self); }
 
 int initialize(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
-    *self->levels(s) = 1.0;  // the initial flow is the level before t_0 (the flow was at rest)
+    *self->levels(s) = 2.0;  // Q_{-1} = Q_{-2} = the initial flow: at rest before t_0, an exact history
     std::memcpy(self->current(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->previous(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->pending(s), self->steady.data(), self->flow_size() * sizeof(double));

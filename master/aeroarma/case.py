@@ -95,8 +95,8 @@ CFD_NUMERICS: dict[str, Key] = {
     "order": (int, 2, one_of(1, 2)),
     "entropy_fix": (Number, 0.05, in_range(0.0, 0.5)),
     "venkatakrishnan_k": (Number, 20.0, positive),
-    "sweeps": (int, 4, positive_int),
-    "sweep_blocks": (int, 8, positive_int),
+    "sweeps": (int, 4, in_range(1, 100)),
+    "sweep_blocks": (int, 8, in_range(1, 1000000)),
 }
 CFD_ITERATIONS: dict[str, Key] = {
     "max_iterations": (int, 2000, positive_int),
@@ -196,7 +196,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "cfd": {
         "inner_cfl": (Number, 1000.0, positive),
         "inner_tolerance": (Number, 1e-2, in_range(1e-12, 0.5)),
-        "inner_max_iterations": (int, 30, positive_int),
+        "inner_max_iterations": (int, 30, in_range(1, 100000)),
         "renormalize_normals": (bool, False, None),
         "checkpoint_every": (int, 50, non_negative_int),  # steps between training checkpoints; 0: none
     },

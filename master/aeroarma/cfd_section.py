@@ -50,7 +50,7 @@ def steady_section_flow(case: Case) -> tuple[EulerSolver, dict]:
 
 
 def section_cfd_fmu(case: Case, dt: float, coordinates, out_dir: Path) -> Path:
-    """Steps 1 and the unit: the steady flow and cfd.fmu (writes cfd_steady.json beside the FMUs)."""
+    """Step 1 and the unit: the steady flow and cfd.fmu in out_dir/fmus (writes out_dir/cfd_steady.json)."""
     solver, summary = steady_section_flow(case)
     section, flow, cfd = case["typical_section"], case["flow"], case["cfd"]
     chord = 2.0 * section["semichord"]

@@ -64,16 +64,18 @@ class CfdDivergence(CfdError):
 
 
 class TimeMarching:
-    """Physical steps of one solver from its current state, BDF2 after a BDF1 first step.
+    """Physical steps of one solver from its current state by BDF2. The flow is taken to have been at
+    rest before (q_nm1 = q_n, an exact history for a steady start, as in cfd.fmu); at_rest=False
+    makes the first step BDF1 instead.
 
     The time history is (q_n, q_nm1); `levels` gets and sets it (a deep copy), so a caller can roll
     back or restart exactly.
     """
 
-    def __init__(self, solver: EulerSolver):
+    def __init__(self, solver: EulerSolver, at_rest: bool = True):
         self.solver = solver
         self.current = solver.state
-        self.previous: np.ndarray | None = None  # None until the first step: that step is BDF1
+        self.previous: np.ndarray | None = self.current.copy() if at_rest else None  # None: BDF1 next
         self.steps = 0
 
     def __repr__(self):

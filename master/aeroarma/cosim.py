@@ -22,6 +22,7 @@ import hashlib
 import logging
 import os
 import shutil
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -281,7 +282,9 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
     controller : a controller unit closing the loop: its inputs y are the structure's q and qdot
         (measurements "q_qdot") or q ("q") at t_k, its outputs u the structure's delta_cmd.
     progress : called as progress(steps done, n_steps) at each step, after the outputs at t_k are
-        read and before doStep (so that it may read more outputs without a new computation).
+        read and before doStep (so that it may read more outputs without a new computation; in the
+        Jacobi order the aerodynamic unit's new inputs are already set, so reading its outputs there
+        computes the step that doStep would compute anyway).
 
     Returns
     -------
@@ -424,7 +427,10 @@ class Checkpoint:
 
     @staticmethod
     def _fingerprint(aero: CoSimUnit, inputs: np.ndarray) -> str:
-        return hashlib.sha256(aero.model.guid.encode() + inputs.tobytes()).hexdigest()
+        """The unit (GUID), its parameter values (the state restores them) and the inputs."""
+        parameters = [(name, aero.get_integer(name) if v.type == "Integer" else aero.get(name))
+                      for name, v in sorted(aero.variables.items()) if v.causality == "parameter"]
+        return hashlib.sha256(aero.model.guid.encode() + repr(parameters).encode() + inputs.tobytes()).hexdigest()
 
     def save(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray, steps: int) -> None:
         state = aero.slave.getFMUstate()
@@ -437,6 +443,8 @@ class Checkpoint:
         with open(partial, "wb") as f:
             np.savez(f, steps=steps, fingerprint=self._fingerprint(aero, inputs), forces=record[:steps],
                      state=np.frombuffer(bytes(serialized), np.uint8))
+            f.flush()
+            os.fsync(f.fileno())  # on disk before it replaces the previous checkpoint
         os.replace(partial, self.path)
         log.debug("%s: checkpoint at step %d: %s", aero.name, steps, self.path)
 
@@ -444,13 +452,19 @@ class Checkpoint:
         """The step to continue from (0 without a matching checkpoint); the unit and record restored."""
         if not self.path.exists():
             return 0
-        with np.load(self.path) as saved:
-            if str(saved["fingerprint"]) != self._fingerprint(aero, inputs):
-                log.warning("%s: %s is of another unit or input: starting from the beginning", aero.name, self.path)
-                return 0
-            steps = int(saved["steps"])
-            record[:steps] = saved["forces"]
-            state = aero.slave.deSerializeFMUstate(saved["state"].tobytes())
+        try:
+            with np.load(self.path) as saved:
+                if str(saved["fingerprint"]) != self._fingerprint(aero, inputs):
+                    log.warning("%s: %s is of another unit, parameter set or input: starting from the beginning",
+                                aero.name, self.path)
+                    return 0
+                steps = int(saved["steps"])
+                forces, serialized = saved["forces"], saved["state"].tobytes()
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:
+            log.warning("%s: %s is damaged (%s): starting from the beginning", aero.name, self.path, error)
+            return 0
+        record[:steps] = forces
+        state = aero.slave.deSerializeFMUstate(serialized)
         try:
             aero.slave.setFMUstate(state)
         finally:

@@ -18,11 +18,14 @@ class ProgressBar:
         self.label, self.unit, self.stream = label, unit, stream or sys.stderr
         self.start = self.shown = time.perf_counter()
         self.inner = 0
+        self.first: int | None = None  # the steps done before this bar's first call (a resumed run)
 
     def __repr__(self):
         return f"ProgressBar({self.label!r})"
 
     def __call__(self, done: int, total: int) -> None:
+        if self.first is None:
+            self.first = done - 1
         if self.unit is not None:
             self.inner += self.unit.get_integer("inner_iterations")
         now = time.perf_counter()
@@ -30,9 +33,10 @@ class ProgressBar:
             return
         self.shown = now
         elapsed = now - self.start
-        left = elapsed / done * (total - done) if done else float("nan")
+        run = done - self.first  # steps this bar has seen
+        left = elapsed / run * (total - done)
         filled = int(WIDTH * done / total) if total else WIDTH
-        inner = f", {self.inner / done:.1f} inner iterations/step" if self.unit is not None and done else ""
+        inner = f", {self.inner / run:.1f} inner iterations/step" if self.unit is not None else ""
         self.stream.write(f"\r{self.label}: [{'#' * filled}{'.' * (WIDTH - filled)}] {done}/{total} steps{inner}, "
                           f"{elapsed:.0f} s, {left:.0f} s left" + ("\n" if done >= total else ""))
         self.stream.flush()
