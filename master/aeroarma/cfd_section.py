@@ -14,9 +14,9 @@ from pathlib import Path
 
 from . import units
 from .case import Case
-from .cfd import CflRamp, EulerSolver, SolverConfig, run
+from .cfd import EulerSolver
 from .cfd_unsteady import InnerControls, section_shapes
-from .steady import build_mesh, wall_forces
+from .steady import build_mesh, iterate_to_convergence, solver_config, wall_forces
 
 log = logging.getLogger(__name__)
 
@@ -26,15 +26,8 @@ def steady_section_flow(case: Case) -> tuple[EulerSolver, dict]:
     geometry, numerics, iterations = case["geometry"], case["numerics"], case["iterations"]
     start = time.perf_counter()
     mesh = build_mesh(geometry)
-    config = SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
-                          entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
-                          mach=case["flow"]["mach"], alpha_deg=0.0, sweeps=numerics["sweeps"],
-                          sweep_blocks=numerics["sweep_blocks"])
-    solver = EulerSolver(mesh, config)
-    freeze = iterations["freeze_limiter_orders"] or None
-    history = run(solver, iterations["max_iterations"],
-                  CflRamp(iterations["cfl_start"], iterations["cfl_end"], iterations["cfl_growth"]),
-                  orders=iterations["orders"], floor=1e-13, freeze_orders=freeze)
+    solver = EulerSolver(mesh, solver_config(numerics, case["flow"]["mach"], 0.0))
+    history = iterate_to_convergence(solver, iterations, floor=1e-13)
     forces = wall_forces(solver)
     summary = dict(nodes=len(mesh.points), iterations=len(history.residuals), residual_drop=history.drop,
                    stopped=history.stopped, CL=forces.CL, CD=forces.CD, CM=forces.CM,

@@ -122,6 +122,21 @@ def pitch_by_transpiration(solver: EulerSolver, angle_deg: float, pivot=(0.25, 0
     solver.set_wall_motion(turned, np.zeros_like(n), points)
 
 
+def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 1.4) -> SolverConfig:
+    """The solver's configuration from a case's [numerics] and its free stream."""
+    return SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
+                        entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
+                        gamma=gamma, mach=mach, alpha_deg=alpha_deg, sweeps=numerics["sweeps"],
+                        sweep_blocks=numerics["sweep_blocks"])
+
+
+def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float = 1e-14, progress=None):
+    """The steady iterations of a case's [iterations] (CFL ramp, orders, limiter freezing)."""
+    ramp = CflRamp(iterations["cfl_start"], iterations["cfl_end"], iterations["cfl_growth"])
+    return run(solver, iterations["max_iterations"], ramp, iterations["orders"], floor=floor, progress=progress,
+               freeze_orders=iterations["freeze_limiter_orders"] or None)
+
+
 def reference_geometry(geometry: dict) -> dict:
     """Reference point (quarter chord of the root), area and chord of the force coefficients."""
     if geometry["kind"] != "half_wing":
@@ -142,11 +157,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
     start = time.perf_counter()
     mesh = build_mesh(geometry)
     log.info("mesh: %r (%.2f s)", mesh, time.perf_counter() - start)
-    config = SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
-                          entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
-                          gamma=flow["gamma"], mach=flow["mach"], alpha_deg=flow["alpha_deg"],
-                          sweeps=numerics["sweeps"], sweep_blocks=numerics["sweep_blocks"])
-    solver = EulerSolver(mesh, config)
+    solver = EulerSolver(mesh, solver_config(numerics, flow["mach"], flow["alpha_deg"], flow["gamma"]))
     forces_history = []
 
     def progress(k, residual, cfl):
@@ -157,9 +168,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
                      forces.CL, forces.CD, forces.CM)
 
     t0 = time.perf_counter()
-    ramp = CflRamp(iterations["cfl_start"], iterations["cfl_end"], iterations["cfl_growth"])
-    history = run(solver, iterations["max_iterations"], ramp, iterations["orders"], progress=progress,
-                  freeze_orders=iterations["freeze_limiter_orders"] or None)
+    history = iterate_to_convergence(solver, iterations, progress=progress)
     solve_time = time.perf_counter() - t0
     forces = wall_forces(solver, **reference)
     log.info("%s after %d iterations (%.1f s): residual drop %.2f orders; %r", history.stopped,
