@@ -36,6 +36,7 @@ bench: $(STAMP)
 	$(BIN)/python bench/cfd_performance.py
 	$(BIN)/python bench/cfd_explicit_vs_implicit.py
 	$(BIN)/python bench/cfd_unsteady_performance.py
+	$(BIN)/python bench/cfd_transpiration_check.py
 	bash bench/leak_check.sh
 
 clean:
