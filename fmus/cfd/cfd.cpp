@@ -8,7 +8,7 @@
 // wall at q(k); doStep(t_k, h) commits that flow. The initial (steady) flow is the flow at t_{-1}, so
 // that fa(0) responds to q(0) as every later fa(k) to q(k): the unit is time invariant, as the ARMA
 // surrogate that is identified from it.
-// Internal state: [levels, Q_k, Q_{k-1}, pending], the conservative flows by value, so FMU state
+// Internal state: [Q_k, Q_{k-1}, pending], the conservative flows by value, so FMU state
 // get/set/serialize copies the flow and its history and a rollback reproduces the outputs bitwise.
 //
 // Units: the solver's flow is non-dimensional (rho_inf = 1, a_inf = 1, mesh lengths); a mesh length
@@ -39,10 +39,9 @@ struct Cfd {
     bool warned_cap = false;
     long flow_size() const { return vars * nodes; }
     // internal layout
-    double* levels(UnitState* s) const { return s->internal; }
-    double* current(UnitState* s) const { return s->internal + 1; }
-    double* previous(UnitState* s) const { return s->internal + 1 + flow_size(); }
-    double* pending(UnitState* s) const { return s->internal + 1 + 2 * flow_size(); }
+    double* current(UnitState* s) const { return s->internal; }
+    double* previous(UnitState* s) const { return s->internal + flow_size(); }
+    double* pending(UnitState* s) const { return s->internal + 2 * flow_size(); }
 };
 
 const char* const kFluxes[] = {"roe", "hllc"};
@@ -154,7 +153,7 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
                         self.vr_cfl, self.vr_tolerance, self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop};
     for (int r : refs)
         if (r < 0) return false;
-    unit_set_internal_size(b, 1 + 3 * self.flow_size());
+    unit_set_internal_size(b, 3 * self.flow_size());
     return true;
 }
 
@@ -170,7 +169,7 @@ void unload(void* self) { delete static_cast<Cfd*>(self); }
 
 int initialize(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
-    *self->levels(s) = 2.0;  // Q_{-1} = Q_{-2} = the initial flow: at rest before t_0, an exact history
+    // Q_{-1} = Q_{-2} = the initial flow: at rest before t_0, an exact history, so every step is BDF2
     std::memcpy(self->current(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->previous(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->pending(s), self->steady.data(), self->flow_size() * sizeof(double));
@@ -195,7 +194,6 @@ void forces(Cfd* self, UnitState* s) {
 int compute_outputs(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
     double* v = s->values;  // finite: the FMI layer refuses non-finite inputs (fmi2SetReal)
-    const int levels = (int)*self->levels(s);
     std::vector<double> normal, velocity;
     cfd::wall_motion(self->wall, v + self->vr_q, v + self->vr_qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,
                      normal, velocity);
@@ -206,7 +204,7 @@ int compute_outputs(void* p, UnitState* s, const Logger* log) {
     const double dt = v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length];
     cfd::StepReport r;
     try {
-        r = cfd::dual_time_step(*self->solver, dt, self->current(s), levels >= 2 ? self->previous(s) : nullptr, controls);
+        r = cfd::dual_time_step(*self->solver, dt, self->current(s), self->previous(s), controls);
     } catch (const std::exception& e) {
         log_error(log, "cfd: t = %g s: %s", s->time, e.what());
         return -1;
@@ -242,7 +240,6 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
     const size_t bytes = self->flow_size() * sizeof(double);
     std::memcpy(self->previous(s), self->current(s), bytes);
     std::memcpy(self->current(s), self->pending(s), bytes);
-    *self->levels(s) = std::min(2.0, *self->levels(s) + 1.0);
     return 0;
 }
 
