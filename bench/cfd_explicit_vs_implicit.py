@@ -14,8 +14,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
 
-from aeroarma.cfd import CflRamp, SolverConfig, EulerSolver, run  # noqa: E402
-from aeroarma.steady import build_mesh, load_steady_case  # noqa: E402
+from aeroarma.cfd.solver import CflRamp, SolverConfig, EulerSolver, run  # noqa: E402
+from aeroarma.cfd.steady import build_mesh, load_steady_case  # noqa: E402
 
 
 def main() -> None:

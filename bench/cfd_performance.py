@@ -24,9 +24,9 @@ SWEEPS = 4  # symmetric Gauss-Seidel sweeps per implicit iteration, the solver d
 WORKER = r"""
 import json, resource, sys, time
 import numpy as np
-from aeroarma import cfd_mesh
-from aeroarma.cfd import EulerSolver, SolverConfig, CflRamp, run
-from aeroarma.wing import Planform, airfoil_thickness
+from aeroarma.cfd import mesh as cfd_mesh
+from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run
+from aeroarma.structure.wing import Planform, airfoil_thickness
 
 def rss_mb():
     with open("/proc/self/statm") as f:

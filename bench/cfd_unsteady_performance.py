@@ -20,12 +20,12 @@ import sys
 WORKER = r"""
 import json, math, sys, time
 import numpy as np
-from aeroarma import cfd_mesh
+from aeroarma.cfd import mesh as cfd_mesh
 from aeroarma.case import load_case
-from aeroarma.cfd import EulerSolver, SolverConfig, CflRamp, run
-from aeroarma.cfd_aero import steady_flow
-from aeroarma.cfd_unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
-from aeroarma.wing import Planform, airfoil_thickness
+from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run
+from aeroarma.aero.cfd import steady_flow
+from aeroarma.cfd.unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
+from aeroarma.structure.wing import Planform, airfoil_thickness
 
 kind = sys.argv[1]
 if kind == "2d":

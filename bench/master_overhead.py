@@ -20,8 +20,11 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 from conftest import random_arx, random_structure  # noqa: E402
 
-from aeroarma import units  # noqa: E402
-from aeroarma.cosim import CoSimUnit, run_coupled  # noqa: E402
+from aeroarma.aero.arma import arma_fmu  # noqa: E402
+from aeroarma.structure.base import modal_coordinates  # noqa: E402
+from aeroarma.fmi.null import null_fmu  # noqa: E402
+from aeroarma.structure.fmu import structure_fmu  # noqa: E402
+from aeroarma.fmi.cosim import CoSimUnit, run_coupled  # noqa: E402
 
 N, STEPS, REPEATS, DT = 3, 100_000, 3, 1e-3
 
@@ -45,8 +48,8 @@ def floor(structure: CoSimUnit, aero: CoSimUnit) -> float:
     return (time.perf_counter() - start) / STEPS
 
 
-def timed_master(structure_fmu, aero_fmu, **parameters) -> float:
-    with CoSimUnit(structure_fmu) as s, CoSimUnit(aero_fmu) as a:
+def timed_master(structure_path, aero_path, **parameters) -> float:
+    with CoSimUnit(structure_path) as s, CoSimUnit(aero_path) as a:
         s.initialize(**parameters)
         a.initialize(rho=0.5)
         start = time.perf_counter()
@@ -58,17 +61,17 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         M, C, K = random_structure(N, seed=1)
-        structure_fmu = units.structure_fmu(M, C, K, DT, "foh", units.modal_coordinates(N), tmp / "s", "bench")
-        arma_fmu = units.arma_fmu(random_arx(N, 3, 3, seed=2), np.zeros(N), 0.9, DT, units.modal_coordinates(N),
+        structure = structure_fmu(M, C, K, DT, "foh", modal_coordinates(N), tmp / "s", "bench")
+        arma = arma_fmu(random_arx(N, 3, 3, seed=2), np.zeros(N), 0.9, DT, modal_coordinates(N),
                                   tmp / "a", "bench")
-        null_s, null_a = units.null_fmu(N, "structure", tmp / "ns"), units.null_fmu(N, "aero", tmp / "na")
+        null_s, null_a = null_fmu(N, "structure", tmp / "ns"), null_fmu(N, "aero", tmp / "na")
         floors, masters, master_nulls = [], [], []
         for _ in range(REPEATS):
             with CoSimUnit(null_s) as s, CoSimUnit(null_a) as a:
                 s.initialize()
                 a.initialize()
                 floors.append(floor(s, a))
-            masters.append(timed_master(structure_fmu, arma_fmu, q0=[0.01, 0.0, 0.0]))
+            masters.append(timed_master(structure, arma, q0=[0.01, 0.0, 0.0]))
             master_nulls.append(timed_master(null_s, null_a))
     f, m, mn = min(floors), min(masters), min(master_nulls)
     print(f"structure.fmu + arma.fmu, N = {N}, {STEPS} steps, best of {REPEATS}")

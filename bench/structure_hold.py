@@ -13,8 +13,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 from conftest import random_structure  # noqa: E402
 
-from aeroarma import units  # noqa: E402
-from aeroarma.cosim import CoSimUnit  # noqa: E402
+from aeroarma.structure.base import modal_coordinates  # noqa: E402
+from aeroarma.structure.fmu import structure_fmu  # noqa: E402
+from aeroarma.fmi.cosim import CoSimUnit  # noqa: E402
 
 STEPS, REPEATS, DT = 100_000, 3, 1e-3
 
@@ -37,7 +38,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for n in (3, 30):
             M, C, K = random_structure(n, seed=1)
-            times = {hold: step_time(units.structure_fmu(M, C, K, DT, hold, units.modal_coordinates(n),
+            times = {hold: step_time(structure_fmu(M, C, K, DT, hold, modal_coordinates(n),
                                                          Path(tmp) / f"{hold}{n}", "bench"))
                      for hold in ("zoh", "foh")}
             print(f"N = {n:2d}: fmi2DoStep zoh {1e6 * times['zoh']:.2f} us, foh {1e6 * times['foh']:.2f} us, "

@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from aeroarma.case import load_case  # noqa: E402
-from aeroarma.flutter import run_flutter  # noqa: E402
+from aeroarma.commands.flutter import run_flutter  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 STEPS = (2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4)

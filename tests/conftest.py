@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from aeroarma import units
-from aeroarma.arx import ArxModel
+from aeroarma.aero.arma import arma_fmu
+from aeroarma.structure.base import modal_coordinates
+from aeroarma.aero.piston import piston_fmu
+from aeroarma.structure.fmu import structure_fmu
+from aeroarma.identification.arx import ArxModel
 
 
 def random_structure(n: int, seed: int = 0, damping: float = 0.02):
@@ -43,15 +46,15 @@ def build(tmp_path):
             return tmp_path / f"fmus{Builder.counter}"
 
         def structure(self, M, C, K, dt=1e-3, hold="zoh"):
-            return units.structure_fmu(M, C, K, dt, hold, units.modal_coordinates(len(M)), self._dir(), "test")
+            return structure_fmu(M, C, K, dt, hold, modal_coordinates(len(M)), self._dir(), "test")
 
         def arma(self, model, f0=None, rho_hat=0.9, dt=1e-3):
             f0 = np.zeros(model.n_out) if f0 is None else f0
-            return units.arma_fmu(model, f0, rho_hat, dt, units.modal_coordinates(model.n_out), self._dir(), "test")
+            return arma_fmu(model, f0, rho_hat, dt, modal_coordinates(model.n_out), self._dir(), "test")
 
         def piston(self, section, mach=2.0, a_inf=340.29, rho=0.9, dt=1e-3, panels=4):
-            from aeroarma.typical_section import COORDINATES
-            return units.piston_fmu(section.surface_points(panels), 2, mach, a_inf, rho, dt, COORDINATES,
+            from aeroarma.structure.typical_section import COORDINATES
+            return piston_fmu(section.surface_points(panels), 2, mach, a_inf, rho, dt, COORDINATES,
                                     self._dir(), "test")
 
     return Builder()

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from aeroarma import arx
-from aeroarma.arx import (ArxModel, OrderCandidate, RankDeficientWarning, fit_arx, nrmse,
+from aeroarma.identification import arx
+from aeroarma.identification.arx import (ArxModel, OrderCandidate, RankDeficientWarning, fit_arx, nrmse,
                           search_orders)
-from aeroarma.signals import training_signals
+from aeroarma.identification.signals import training_signals
 
 
 def random_stable_model(na, nb, n_in, n_out, seed, radius=0.9):

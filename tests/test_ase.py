@@ -8,12 +8,19 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from aeroarma import ase, coupled, units
-from aeroarma.actuators import Actuators
-from aeroarma.ase_run import check_windows, prepare, run_ase
+from aeroarma.ase import design as ase
+
+from aeroarma.aeroelastic import coupled
+
+from aeroarma.ase.controller import controller_fmu
+from aeroarma.aero.piston import piston_fmu
+from aeroarma.structure.fmu import structure_fmu
+from aeroarma.structure.actuators import Actuators
+from aeroarma.ase.procedure import check_windows, prepare
+from aeroarma.commands.ase import run_ase
 from aeroarma.case import CaseError, load_case, validate
-from aeroarma.cosim import CoSimUnit, FmuError, run_coupled
-from aeroarma.typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
+from aeroarma.fmi.cosim import CoSimUnit, FmuError, run_coupled
+from aeroarma.structure.typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
 
 CASE = "models/typical_section_flap"
 SECTION = TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)
@@ -47,7 +54,7 @@ def test_flap_piston_matrices_against_closed_form_and_the_fmu(tmp_path):
     assert D[2, 2] == pytest.approx(-2 * A_INF * (b - xh) ** 3 / 3, rel=1e-14)
     assert np.allclose(D, D.T, rtol=0, atol=1e-12 * np.abs(D).max())
     rho = 0.7
-    fmu = units.piston_fmu(SECTION.surface_points(5, xh), 3, MACH, A_INF, rho, 1e-3, COORDINATES + (FLAP,),
+    fmu = piston_fmu(SECTION.surface_points(5, xh), 3, MACH, A_INF, rho, 1e-3, COORDINATES + (FLAP,),
                            tmp_path, "test")
     rng = np.random.default_rng(4)
     with CoSimUnit(fmu) as unit:
@@ -64,7 +71,7 @@ def actuator_unit(tmp_path, stroke=0.2, rate=50.0, frequency=40.0, zeta=0.6):
     """structure.fmu with the section's pitch and plunge and one flap actuator."""
     actuators = Actuators(2, frequency, zeta, stroke, rate)
     M, C, K = actuators.augment(*SECTION.matrices())
-    fmu = units.structure_fmu(M, C, K, 1e-3, "foh", COORDINATES + (FLAP,), tmp_path, "test", actuators)
+    fmu = structure_fmu(M, C, K, 1e-3, "foh", COORDINATES + (FLAP,), tmp_path, "test", actuators)
     return fmu, actuators
 
 
@@ -132,7 +139,7 @@ def test_a_failing_controller_is_named(flap_model, tmp_path):
     """A command that overflows to inf is refused by the structure, and that (not a later call) is
     the error reported."""
     model = flap_model["model"]
-    huge = units.controller_fmu(np.zeros((1, 1)), np.zeros((1, 6)), np.zeros((1, 1)), np.full((1, 6), 1e308),
+    huge = controller_fmu(np.zeros((1, 1)), np.zeros((1, 6)), np.zeros((1, 1)), np.full((1, 6), 1e308),
                                 model.dt, tmp_path, "test")
     with CoSimUnit(model.fmus["structure"]) as s, CoSimUnit(model.fmus["piston"]) as a, CoSimUnit(huge) as c:
         s.initialize(q0=[1.0, 1.0, 0.0])
@@ -219,7 +226,7 @@ def test_fig7_grows_before_the_switch_on_and_decays_after_inside_the_limits(ase_
 
 def test_a_controller_of_the_wrong_size_is_refused(flap_model, tmp_path):
     model = flap_model["model"]
-    wrong = units.controller_fmu(np.eye(2) * 0.5, np.ones((2, 4)), np.ones((1, 2)), np.zeros((1, 4)), model.dt,
+    wrong = controller_fmu(np.eye(2) * 0.5, np.ones((2, 4)), np.ones((1, 2)), np.zeros((1, 4)), model.dt,
                                  tmp_path, "test")
     with CoSimUnit(model.fmus["structure"]) as s, CoSimUnit(model.fmus["piston"]) as a, CoSimUnit(wrong) as c:
         for unit in (s, a, c):
@@ -231,7 +238,7 @@ def test_a_controller_of_the_wrong_size_is_refused(flap_model, tmp_path):
 def test_a_non_finite_gain_is_refused(tmp_path):
     A, B, C, D = np.eye(1) * 0.5, np.ones((1, 2)), np.array([[np.inf]]), np.zeros((1, 2))
     with pytest.raises(ValueError, match="controller data record 'C' has non-finite values"):
-        units.controller_fmu(A, B, C, D, 1e-3, tmp_path, "test")
+        controller_fmu(A, B, C, D, 1e-3, tmp_path, "test")
     law = ase.ControlLaw(A, B, C, D, np.zeros((1, 1)), 1e-3, 1.0)
     with pytest.raises(ValueError, match="matrix C has non-finite values"):
         ase.check_finite(law)
@@ -286,4 +293,4 @@ def test_structure_refuses_a_bad_actuator_record(tmp_path):
         object.__setattr__(bad, name, np.array(value))
     # the unit itself refuses it (the builder asks the unit for its variables, so at build time)
     with pytest.raises(ValueError, match="actuator 1 has stroke 0 and rate limit 5; both must be positive"):
-        units.structure_fmu(M, C, K, 1e-3, "foh", COORDINATES + (FLAP,), tmp_path, "test", bad)
+        structure_fmu(M, C, K, 1e-3, "foh", COORDINATES + (FLAP,), tmp_path, "test", bad)

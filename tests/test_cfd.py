@@ -9,10 +9,11 @@ import sys
 import numpy as np
 import pytest
 
-from aeroarma import cfd_mesh
+from aeroarma.cfd import mesh as cfd_mesh
 from aeroarma.case import CaseError
-from aeroarma.cfd import CfdError, CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run
-from aeroarma.steady import build_mesh, load_steady_case, run_steady, wall_forces
+from aeroarma.cfd.solver import CfdError, CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run
+from aeroarma.cfd.steady import build_mesh, load_steady_case, wall_forces
+from aeroarma.commands.steady import run_steady
 
 GAMMA = 1.4
 
@@ -159,8 +160,8 @@ def test_3d_wing_converges_and_is_symmetric_at_zero_incidence(tmp_path):
 
 def test_results_do_not_depend_on_the_thread_count(tmp_path):
     script = ("import sys, numpy as np\n"
-              "from aeroarma.steady import load_steady_case, build_mesh\n"
-              "from aeroarma.cfd import EulerSolver, SolverConfig, CflRamp, run\n"
+              "from aeroarma.cfd.steady import load_steady_case, build_mesh\n"
+              "from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run\n"
               "mesh = build_mesh(load_steady_case('models/wedge_m2')['geometry'])\n"
               "s = EulerSolver(mesh, SolverConfig(mach=2.0))\n"
               "run(s, 60, CflRamp(5, 1000, 1.3))\n"
@@ -299,7 +300,7 @@ def test_a_pitch_by_transpiration_matches_a_mesh_at_incidence(case_dir, mach, ge
     lift and +1.5% in quarter-chord moment. NACA 0012's quarter-chord moment change is not asserted:
     +5.4% at M 2 (the blunt nose's entropy layer, docs/decisions.md); at M 0.5 the quarter chord is
     near the aerodynamic centre, so that change is too small to compare relatively."""
-    from aeroarma.steady import pitch_by_transpiration
+    from aeroarma.cfd.steady import pitch_by_transpiration
     mesh = build_mesh(dict(load_steady_case(case_dir)["geometry"], **geometry))
 
     def forces(alpha, pitch=None):

@@ -13,9 +13,9 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from aeroarma.case import load_case
-from aeroarma.cfd_unsteady import ModalWall, TimeMarching, section_shapes
-from aeroarma.cosim import Checkpoint, CoSimUnit, FmuError, run_driven
-from aeroarma.procedure import build_model
+from aeroarma.cfd.unsteady import ModalWall, TimeMarching, section_shapes
+from aeroarma.fmi.cosim import Checkpoint, CoSimUnit, FmuError, run_driven
+from aeroarma.aeroelastic.model import build_model
 
 CASE = "models/typical_section_cfd"
 COARSE = dict(surface_points=121, wall_size=0.02, leading_edge_size=0.004, trailing_edge_size=0.008,
@@ -46,7 +46,7 @@ def test_cfd_fmu_passes_fmpy_validation(model):
 
 def test_forces_equal_the_solver_driven_directly(model):
     """The unit's SI scaling and timing against the Python path: fa(k) is the flow stepped to q(k)."""
-    from aeroarma.cfd_aero import steady_flow
+    from aeroarma.aero.cfd import steady_flow
     case = model.case
     solver, _ = steady_flow(case)
     b, a_inf, rho = case["typical_section"]["semichord"], case["flow"]["speed_of_sound"], 0.7
@@ -97,7 +97,7 @@ def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitw
 KILLED_RUN = """
 import logging, os, signal, sys
 import numpy as np
-from aeroarma.cosim import Checkpoint, CoSimUnit, run_driven
+from aeroarma.fmi.cosim import Checkpoint, CoSimUnit, run_driven
 fmu, signals, checkpoint, out, kill_at = sys.argv[1:6]
 logging.basicConfig(level=logging.INFO)
 data = np.load(signals)
@@ -170,7 +170,7 @@ def test_bad_input_is_refused_with_a_message(model, tmp_path):
 
 
 def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fmu(tmp_path):
-    from aeroarma.flutter import run_flutter
+    from aeroarma.commands.flutter import run_flutter
     case = coarse_case()
     case["sweep"].update(densities=[0.47, 0.48, 0.49, 0.50], duration=0.6, refine=False)  # flutter near 0.48
     result = run_flutter(case, tmp_path)

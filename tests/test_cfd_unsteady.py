@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from aeroarma.cfd import CfdError, CflRamp, EulerSolver, SolverConfig, run
-from aeroarma.cfd_unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
-from aeroarma.linear_theory import section_forces_first_order
-from aeroarma.steady import build_mesh, load_steady_case
+from aeroarma.cfd.solver import CfdError, CflRamp, EulerSolver, SolverConfig, run
+from aeroarma.cfd.unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
+from aeroarma.cfd.linear_theory import section_forces_first_order
+from aeroarma.cfd.steady import build_mesh, load_steady_case
 
 MACH, PIVOT = 2.0, 0.25  # pitch about the quarter chord
 

@@ -9,12 +9,13 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from aeroarma.case import CaseError, load_case
-from aeroarma.cfd import CflRamp, EulerSolver, run
-from aeroarma.cfd_aero import inner_controls, steady_flow, wall_shapes, wing_wall_shapes
-from aeroarma.cfd_unsteady import ModalWall, TimeMarching
-from aeroarma.cosim import CoSimUnit, run_driven
-from aeroarma.procedure import build_model
-from aeroarma.steady import iterate_to_convergence, solver_config
+from aeroarma.cfd.solver import CflRamp, EulerSolver, run
+from aeroarma.aero.cfd import inner_controls, steady_flow
+from aeroarma.structure.transfer import wall_shapes
+from aeroarma.cfd.unsteady import ModalWall, TimeMarching
+from aeroarma.fmi.cosim import CoSimUnit, run_driven
+from aeroarma.aeroelastic.model import build_model
+from aeroarma.cfd.steady import iterate_to_convergence, solver_config
 
 # the paper's cantilever wing with a coarse half-wing mesh (2.6k nodes) and a coarse plate
 CFD_SECTIONS = """
@@ -94,10 +95,10 @@ def test_cfd_fmu_of_a_plate_wing_passes_fmpy_validation(model):
 def test_the_wing_unit_equals_the_solver_driven_directly(model, tmp_path):
     """cfd.fmu with the kept plate modes against the same modes on the solver driven in Python:
     fa(k) is the flow stepped to q(k), scaled by rho a_inf^2 (the mesh is in metres)."""
-    from aeroarma.wing_model import build_wing_modes
+    from aeroarma.structure.plate_wing import build_wing_modes
     case = model.case
     solver, _ = steady_flow(case)
-    wall = ModalWall(solver, *wing_wall_shapes(build_wing_modes(case), solver))
+    wall = ModalWall(solver, *build_wing_modes(case).cfd_wall(solver)[:2])
     flow = TimeMarching(solver)
     inner = inner_controls(case)
     a_inf, rho, dt, steps = case["flow"]["speed_of_sound"], 0.9, model.dt, 6

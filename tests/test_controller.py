@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from aeroarma import units
-from aeroarma.cosim import CoSimUnit, FmuError
+from aeroarma.ase.controller import controller_fmu
+from aeroarma.fmi.cosim import CoSimUnit, FmuError
 
 DT = 1e-3
 
@@ -40,7 +40,7 @@ def recursion(A, B, C, D, y):
 def test_controller_equals_the_recursion_and_switches_on(tmp_path):
     A, B, C, D = law()
     y = np.random.default_rng(1).normal(size=(500, 2))
-    fmu = units.controller_fmu(A, B, C, D, DT, tmp_path, "test")
+    fmu = controller_fmu(A, B, C, D, DT, tmp_path, "test")
     assert validate_fmu(str(fmu)) == []
     with CoSimUnit(fmu) as unit:
         unit.initialize()
@@ -59,7 +59,7 @@ def test_enable_input_gates_the_command(tmp_path):
     A, B, C, D = law(2)
     y = np.ones((100, 2))
     enable = (np.arange(100) % 20) < 10
-    with CoSimUnit(units.controller_fmu(A, B, C, D, DT, tmp_path, "test")) as unit:
+    with CoSimUnit(controller_fmu(A, B, C, D, DT, tmp_path, "test")) as unit:
         unit.initialize()
         u = drive(unit, y, enable)
     expected = recursion(A, B, C, D, y)
@@ -68,7 +68,7 @@ def test_enable_input_gates_the_command(tmp_path):
 
 def test_a_static_gain_has_no_state(tmp_path):
     K = np.array([[0.5, -2.0]])
-    with CoSimUnit(units.controller_fmu(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), K, DT, tmp_path,
+    with CoSimUnit(controller_fmu(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((1, 0)), K, DT, tmp_path,
                                         "test")) as unit:
         unit.initialize()
         u = drive(unit, np.array([[1.0, 2.0], [3.0, -1.0]]))
@@ -77,15 +77,15 @@ def test_a_static_gain_has_no_state(tmp_path):
 
 def test_bad_controllers_are_refused(tmp_path):
     A, B, C, D = law(3)
-    fmu = units.controller_fmu(A, B, C, D, DT, tmp_path / "good", "test")
+    fmu = controller_fmu(A, B, C, D, DT, tmp_path / "good", "test")
     with CoSimUnit(fmu) as unit:
         unit.initialize()
         with pytest.raises(FmuError, match="designed for dt = 0.001"):
             unit.check(unit.dll.fmi2DoStep(unit.component, 0.0, 2 * DT, 1), "fmi2DoStep")
     # matrix sizes that do not match the unit's inputs and outputs
-    from aeroarma.fmu_build import FmuSpec, build_fmu
+    from aeroarma.fmi.build import FmuSpec, build_fmu
     records = dict(nx=3, ny=2, nu=1, dt=DT, A=A.ravel(), B=B.ravel()[:4], C=C.ravel(), D=D.ravel())
     with pytest.raises(ValueError, match="record 'B' has 4 values, expected 6"):
         build_fmu(FmuSpec("controller", records, DT, "bad"), tmp_path / "bad")
     with pytest.raises(ValueError, match="non-finite"):
-        units.controller_fmu(A, B, C * np.inf, D, DT, tmp_path / "inf", "test")
+        controller_fmu(A, B, C * np.inf, D, DT, tmp_path / "inf", "test")

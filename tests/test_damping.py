@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from aeroarma.damping import ModalEstimate, continuous_damping, dominant_modes, matrix_pencil
+from aeroarma.identification.damping import ModalEstimate, continuous_damping, dominant_modes, matrix_pencil
 
 pytestmark = pytest.mark.filterwarnings("error")  # the estimator must run silently
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from fmpy import extract
 
-from aeroarma.cosim import CoSimUnit, FmuError, make_callbacks, run_coupled
+from aeroarma.fmi.cosim import CoSimUnit, FmuError, make_callbacks, run_coupled
 from conftest import random_arx, random_structure
 
 

@@ -7,8 +7,8 @@ import pytest
 from fmpy import extract
 from fmpy.validation import validate_fmu
 
-from aeroarma.cosim import CoSimUnit, run_coupled
-from aeroarma.typical_section import TypicalSection
+from aeroarma.fmi.cosim import CoSimUnit, run_coupled
+from aeroarma.structure.typical_section import TypicalSection
 from conftest import random_arx, random_structure
 
 N, DT = 3, 1e-3

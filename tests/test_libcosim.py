@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from conftest import random_arx, random_structure
 
-from aeroarma.cosim import CoSimUnit, Response, run_coupled
+from aeroarma.fmi.cosim import CoSimUnit, Response, run_coupled
 
 try:
     from libcosimpy.CosimEnums import CosimVariableType

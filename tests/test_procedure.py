@@ -5,13 +5,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroarma import coupled
-from aeroarma.arx import fit_arx, nrmse
+from aeroarma.aeroelastic import coupled
+from aeroarma.identification.arx import fit_arx, nrmse
 from aeroarma.case import load_case
-from aeroarma.cosim import CoSimUnit, run_driven
-from aeroarma.flutter import run_flutter
-from aeroarma.signals import bdf2_velocity, training_signals
-from aeroarma.typical_section import TypicalSection, piston_matrices
+from aeroarma.fmi.cosim import CoSimUnit, run_driven
+from aeroarma.commands.flutter import run_flutter
+from aeroarma.identification.signals import bdf2_velocity, training_signals
+from aeroarma.structure.typical_section import TypicalSection, piston_matrices
 
 CASE = Path(__file__).parents[1] / "models" / "typical_section"
 SECTION = TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)

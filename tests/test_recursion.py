@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from aeroarma import coupled
-from aeroarma.cosim import CoSimUnit, run_coupled
-from aeroarma.typical_section import TypicalSection, piston_matrices
+from aeroarma.aeroelastic import coupled
+from aeroarma.fmi.cosim import CoSimUnit, run_coupled
+from aeroarma.structure.typical_section import TypicalSection, piston_matrices
 from conftest import random_arx, random_structure
 
 

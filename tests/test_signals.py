@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aeroarma.signals import (MULTISTEP_PATTERNS, bdf2_velocity, multistep, per_mode_signals,
+from aeroarma.identification.signals import (MULTISTEP_PATTERNS, bdf2_velocity, multistep, per_mode_signals,
                               training_signals)
 
 

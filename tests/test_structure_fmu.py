@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from aeroarma.cosim import CoSimUnit
+from aeroarma.fmi.cosim import CoSimUnit
 from conftest import random_structure
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroarma.transfer import piston_matrices, transfer_modes
-from aeroarma.wing import Planform, airfoil_thickness, surface_points, wing_mesh
+from aeroarma.structure.transfer import piston_matrices, transfer_modes
+from aeroarma.structure.wing import Planform, airfoil_thickness, surface_points, wing_mesh
 
 PLANFORM = Planform(0.5587, 0.3682, 0.762, 45.0)
 THICKNESS = airfoil_thickness("NACA 65A004")

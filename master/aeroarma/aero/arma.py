@@ -1,0 +1,24 @@
+"""arma.fmu: the identified ARX surrogate as an aerodynamic unit (DESIGN.md, ARMA)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
+from ..identification.arx import ArxModel
+
+__all__ = ["arma_fmu"]
+
+
+def arma_fmu(model: ArxModel, f0, rho_hat: float, dt: float, coordinates, out_dir: Path, model_name: str) -> Path:
+    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    units["rho"] = "kg/m3"
+    text["rho"] = "free-stream density (the forces scale with it)"
+    records = dict(N=model.n_out, na=model.na, nb=model.nb, A=np.asarray(model.A).ravel(),
+                   B=np.asarray(model.B).ravel(), f0=np.asarray(f0, float), rho_hat=rho_hat, dt=dt)
+    spec = FmuSpec("arma", records, dt, f"{model_name} ARMA surrogate",
+                   f"ARX surrogate (na={model.na}, nb={model.nb}) identified at rho = {rho_hat:g} kg/m^3",
+                   units, text, variable_step=False)
+    return build_fmu(spec, out_dir)

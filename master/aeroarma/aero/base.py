@@ -1,0 +1,86 @@
+"""The aerodynamic-unit seam: what an aerodynamic unit tells the procedure, and the registry.
+
+Every aerodynamic unit has the one FMU interface of DESIGN.md (inputs q[i], qdot[i], output fa[i],
+tunable rho) and is what steps 1a and 2 and the time-marched reference drive. A unit registers an
+`AeroUnit` under its name, the case's ``[aerodynamics] unit``: the case sections it owns, its checks,
+how its FMU is built from the case's model, whether its runs checkpoint, and whether its forces have
+a closed-form continuous reference (then the exact flutter density is the run's reference; without
+one, TM through the unit is).
+
+Adding a unit (a doublet lattice, a Navier-Stokes CFD, a wrapped FMU of another tool) is one module
+that defines an AeroUnit and calls `register_aero_unit`, with its C unit in fmus/<name>/ when it has
+one (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from ..errors import CaseError
+from ..schema import Key, validate_section
+
+__all__ = ["AeroUnit", "register_aero_unit", "aero_unit", "aero_units"]
+
+
+@dataclass(frozen=True)
+class AeroUnit:
+    """A registered aerodynamic unit.
+
+    Parameters
+    ----------
+    name : the case's ``[aerodynamics] unit`` and the key of its FMU in a run's fmus.
+    build_fmu : (model, out_dir) -> the path of the unit's FMU for the case's model (an
+        aeroelastic.model.Model: its structure, coordinates, dt and case), written in out_dir/fmus.
+    sections : the case sections the unit owns, name -> keys (schema.Key); they exist only in cases
+        that use the unit.
+    check : (sections, source, structure_kind) -> None, checks across the sections (CaseError).
+    closed_form : whether its forces are those of the structure's closed-form reference
+        (ModalStructure.exact_aero), so that the exact continuous flutter density is the reference.
+    checkpoint_every : (case) -> steps between checkpoints of its long driven runs (0: none).
+    description : one line for --help and the logs.
+    """
+
+    name: str
+    build_fmu: Callable[[Any, Path], Path]
+    sections: dict[str, dict[str, Key]] = field(default_factory=dict)
+    check: Callable[[dict, str, Any], None] | None = None
+    closed_form: bool = False
+    checkpoint_every: Callable[[Any], int] = lambda case: 0
+    description: str = ""
+
+    def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:
+        """Its sections of a parsed case, checked, with defaults filled in."""
+        return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in self.sections.items()}
+
+    def __repr__(self) -> str:
+        return (f"AeroUnit({self.name!r}, sections {list(self.sections)}, closed_form={self.closed_form}"
+                + (f": {self.description}" if self.description else "") + ")")
+
+
+_UNITS: dict[str, AeroUnit] = {}
+
+
+def register_aero_unit(unit: AeroUnit) -> AeroUnit:
+    """Make `unit` available as ``[aerodynamics] unit = unit.name``; returns it."""
+    if not unit.name or not isinstance(unit.name, str):
+        raise ValueError(f"an aerodynamic unit needs a name, got {unit.name!r}")
+    if unit.name in ("structure", "arma", "controller"):
+        raise ValueError(f"{unit.name!r} is the name of another unit of a run: choose another")
+    _UNITS[unit.name] = unit
+    return unit
+
+
+def aero_units() -> dict[str, AeroUnit]:
+    """Every registered aerodynamic unit by name (the built-in ones included)."""
+    from . import builtin  # noqa: F401  (the built-in units register themselves)
+    return dict(_UNITS)
+
+
+def aero_unit(name: str, source: str = "") -> AeroUnit:
+    """The registered unit `name`; a CaseError naming the known ones otherwise."""
+    units = aero_units()
+    if name not in units:
+        raise CaseError(f"{source}: [aerodynamics] unit = {name!r} must be one of {', '.join(map(repr, units))}")
+    return units[name]

@@ -1,0 +1,138 @@
+"""cfd.fmu: the unsteady Euler solver as an aerodynamic unit (fmus/cfd, cfd_core).
+
+Step 1 (the steady Euler flow at the flight condition) and the unit of a case: the mesh of its
+[geometry], the converged flow and frozen limiter as the unit's initial state, and the structure's
+coordinates on the wall (ModalStructure.cfd_wall: a typical section's pitch and plunge on a 2D
+section at chord 1, a plate wing's modes carried to its half wing by the spline of
+structure.transfer).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS
+from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
+from ..schema import Number, in_range, non_negative_int, positive
+from ..cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
+from .base import AeroUnit, register_aero_unit
+
+__all__ = ["steady_flow", "inner_controls", "cfd_fmu", "CFD"]
+
+log = logging.getLogger(__name__)
+
+SECTIONS = {
+    # the CFD mesh: a 2D airfoil or biconvex at chord 1 for the typical section, the plate wing's own
+    # half wing in metres; the numerics and the steady iterations as in a steady case
+    "geometry": CFD_GEOMETRY,
+    "numerics": CFD_NUMERICS,
+    "iterations": dict(CFD_ITERATIONS, orders=(Number, 12.0, positive), cfl_end=(Number, 200.0, positive)),
+    "cfd": {
+        "inner_cfl": (Number, 1000.0, positive),
+        "inner_tolerance": (Number, 1e-2, in_range(1e-12, 0.5)),
+        "inner_max_iterations": (int, 30, in_range(1, 100000)),
+        "renormalize_normals": (bool, False, None),
+        "checkpoint_every": (int, 50, non_negative_int),  # steps between training checkpoints; 0: none
+    },
+}
+
+
+def _imports():
+    # the solver's modules load its native library: only when a CFD case runs
+    from ..cfd.solver import EulerSolver
+    from ..cfd.steady import build_mesh, iterate_to_convergence, solver_config, wall_forces
+    return EulerSolver, build_mesh, iterate_to_convergence, solver_config, wall_forces
+
+
+def steady_flow(case, alpha_deg: float = 0.0):
+    """The converged steady flow of the case's [geometry] at its Mach number (at zero incidence: the
+    flight condition; another for checks)."""
+    EulerSolver, build_mesh, iterate_to_convergence, solver_config, wall_forces = _imports()
+    geometry, numerics, iterations = case["geometry"], case["numerics"], case["iterations"]
+    start = time.perf_counter()
+    mesh = build_mesh(geometry)
+    solver = EulerSolver(mesh, solver_config(numerics, case["flow"]["mach"], alpha_deg))
+    history = iterate_to_convergence(solver, iterations, floor=1e-13)
+    forces = wall_forces(solver)
+    summary = dict(nodes=len(mesh.points), iterations=len(history.residuals), residual_drop=history.drop,
+                   stopped=history.stopped, CL=forces.CL, CD=forces.CD, CM=forces.CM,
+                   seconds=time.perf_counter() - start)
+    log.info("step 1: steady Euler flow on %d nodes: %s after %d iterations (%.1f orders), CD %.5f (%.1f s)",
+             summary["nodes"], history.stopped, summary["iterations"], history.drop, forces.CD, summary["seconds"])
+    if history.stopped != "converged":
+        raise RuntimeError(f"step 1: the steady flow did not converge ({history.stopped}; {history.drop:.1f} of "
+                           f"{iterations['orders']:g} orders in {len(history.residuals)} iterations): raise "
+                           f"[iterations] max_iterations or lower orders")
+    solver.freeze_limiter(True)  # the unit keeps this limiter: the unsteady scheme stays the same
+    return solver, summary
+
+
+def inner_controls(case):
+    """The inner iterations of the case's [cfd]."""
+    from ..cfd.unsteady import InnerControls
+    cfd = case["cfd"]
+    return InnerControls(cfl=cfd["inner_cfl"], tolerance=cfd["inner_tolerance"], max_iterations=cfd["inner_max_iterations"])
+
+
+def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_scale: float, dt: float,
+            inner, coordinates, out_dir: Path, model_name: str, renormalize: bool = False) -> Path:
+    """cfd.fmu of a converged solver (its mesh, numerics, state and frozen limiter are the unit's
+    data), with the wall's modal shapes per boundary entry: phi in metres per unit q and dnormal per
+    unit q, shape (entries, N, dim); length_scale is the metres of one mesh length."""
+    mesh, config = solver.mesh, solver.config
+    n = phi.shape[1]
+    names = sorted(mesh.tags, key=mesh.tags.get)
+    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s")
+    text.update(rho="free-stream density (the forces scale with it)", a_inf="free-stream speed of sound",
+                length_scale="metres of one mesh length", step_size="the physical time step (the only one accepted)",
+                inner_cfl="pseudo-time CFL of the inner iterations",
+                inner_tolerance="an inner iteration stops when the unsteady residual has fallen by this factor",
+                inner_max_iterations="the cap on inner iterations per step",
+                renormalize_normals="1: the turned wall normals keep their length (large deflections)",
+                inner_iterations="inner iterations of the last step",
+                inner_residual_drop="last over first unsteady residual of the last step")
+    records = dict(
+        dim=mesh.dim, nodes=len(mesh.points), elements=len(mesh.elements), faces=len(mesh.faces), tags=len(names),
+        flux=FLUXES[config.flux], gradient=GRADIENTS[config.gradient], order=config.order,
+        sweeps=config.sweeps, sweep_blocks=config.sweep_blocks, points=mesh.points, element_nodes=mesh.elements,
+        face_nodes=mesh.faces, face_tags=mesh.face_tags, kinds=[BOUNDARY_KINDS[mesh.kinds[name]] for name in names],
+        steady_state=solver.state, limiter=solver.limiter,
+        flow=[config.mach, config.alpha_deg, config.gamma, config.entropy_fix, config.venkatakrishnan_k],
+        N=n, boundary_entries=len(solver.boundary.node), phi=phi, dnormal=dnormal,
+        rho=rho, a_inf=speed_of_sound, length_scale=length_scale, step_size=dt, inner_cfl=inner.cfl,
+        inner_tolerance=inner.tolerance, inner_max_iterations=inner.max_iterations, renormalize=int(renormalize))
+    spec = FmuSpec("cfd", records, dt, f"{model_name} Euler CFD",
+                   f"Unsteady Euler (dual time stepping, transpiration wall) on {len(mesh.points)} nodes, "
+                   f"Mach {config.mach:g}", units, text, variable_step=False)
+    return build_fmu(spec, out_dir)
+
+
+def case_cfd_fmu(model, out_dir: Path) -> Path:
+    """Step 1 and cfd.fmu of a case's model in out_dir/fmus (writes out_dir/cfd_steady.json)."""
+    case = model.case
+    solver, summary = steady_flow(case)
+    phi, dnormal, length_scale = model.structure.cfd_wall(solver)
+    flow, cfd = case["flow"], case["cfd"]
+    fmu_dir = Path(out_dir) / "fmus"
+    fmu_dir.mkdir(parents=True, exist_ok=True)
+    (fmu_dir.parent / "cfd_steady.json").write_text(json.dumps(summary, indent=2))
+    return cfd_fmu(solver, np.ascontiguousarray(phi), np.ascontiguousarray(dnormal), rho=flow["training_density"],
+                   speed_of_sound=flow["speed_of_sound"], length_scale=length_scale, dt=model.dt,
+                   inner=inner_controls(case), coordinates=model.coordinates, out_dir=fmu_dir, model_name=case.name,
+                   renormalize=cfd["renormalize_normals"])
+
+
+def check_case(sections: dict, source: str, structure_kind) -> None:
+    """The [geometry] must be a mesh of the case's structure (the structural model decides)."""
+    structure_kind.check_cfd_geometry(sections, source)
+
+
+CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,
+                                  checkpoint_every=lambda case: case["cfd"]["checkpoint_every"],
+                                  description="unsteady Euler CFD with a transpiration wall"))

@@ -1,0 +1,39 @@
+"""piston.fmu: first-order piston theory on the structure's wetted surface (fmus/piston).
+
+Cheap, linear, and exact by construction against the structure's closed-form reference
+(ModalStructure.exact_aero): the reference aerodynamics of the tests and quick looks, and the
+comparison every run computes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
+from .base import AeroUnit, register_aero_unit
+
+__all__ = ["piston_fmu", "PISTON"]
+
+
+def piston_fmu(surface: dict, n: int, mach: float, speed_of_sound: float, rho: float, dt: float,
+               coordinates, out_dir: Path, model_name: str) -> Path:
+    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    units.update(rho="kg/m3", a_inf="m/s")
+    text.update(rho="free-stream density", mach="free-stream Mach number", a_inf="free-stream speed of sound")
+    records = dict(N=n, points=len(surface["area"]), area=surface["area"], normal=surface["normal"],
+                   phi=surface["phi"], dnormal=surface["dnormal"], flow_direction=[1.0, 0.0, 0.0], mach=mach,
+                   a_inf=speed_of_sound, rho=rho)
+    spec = FmuSpec("piston", records, dt, f"{model_name} piston theory",
+                   "First-order piston theory on the wetted surface", units, text)
+    return build_fmu(spec, out_dir)
+
+
+def case_piston_fmu(model, out_dir: Path) -> Path:
+    """piston.fmu of a case's model, at its training density, in out_dir/fmus."""
+    flow = model.case["flow"]
+    return piston_fmu(model.structure.piston_surface(), model.n, flow["mach"], flow["speed_of_sound"],
+                      flow["training_density"], model.dt, model.coordinates, Path(out_dir) / "fmus", model.case.name)
+
+
+PISTON = register_aero_unit(AeroUnit("piston", case_piston_fmu, closed_form=True,
+                                     description="first-order piston theory on the wetted surface"))

@@ -1,0 +1,1 @@
+"""The aeroelastic system: the coupled matrices (G_sa), the paper's procedure, sweeps and flutter searches."""

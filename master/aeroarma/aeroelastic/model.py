@@ -1,0 +1,99 @@
+"""Step 0 of the procedure: a case's model (the structure, its actuators, the step) and its FMUs."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..aero.base import AeroUnit, aero_unit
+from ..case import Case
+from ..structure.actuators import Actuators
+from ..structure.base import ModalStructure, structural_model
+from ..structure.fmu import structure_fmu
+
+__all__ = ["Model", "build_model"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Model:
+    """What every stage needs from the case: the modal structure (structure.base.ModalStructure), its
+    matrices and coordinates, the exact aerodynamic matrices (fa = rho (E q + D qdot); None if the
+    structure has no closed form), the step and the FMUs.
+    With actuators, M, C, K include their rows (M q'' + C q' + K q = P f + Bc delta_cmd)."""
+
+    case: Case
+    structure: ModalStructure
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    coordinates: tuple
+    exact_aero: tuple[np.ndarray, np.ndarray] | None
+    dt: float
+    hold: str
+    actuators: Actuators | None = None
+    fmus: dict[str, Path] = field(default_factory=dict)
+    aero_unit: str = "piston"  # the registered unit of steps 1a and 2 and of the TM reference (aero.base)
+
+    @property
+    def unit(self) -> AeroUnit:
+        """The registered aerodynamic unit of steps 1a and 2 and of the TM reference."""
+        return aero_unit(self.aero_unit)
+
+    @property
+    def n(self) -> int:
+        return len(self.M)
+
+    @property
+    def free(self) -> int:
+        """Coordinates that forces move (the first ``free``; commanded ones follow)."""
+        return self.n if self.actuators is None else self.actuators.free
+
+    @property
+    def force_input(self) -> np.ndarray:
+        return np.eye(self.n) if self.actuators is None else self.actuators.force_input
+
+    @property
+    def command_input(self) -> np.ndarray | None:
+        return None if self.actuators is None else self.actuators.command_input
+
+
+def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None) -> Model:
+    """Step 0 (and step 1 for a unit that needs a steady flow): the structure, structure.fmu,
+    piston.fmu (the comparison every run has) and the case's aerodynamic unit's FMU, in out_dir/fmus.
+
+    Parameters
+    ----------
+    case : a validated case (case.load_case).
+    out_dir : the run's folder.
+    dt, hold : override the case's [time] dt and hold.
+    """
+    structure = structural_model(case["structure"]["model"]).build(case)
+    M, C, K = structure.matrices()
+    flow = case["flow"]
+    exact = structure.exact_aero(flow["mach"], flow["speed_of_sound"])
+    actuators = None
+    if "actuator" in case.sections:
+        a = case["actuator"]
+        actuators = Actuators(len(M), a["frequency_hz"], a["damping_ratio"], a["stroke"], a["rate_limit"])
+        M, C, K = actuators.augment(M, C, K)
+    model = Model(case, structure, M, C, K, structure.coordinates, exact, dt or case["time"]["dt"],
+                  hold or case["time"]["hold"], actuators, aero_unit=case["aerodynamics"]["unit"])
+    if actuators is not None:
+        actuators.check_resolved(model.dt)
+    # the surrogate learns qdot through the BDF2 difference of q: resolve the fastest kept mode
+    free = slice(0, model.free)  # an actuator is resolved by its own check
+    fastest = np.sqrt(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(M[free, free], K[free, free]))))) / (2 * np.pi)
+    if model.dt * fastest > 1 / 20:
+        log.warning("dt = %g s gives only %.1f steps a cycle of the fastest kept mode (%.4g Hz): the ARMA "
+                    "surrogate and the hold need about 20 or more; lower [time] dt", model.dt,
+                    1 / (model.dt * fastest), fastest)
+    model.fmus["structure"] = structure_fmu(M, C, K, model.dt, model.hold, model.coordinates, out_dir / "fmus",
+                                            case.name, actuators)
+    for name in dict.fromkeys(("piston", model.aero_unit)):
+        model.fmus[name] = aero_unit(name).build_fmu(model, out_dir)
+    return model

@@ -1,0 +1,259 @@
+"""Step 5 and the TM reference: impulse responses over densities, one point at a time.
+
+A sweep point is a pure function of plain data: (the FMU files, the sweep configuration, one
+density) -> (damping, frequency, response). `sweep_point` opens its own instances, so points are
+independent and may run anywhere the package is installed; an executor maps it over the
+densities. `SerialExecutor` (this process, in order) is the default; a distributed executor is a
+drop-in with the same `map` (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Iterator
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .. import defaults
+from ..fmi.cosim import CoSimUnit, Response, run_coupled
+from ..identification.damping import ModalEstimate, dominant_modes, matrix_pencil
+from ..progress import progress_bar
+from .coupled import FlutterPoint
+
+__all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "SerialExecutor",
+           "ImpulseSweep", "free_response", "damping_crossing"]
+
+
+@dataclass(frozen=True)
+class SweepUnits:
+    """The FMU files of a sweep: structure.fmu, an aerodynamic unit, and optionally a controller
+    closing the loop (from y = [q; qdot] or q to the structure's delta_cmd)."""
+
+    structure: Path
+    aero: Path
+    controller: Path | None = None
+
+
+@dataclass(frozen=True)
+class ActuatorLimits:
+    """Where the commanded coordinates saturate: their indices, strokes [rad] and rate limits [rad/s]."""
+
+    commanded: tuple[int, ...]
+    stroke: tuple[float, ...]
+    rate_limit: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """What every point of a sweep shares.
+
+    Parameters
+    ----------
+    label : names the units' instances and the progress bar ("arma", "tm", ...).
+    dt, n_steps : the step [s] and the length of each response.
+    impulse : generalized forces on every coordinate, applied over the first step (zero on commanded ones).
+    free : the first `free` coordinates are the force-driven ones whose damping is fitted.
+    mode_count : modes kept from each response (one per free coordinate in the open loop).
+    steady_force : f0 / rho_hat, the steady force per unit density; the structure then gets the
+        constant trim -rho f0 / rho_hat, so that it oscillates about the undeformed equilibrium (a
+        steady load would add a static deflection, a pole at z = 1 that is no mode). None: no trim.
+    measurements : what a controller measures ("q_qdot" or "q").
+    limits : the actuators' limits; a response is fitted only before the first is reached.
+    enable, switch_on_time : a controller's enable input and switch-on time [s].
+    """
+
+    label: str
+    dt: float
+    n_steps: int
+    impulse: tuple[float, ...]
+    free: int
+    mode_count: int
+    steady_force: tuple[float, ...] | None = None
+    measurements: str = "q_qdot"
+    limits: ActuatorLimits | None = None
+    enable: bool = True
+    switch_on_time: float = 0.0
+
+    def forcing(self, rho: float) -> np.ndarray:
+        """The external generalized force of each step at density rho: the impulse, and the trim."""
+        impulse = np.asarray(self.impulse, float)[None, :] / self.dt  # an impulse over one step
+        if self.steady_force is None:
+            return impulse
+        forcing = np.repeat(-rho * np.asarray(self.steady_force, float)[None, :], self.n_steps, axis=0)
+        forcing[: len(impulse)] += impulse
+        return forcing
+
+
+@dataclass
+class SweepPoint:
+    """The result of one point: the modes fitted (None unless asked), the response, the steps
+    on which an actuator limit acted (stroke, rate), and the co-simulation steps run."""
+
+    density: float
+    modes: ModalEstimate | None
+    response: Response
+    limit_steps: tuple[int, int] | None
+    steps: int
+
+    def __repr__(self) -> str:
+        damping = None if self.modes is None else np.round(self.modes.damping_ratio, 5).tolist()
+        return f"SweepPoint(rho={self.density:.6g}, damping={damping}, {self.steps} steps)"
+
+
+def linear_part(response: Response, limits: ActuatorLimits | None) -> int:
+    """Steps before the first actuator limit is reached (all of them without actuators): past
+    flutter a closed-loop response grows until the flap saturates; only what comes before is the
+    linear system whose damping is wanted."""
+    if limits is None:
+        return len(response.t)
+    flap = np.asarray(limits.commanded)
+    stroke, rate = np.asarray(limits.stroke), np.asarray(limits.rate_limit)
+    hit = (np.abs(response.q[:, flap]) >= stroke * (1 - 1e-12)) | (np.abs(response.qdot[:, flap]) >=
+                                                                     rate * (1 - 1e-12))
+    if response.u is not None:
+        hit |= np.abs(response.u) > stroke
+    first = np.nonzero(hit.any(axis=1))[0]
+    return int(first[0]) if first.size else len(response.t)
+
+
+def fit_modes(response: Response, config: SweepConfig) -> ModalEstimate:
+    """The config.mode_count dominant modes of a free response, by frequency."""
+    q = free_response(response.q[: linear_part(response, config.limits), : config.free])
+    # decimation keeps the poles (z -> z^m) while the Nyquist frequency stays far above the modes
+    m = max(1, -(-len(q) // defaults.PENCIL_SAMPLES))
+    q = q[::m]
+    return dominant_modes(matrix_pencil(q / np.abs(q).max(axis=0), m * config.dt), config.mode_count)
+
+
+def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = True) -> SweepPoint:
+    """The impulse response of the coupled units at density rho and (fit) its modes.
+
+    Each call instantiates the units afresh from their files, so a point depends on nothing but its
+    arguments.
+    """
+    label = config.label
+    with CoSimUnit(units.structure, f"structure-{label}") as structure, CoSimUnit(units.aero, label) as aero:
+        controller = None if units.controller is None else CoSimUnit(units.controller, f"controller-{label}")
+        try:
+            structure.initialize()
+            aero.initialize(rho=rho)
+            if controller is not None:
+                controller.initialize(switch_on_time=config.switch_on_time)
+                controller.set(enable=int(config.enable))
+            response = run_coupled(structure, aero, config.n_steps, config.dt, config.forcing(rho),
+                                   controller=controller, measurements=config.measurements,
+                                   progress=progress_bar(f"{label} rho {rho:.4g}", aero))
+            limit_steps = None
+            if config.limits is not None:
+                limit_steps = (structure.get_integer("stroke_limit_steps"), structure.get_integer("rate_limit_steps"))
+        finally:
+            if controller is not None:
+                controller.free()
+    return SweepPoint(float(rho), fit_modes(response, config) if fit else None, response, limit_steps, config.n_steps)
+
+
+class SerialExecutor:
+    """Runs the points in this process, one after another, in order (the default executor)."""
+
+    def map(self, function: Callable, items: Iterable) -> Iterator:
+        """function(item) for each item, yielded in the order of the items as each finishes."""
+        for item in items:
+            yield function(item)
+
+    def __repr__(self) -> str:
+        return "SerialExecutor()"
+
+
+@dataclass
+class ImpulseSweep:
+    """A sweep's units and configuration, with the points it has run: what the flutter and ase
+    procedures keep while they sweep densities and search for zero damping."""
+
+    units: SweepUnits
+    config: SweepConfig
+    executor: SerialExecutor = field(default_factory=SerialExecutor)
+    points: dict[float, SweepPoint] = field(default_factory=dict)
+    steps_run: int = 0  # co-simulation steps over all points run (the cost of a CFD sweep)
+
+    @property
+    def label(self) -> str:
+        return self.config.label
+
+    @property
+    def responses(self) -> dict[float, Response]:
+        return {rho: point.response for rho, point in self.points.items()}
+
+    def run(self, densities, fit: bool = True) -> Iterator[SweepPoint]:
+        """The points at the densities, through the executor, yielded (and kept) as they arrive."""
+        for point in self.executor.map(lambda rho: sweep_point(self.units, self.config, rho, fit), densities):
+            self.points[point.density] = point
+            self.steps_run += point.steps
+            yield point
+
+    def point(self, rho: float, fit: bool = True) -> SweepPoint:
+        return next(self.run([rho], fit))
+
+    def modes(self, rho: float) -> ModalEstimate:
+        return self.point(rho).modes
+
+    def least_damping(self, rho: float) -> float:
+        return float(self.modes(rho).damping_ratio.min())
+
+    def limited(self) -> list[float]:
+        """The densities whose response hit an actuator limit (and so is not the linear one after it)."""
+        return [rho for rho, point in self.points.items() if point.limit_steps and any(point.limit_steps)]
+
+
+def free_response(q: np.ndarray) -> np.ndarray:
+    """The free part of an impulse response, cut where a growing mode has swamped the others.
+
+    Past flutter the unstable mode grows by orders of magnitude over the run and the decaying modes
+    fall below the singular-value threshold of the pencil; the fit stops once the envelope has grown
+    GROWTH_WINDOW times past its value over the first tenth of the run.
+    """
+    q = q[defaults.FREE_RESPONSE_START:]
+    envelope = np.abs(q).max(axis=1)
+    start = envelope[: max(len(q) // 10, 1)].max()
+    beyond = np.nonzero(envelope > defaults.GROWTH_WINDOW * start)[0]
+    return q[: max(beyond[0], len(q) // 5)] if beyond.size else q
+
+
+def damping_crossing(sweep: ImpulseSweep, densities, damping, refine: bool) -> FlutterPoint:
+    """Density of zero damping: linear interpolation in the sweep, then (refine) Brent on responses."""
+    least = np.min(damping, axis=1)
+    unstable = np.nonzero(least < 0)[0]
+    if unstable.size == 0 or unstable[0] == 0:
+        raise RuntimeError(f"{sweep.label}: damping does not cross zero inside the densities "
+                           f"{densities[0]:g}..{densities[-1]:g} (least damping {least.round(4).tolist()})")
+    i = unstable[0]
+    lo, hi = densities[i - 1], densities[i]
+    if refine:
+        rho = brentq(sweep.least_damping, lo, hi, xtol=1e-6 * hi)
+    else:
+        rho = lo + (hi - lo) * least[i - 1] / (least[i - 1] - least[i])
+    modes = sweep.modes(rho)
+    return FlutterPoint(float(rho), float(modes.frequency_hz[np.argmin(modes.damping_ratio)]),
+                        f"{sweep.label}: zero damping of the impulse responses")
+
+
+def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None = None,
+                measurements: str = "q_qdot", mode_count: int | None = None, impulse=None,
+                duration: float | None = None, steady_force=None, enable: bool = True,
+                switch_on_time: float = 0.0) -> ImpulseSweep:
+    """The sweep of a case's model (aeroelastic.model.Model) with an aerodynamic FMU (and a
+    controller): the [sweep] impulse and duration unless given, one mode per free coordinate unless
+    told (a closed loop has more, and its critical mode need not be among the largest `free`)."""
+    sweep = model.case["sweep"]
+    forces = np.zeros(model.n)  # on the free coordinates (a commanded flap takes no force)
+    forces[: model.free] = sweep["impulse"] if impulse is None else impulse
+    limits = None
+    if model.actuators is not None:
+        a = model.actuators
+        limits = ActuatorLimits(tuple(int(i) for i in a.commanded), tuple(float(s) for s in a.stroke),
+                                tuple(float(r) for r in a.rate_limit))
+    steady = None if steady_force is None or not np.any(steady_force) else tuple(np.asarray(steady_force, float))
+    config = SweepConfig(label, model.dt, int(round((duration or sweep["duration"]) / model.dt)), tuple(forces),
+                         model.free, mode_count or model.free, steady, measurements, limits, enable, switch_on_time)
+    return ImpulseSweep(SweepUnits(model.fmus["structure"], aero_fmu, controller_fmu), config)

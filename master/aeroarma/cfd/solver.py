@@ -1,0 +1,362 @@
+"""The Euler solver of cfd_core through its C interface (ctypes), and what the master computes from
+its state: primitive variables, the pressure coefficient, forces and moments. Physical time steps
+and the modal wall are in cfd_unsteady.py.
+
+Non-dimensional variables: free-stream density 1, pressure 1/gamma (speed of sound 1), speed Mach;
+lengths those of the mesh. So Cp = (p - 1/gamma) / (M^2 / 2).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS
+from ..errors import CfdError
+from ..fmi.native import library, pointer as _pointer
+
+@dataclass
+class Mesh:
+    """A simplex mesh with tagged boundary faces.
+
+    points (n, dim); elements (ne, dim + 1); faces (nf, dim) node indices with face_tags (nf,);
+    tags: boundary name -> tag; kinds: boundary name -> "wall" | "farfield" | "symmetry".
+    """
+
+    points: np.ndarray
+    elements: np.ndarray
+    faces: np.ndarray
+    face_tags: np.ndarray
+    tags: dict[str, int]
+    kinds: dict[str, str]
+
+    @property
+    def dim(self) -> int:
+        return self.points.shape[1]
+
+    def renumbered(self, order: np.ndarray) -> "Mesh":
+        """The mesh with node k of the new numbering being node order[k] of this one."""
+        inverse = np.empty_like(order)
+        inverse[order] = np.arange(len(order))
+        return Mesh(self.points[order], inverse[self.elements], inverse[self.faces], self.face_tags, self.tags,
+                    self.kinds)
+
+    def __repr__(self) -> str:
+        return (f"Mesh({self.dim}D, {len(self.points)} nodes, {len(self.elements)} elements, "
+                f"boundaries {self.kinds})")
+
+
+@dataclass
+class SolverConfig:
+    flux: str = "roe"
+    gradient: str = "least_squares"
+    order: int = 2
+    entropy_fix: float = 0.05
+    venkatakrishnan_k: float = 20.0
+    gamma: float = 1.4
+    mach: float = 0.5
+    alpha_deg: float = 0.0
+    sweeps: int = 4
+    sweep_blocks: int = 8
+
+    def __post_init__(self):
+        if self.flux not in FLUXES:
+            raise ValueError(f"flux = {self.flux!r} must be one of {tuple(FLUXES)}")
+        if self.gradient not in GRADIENTS:
+            raise ValueError(f"gradient = {self.gradient!r} must be one of {tuple(GRADIENTS)}")
+        if not (np.isfinite(self.mach) and self.mach > 0):
+            raise ValueError(f"mach = {self.mach} must be > 0 (a non-physical free stream)")
+        if self.order not in (1, 2):
+            raise ValueError(f"order = {self.order} must be 1 or 2")
+        if not (isinstance(self.sweeps, int) and self.sweeps >= 1):
+            raise ValueError(f"sweeps = {self.sweeps} must be an integer >= 1")
+        if not (isinstance(self.sweep_blocks, int) and self.sweep_blocks >= 1):
+            raise ValueError(f"sweep_blocks = {self.sweep_blocks} must be an integer >= 1")
+        if not (np.isfinite(self.gamma) and self.gamma > 1):
+            raise ValueError(f"gamma = {self.gamma} must be > 1")
+
+
+def _library():
+    lib = library("cfd_core")
+    c_double_p, c_long_p, c_int_p = (ctypes.POINTER(t) for t in (ctypes.c_double, ctypes.c_long, ctypes.c_int))
+    lib.cfd_create.argtypes = [ctypes.c_int, ctypes.c_long, c_double_p, ctypes.c_long, c_long_p, ctypes.c_long,
+                               c_long_p, c_int_p, ctypes.c_int, c_int_p, ctypes.c_char_p, ctypes.c_char_p,
+                               ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                               ctypes.c_double, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
+                               ctypes.c_char_p,
+                               ctypes.c_size_t]
+    lib.cfd_iterate.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, ctypes.c_char_p,
+                                ctypes.c_size_t]
+    lib.cfd_explicit_step.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, ctypes.c_char_p,
+                                      ctypes.c_size_t]
+    lib.cfd_evaluate_residual.argtypes = [ctypes.c_void_p, c_double_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cfd_get_state.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_set_state.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_residual_norms.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_boundary_count.argtypes = [ctypes.c_void_p]
+    lib.cfd_boundary_count.restype = ctypes.c_long
+    lib.cfd_geometry.argtypes = [ctypes.c_void_p, c_double_p, c_long_p, c_int_p, c_double_p]
+    lib.cfd_free.argtypes = [ctypes.c_void_p]
+    lib.cfd_freeze_limiter.argtypes = [ctypes.c_void_p, ctypes.c_int]
+    lib.cfd_set_wall_motion.argtypes = [ctypes.c_void_p, c_double_p, c_double_p]
+    lib.cfd_memory_bytes.argtypes = [ctypes.c_void_p]
+    lib.cfd_memory_bytes.restype = ctypes.c_long
+    lib.cfd_get_limiter.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_set_limiter.argtypes = [ctypes.c_void_p, c_double_p]
+    lib.cfd_dual_time_step.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_double_p, ctypes.c_double,
+                                       ctypes.c_double, ctypes.c_double, ctypes.c_int, c_int_p, c_double_p, c_int_p,
+                                       c_int_p, c_long_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cfd_modal_wall_create.argtypes = [ctypes.c_void_p, ctypes.c_int, c_int_p, ctypes.c_int, c_double_p,
+                                          c_double_p, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p,
+                                          ctypes.c_size_t]
+    lib.cfd_modal_wall_free.argtypes = [ctypes.c_void_p]
+    lib.cfd_apply_modal_motion.argtypes = [ctypes.c_void_p, ctypes.c_void_p, c_double_p, c_double_p,
+                                           ctypes.c_double, ctypes.c_int]
+    lib.cfd_generalized_forces.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, c_double_p]
+    return lib
+
+
+@dataclass
+class Boundary:
+    """The dual mesh's boundary: per (node, tag) entry the outward area-weighted normal."""
+
+    node: np.ndarray
+    tag: np.ndarray
+    normal: np.ndarray  # (nb, dim)
+
+
+class EulerSolver:
+    """The Euler solver on one mesh and free stream: steady iterations, and physical steps by dual time stepping.
+
+    >>> solver = EulerSolver(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
+    >>> history = run(solver, 200, CflRamp())
+    """
+
+    def __init__(self, mesh: Mesh, config: SolverConfig):
+        self.mesh, self.config = mesh, config
+        self._lib = _library()
+        self._error = ctypes.create_string_buffer(1024)
+        names = sorted(mesh.tags, key=mesh.tags.get)
+        if [mesh.tags[n] for n in names] != list(range(len(names))):
+            raise ValueError(f"boundary tags must be 0..{len(names) - 1}, got {mesh.tags}")
+        kinds = np.array([BOUNDARY_KINDS[mesh.kinds[n]] for n in names], dtype=np.intc)
+        self._arrays = [np.ascontiguousarray(mesh.points, float), np.ascontiguousarray(mesh.elements, np.int_),
+                        np.ascontiguousarray(mesh.faces, np.int_), np.ascontiguousarray(mesh.face_tags, np.intc),
+                        kinds]
+        x, elements, faces, tags, kinds = self._arrays
+        handle = ctypes.c_void_p()
+        status = self._lib.cfd_create(mesh.dim, len(x), _pointer(x, ctypes.c_double), len(elements),
+                                      _pointer(elements, ctypes.c_long), len(faces), _pointer(faces, ctypes.c_long),
+                                      _pointer(tags, ctypes.c_int), len(kinds), _pointer(kinds, ctypes.c_int),
+                                      config.flux.encode(), config.gradient.encode(), config.order, config.entropy_fix,
+                                      config.venkatakrishnan_k, config.gamma, config.mach, config.alpha_deg,
+                                      config.sweeps, config.sweep_blocks, ctypes.byref(handle), self._error, len(self._error))
+        if status != 0:
+            raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        self._handle = handle
+        self.n_vars = mesh.dim + 2
+        self.volume = np.empty(len(x))
+        count = self._lib.cfd_boundary_count(handle)
+        node, tag, normal = np.empty(count, np.int_), np.empty(count, np.intc), np.empty((count, 3))
+        self._lib.cfd_geometry(handle, _pointer(self.volume, ctypes.c_double), _pointer(node, ctypes.c_long),
+                               _pointer(tag, ctypes.c_int), _pointer(normal, ctypes.c_double))
+        self.boundary = Boundary(node, tag, normal[:, : mesh.dim])
+        self.wall_normals = self.boundary.normal  # what the wall flux and forces use (transpiration turns them)
+        self.wall_points = mesh.points[node]     # where the forces act (transpiration moves them)
+
+    def __del__(self):
+        handle = getattr(self, "_handle", None)
+        if handle:
+            self._lib.cfd_free(handle)
+            self._handle = None
+
+    def iterate(self, cfl: float) -> tuple[float, int, int]:
+        """One implicit iteration: (density residual before it, status, bad node)."""
+        residual, status, bad = ctypes.c_double(), ctypes.c_int(), ctypes.c_long()
+        if self._lib.cfd_iterate(self._handle, cfl, ctypes.byref(residual), ctypes.byref(status), ctypes.byref(bad),
+                                 self._error, len(self._error)) != 0:
+            raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        return residual.value, status.value, bad.value
+
+    def explicit_step(self, cfl: float) -> tuple[float, int, int]:
+        """One forward-Euler step with local time steps (the explicit reference of the benchmark)."""
+        residual, status, bad = ctypes.c_double(), ctypes.c_int(), ctypes.c_long()
+        if self._lib.cfd_explicit_step(self._handle, cfl, ctypes.byref(residual), ctypes.byref(status),
+                                       ctypes.byref(bad), self._error, len(self._error)) != 0:
+            raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        return residual.value, status.value, bad.value
+
+    @property
+    def state(self) -> np.ndarray:
+        q = np.empty((len(self.mesh.points), self.n_vars))
+        self._lib.cfd_get_state(self._handle, _pointer(q, ctypes.c_double))
+        return q
+
+    @state.setter
+    def state(self, q) -> None:
+        q = np.ascontiguousarray(q, float)
+        if q.shape != (len(self.mesh.points), self.n_vars):
+            raise ValueError(f"state must have shape {(len(self.mesh.points), self.n_vars)}, got {q.shape}")
+        self._lib.cfd_set_state(self._handle, _pointer(q, ctypes.c_double))
+
+    def residual(self) -> np.ndarray:
+        """R of the current state, (n, dim + 2): the net flux out of each dual cell."""
+        r = np.empty((len(self.mesh.points), self.n_vars))
+        if self._lib.cfd_evaluate_residual(self._handle, _pointer(r, ctypes.c_double), self._error,
+                                           len(self._error)) != 0:
+            raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        return r
+
+    def set_wall_motion(self, normal, velocity, points=None) -> None:
+        """The transpiration wall: per boundary entry (self.boundary's order) the turned,
+        area-weighted normal and the wall velocity, shape (entries, dim); non-wall rows are ignored.
+        The wall forces use the turned normals (wall_normals) and, if given, the moved points
+        (wall_points: only where the forces act; the flow still sees the wall where the mesh has it)."""
+        normal, velocity = (np.ascontiguousarray(a, float) for a in (normal, velocity))
+        shape = self.boundary.normal.shape
+        if normal.shape != shape or velocity.shape != shape:
+            raise ValueError(f"wall normal and velocity must have shape {shape}, got {normal.shape}, {velocity.shape}")
+        if not (np.all(np.isfinite(normal)) and np.all(np.isfinite(velocity))):
+            raise ValueError("wall normal or velocity has non-finite values")
+        self._lib.cfd_set_wall_motion(self._handle, _pointer(normal, ctypes.c_double), _pointer(velocity, ctypes.c_double))
+        self.wall_normals, self._wall_velocity = normal, velocity
+        if points is not None:
+            self.wall_points = np.asarray(points, float)
+
+    @property
+    def memory_bytes(self) -> int:
+        """The solver's own arrays (the mesh's dual included), by their sizes."""
+        return int(self._lib.cfd_memory_bytes(self._handle))
+
+    def freeze_limiter(self, frozen: bool = True) -> None:
+        """Keep the limiter's values (see run's freeze_orders)."""
+        self._lib.cfd_freeze_limiter(self._handle, int(frozen))
+
+    @property
+    def limiter(self) -> np.ndarray:
+        """The limiter's values per node and primitive variable, (n, dim + 2)."""
+        phi = np.empty((len(self.mesh.points), self.n_vars))
+        self._lib.cfd_get_limiter(self._handle, _pointer(phi, ctypes.c_double))
+        return phi
+
+    @limiter.setter
+    def limiter(self, phi) -> None:
+        """Set the limiter's values (they stay frozen)."""
+        phi = np.ascontiguousarray(phi, float)
+        if phi.shape != (len(self.mesh.points), self.n_vars) or not np.all((phi >= 0) & (phi <= 1)):
+            raise ValueError(f"limiter must have shape {(len(self.mesh.points), self.n_vars)} and values in [0, 1]")
+        self._lib.cfd_set_limiter(self._handle, _pointer(phi, ctypes.c_double))
+
+    def residual_norms(self) -> np.ndarray:
+        out = np.empty(self.n_vars)
+        self._lib.cfd_residual_norms(self._handle, _pointer(out, ctypes.c_double))
+        return out
+
+    def wall_entries(self) -> np.ndarray:
+        """Mask of the boundary entries that lie on a wall."""
+        walls = [self.mesh.tags[name] for name, kind in self.mesh.kinds.items() if kind == "wall"]
+        return np.isin(self.boundary.tag, walls)
+
+    def primitive(self) -> np.ndarray:
+        """[rho, u.., p] per node."""
+        return primitive(self.state, self.config.gamma)
+
+
+def primitive(q: np.ndarray, gamma: float = 1.4) -> np.ndarray:
+    w = np.empty_like(q)
+    w[:, 0] = q[:, 0]
+    w[:, 1:-1] = q[:, 1:-1] / q[:, :1]
+    w[:, -1] = (gamma - 1) * (q[:, -1] - 0.5 * np.sum(q[:, 1:-1] * w[:, 1:-1], axis=1))
+    return w
+
+
+def pressure_coefficient(p: np.ndarray, config: SolverConfig) -> np.ndarray:
+    return (p - 1.0 / config.gamma) / (0.5 * config.mach**2)
+
+
+def sonic_pressure_coefficient(config: SolverConfig) -> float:
+    """Cp where the isentropic flow from the free stream reaches Mach 1."""
+    g, M = config.gamma, config.mach
+    return 2 / (g * M**2) * (((2 + (g - 1) * M**2) / (g + 1)) ** (g / (g - 1)) - 1)
+
+
+@dataclass
+class CflRamp:
+    """CFL growing geometrically from `start` by `growth` per iteration to `end`."""
+
+    start: float = 5.0
+    end: float = 500.0
+    growth: float = 1.2
+
+    def __post_init__(self):
+        if not (self.start > 0 and self.end > 0 and self.growth >= 1.0):
+            raise ValueError(f"CflRamp(start={self.start}, end={self.end}, growth={self.growth}): start and end "
+                             "must be > 0 and growth >= 1 (an end below the start holds the end from the first "
+                             "iteration)")
+
+    def __call__(self, iteration: int) -> float:
+        # compared in logarithms: growth**iteration overflows a float after a few thousand iterations
+        if self.growth > 1.0 and iteration * math.log(self.growth) >= math.log(self.end / self.start):
+            return self.end
+        return min(self.end, self.start * self.growth**iteration)
+
+
+@dataclass
+class Convergence:
+    """What a steady run did: the residual history and why it stopped."""
+
+    residuals: list[float] = field(default_factory=list)
+    stopped: str = ""
+    bad_node: int | None = None
+    frozen_at: int | None = None  # the iteration from which the limiter was frozen
+    frozen_by: str | None = None  # "orders" (freeze_orders reached) or "stall" (no progress)
+
+    @property
+    def drop(self) -> float:
+        """Orders of magnitude the density residual fell (from its largest early value)."""
+        r = np.asarray(self.residuals)
+        return float(np.log10(r[: max(1, min(5, len(r)))].max() / r[-1])) if len(r) and r[-1] > 0 else np.inf
+
+
+def run(solver: EulerSolver, iterations: int, cfl: CflRamp, orders: float = 8.0, floor: float = 1e-14,
+        progress=None, freeze_orders: float | None = 3.0, explicit: bool = False,
+        stall_iterations: int | None = 1000) -> Convergence:
+    """Iterate until the density residual has fallen `orders` orders (or below `floor`, round-off), or
+    for `iterations`. A non-physical update stops the run with the node (the last good state kept).
+
+    explicit: forward-Euler steps instead (for comparison; stable up to CFL 1 at first order).
+    Once the residual has fallen freeze_orders orders the limiter is frozen (None: never), so that
+    a limiter switching between iterations cannot hold the residual in a limit cycle; the solution
+    then converges to the fixed point of the scheme with those limiter values. A limit cycle can set
+    in before that: if the residual has not fallen 10% below its lowest value for stall_iterations
+    iterations (None: never), counted from the sixth iteration (the start-up transient is skipped, as
+    in Convergence.drop), the limiter is frozen there too. freeze_orders=None disables both."""
+    history = Convergence()
+    frozen = False
+    lowest, lowest_at = math.inf, 5
+    for k in range(iterations):
+        stalled = stall_iterations is not None and k - lowest_at >= stall_iterations
+        if freeze_orders is not None and not frozen and k > 5 and (history.drop >= freeze_orders or stalled):
+            solver.freeze_limiter(True)
+            frozen = True
+            history.frozen_at, history.frozen_by = k, "orders" if history.drop >= freeze_orders else "stall"
+        residual, status, bad = (solver.explicit_step if explicit else solver.iterate)(cfl(k))
+        history.residuals.append(residual)
+        if k >= 5 and residual < 0.9 * lowest:
+            lowest, lowest_at = residual, k
+        if progress is not None:
+            progress(k, residual, cfl(k))
+        if status:
+            history.stopped, history.bad_node = f"non-physical state at node {bad} in iteration {k}", bad
+            return history
+        if not np.isfinite(residual):
+            history.stopped = f"non-finite residual in iteration {k}"
+            return history
+        if residual < floor or (k > 5 and history.drop >= orders):
+            history.stopped = "converged"
+            return history
+    history.stopped = "iteration limit"
+    return history

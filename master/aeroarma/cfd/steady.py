@@ -1,0 +1,174 @@
+"""Steady Euler solutions: steady cases, meshes of a [geometry], forces, the steady iterations, surface Cp.
+
+A steady case (models/<case>/case.toml with a [geometry] section, keys in docs/cases.md) names the
+geometry, its mesh sizes, the free stream, the numerics and the iteration controls. Results
+(docs/results.md): steady.json, surface_cp.csv, convergence.csv, volume.vtu, surface.vtu,
+convergence.png, cp.png.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import mesh as cfd_mesh
+from ..case import Case, read_toml
+from ..errors import CaseError
+from ..schema import REQUIRED, Number, in_range, positive, refuse_unknown, validate_section
+from .schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
+from .solver import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
+
+log = logging.getLogger(__name__)
+
+STEADY_SCHEMA = {
+    "case": {"description": (str, "", None)},
+    "geometry": CFD_GEOMETRY,
+    "flow": {
+        "mach": (Number, REQUIRED, positive),
+        "alpha_deg": (Number, 0.0, in_range(-20.0, 20.0)),
+        "gamma": (Number, 1.4, lambda x: (1.0 < x <= 5.0 / 3.0, "must be in (1, 5/3]")),
+        "pressure": (Number, 101325.0, positive),  # [Pa] for dimensional values only
+        "density": (Number, 1.225, positive),      # [kg/m^3]
+    },
+    "numerics": CFD_NUMERICS,
+    "iterations": CFD_ITERATIONS,
+}
+
+
+def load_steady_case(path) -> Case:
+    path, raw = read_toml(path)
+    if "geometry" not in raw:
+        raise CaseError(f"{path}: a steady case needs a [geometry] section (see docs/cases.md)")
+    refuse_unknown(raw, STEADY_SCHEMA, str(path))
+    sections = {name: validate_section(name, keys, raw.get(name, {}), str(path)) for name, keys in STEADY_SCHEMA.items()}
+    if sections["geometry"]["kind"] in ("airfoil", "half_wing"):
+        from ..structure.wing import airfoil_thickness
+        try:
+            airfoil_thickness(sections["geometry"]["airfoil"])
+        except ValueError as error:
+            raise CaseError(f"{path}: [geometry] airfoil = {sections['geometry']['airfoil']!r}: {error}") from None
+    return Case(path.parent.name, path, sections)
+
+
+def build_mesh(geometry: dict) -> Mesh:
+    """The case's mesh (gmsh), renumbered."""
+    if geometry["kind"] == "wedge":
+        return cfd_mesh.wedge(geometry["wedge_angle_deg"], geometry["wall_size"])
+    if geometry["kind"] == "half_wing":
+        from ..structure.wing import Planform, airfoil_thickness
+        planform = Planform(geometry["root_chord"], geometry["tip_chord"], geometry["semispan"],
+                            geometry["quarter_chord_sweep_deg"])
+        return cfd_mesh.half_wing(planform, airfoil_thickness(geometry["airfoil"]), geometry["surface_points"],
+                                  geometry["wall_size"], geometry["leading_edge_size"], geometry["farfield_chords"],
+                                  geometry["farfield_size"], geometry["growth"])
+    if geometry["kind"] == "biconvex":
+        t = geometry["thickness"]
+        thickness = lambda x: 4.0 * t * np.asarray(x) * (1.0 - np.asarray(x))  # noqa: E731  (parabolic arcs)
+    else:
+        from ..structure.wing import airfoil_thickness
+        thickness = airfoil_thickness(geometry["airfoil"])
+    return cfd_mesh.airfoil(thickness, geometry["surface_points"], geometry["wall_size"],
+                            geometry["leading_edge_size"], geometry["trailing_edge_size"],
+                            geometry["farfield_chords"], geometry["farfield_size"], geometry["growth"])
+
+
+@dataclass
+class Forces:
+    """Pressure-force coefficients: 2D per unit span on the unit chord; 3D (half wing) on the half
+    wing's planform area and its root chord. Lift is normal to the stream in the x-y (2D) or x-z (3D)
+    plane, CM about the reference point, positive nose up."""
+
+    CL: float
+    CD: float
+    CM: float
+
+    def __repr__(self) -> str:
+        return f"Forces(CL={self.CL:.5f}, CD={self.CD:.6f}, CM={self.CM:.5f})"
+
+
+def wall_forces(solver: EulerSolver, reference=(0.25, 0.0, 0.0), area: float = 1.0, chord: float = 1.0) -> Forces:
+    """Integrated gauge pressure over the wall nodes' dual faces (on the body: the fluid's outward normal)."""
+    config, mesh, b = solver.config, solver.mesh, solver.boundary
+    dim = mesh.dim
+    p = solver.primitive()[:, -1]
+    wall = solver.wall_entries()
+    force = (p[b.node[wall], None] - 1.0 / config.gamma) * solver.wall_normals[wall]
+    total = force.sum(axis=0)
+    alpha, q = math.radians(config.alpha_deg), 0.5 * config.mach**2 * area
+    up = dim - 1  # y in 2D, z in 3D
+    arm = solver.wall_points[wall] - np.asarray(reference[:dim])
+    # the nose-up moment: about -z in 2D (x-y plane), about +y in 3D (x-z plane)
+    moment = np.sum(arm[:, up] * force[:, 0] - arm[:, 0] * force[:, up])
+    return Forces((-total[0] * math.sin(alpha) + total[up] * math.cos(alpha)) / q,
+                  (total[0] * math.cos(alpha) + total[up] * math.sin(alpha)) / q, moment / (q * chord))
+
+
+def pitch_by_transpiration(solver: EulerSolver, angle_deg: float, pivot=(0.25, 0.0), nonlinear: bool = False) -> None:
+    """Pitch the walls nose up by angle_deg about the pivot without moving the mesh (2D): the wall
+    normals turned by the rotation, exactly (nonlinear: the rotated normal) or to first order
+    (n + theta x n, whose length grows as sqrt(1 + theta^2)); no wall velocity (a steady pitch)."""
+    if solver.mesh.dim != 2:
+        raise ValueError("pitch_by_transpiration is for 2D sections")
+    theta = -math.radians(angle_deg)  # nose up is clockwise in the x-y plane (x aft, y up)
+    n = solver.boundary.normal
+    rotation = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    turned = n @ rotation.T if nonlinear else n + theta * np.c_[-n[:, 1], n[:, 0]]
+    # the forces act on the pitched body: its points rotated about the pivot
+    points = (solver.mesh.points[solver.boundary.node] - np.asarray(pivot)) @ rotation.T + np.asarray(pivot)
+    solver.set_wall_motion(turned, np.zeros_like(n), points)
+
+
+def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 1.4) -> SolverConfig:
+    """The solver's configuration from a case's [numerics] and its free stream."""
+    return SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
+                        entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
+                        gamma=gamma, mach=mach, alpha_deg=alpha_deg, sweeps=numerics["sweeps"],
+                        sweep_blocks=numerics["sweep_blocks"])
+
+
+def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float = 1e-14, progress=None):
+    """The steady iterations of a case's [iterations] (CFL ramp, orders, limiter freezing)."""
+    ramp = CflRamp(iterations["cfl_start"], iterations["cfl_end"], iterations["cfl_growth"])
+    return run(solver, iterations["max_iterations"], ramp, iterations["orders"], floor=floor, progress=progress,
+               freeze_orders=iterations["freeze_limiter_orders"] or None)
+
+
+def reference_geometry(geometry: dict) -> dict:
+    """Reference point (quarter chord of the root), area and chord of the force coefficients."""
+    if geometry["kind"] != "half_wing":
+        return dict(reference=(0.25, 0.0, 0.0), area=1.0, chord=1.0)
+    c0, c1, span = geometry["root_chord"], geometry["tip_chord"], geometry["semispan"]
+    return dict(reference=(0.25 * c0, 0.0, 0.0), area=0.5 * (c0 + c1) * span, chord=c0)
+
+
+def surface_table(solver: EulerSolver) -> np.ndarray:
+    """Per wall node: its coordinates, Cp, upper (1) or lower (0), ordered by x on each side."""
+    mesh, b = solver.mesh, solver.boundary
+    wall = solver.wall_entries()
+    nodes = b.node[wall]
+    cp = pressure_coefficient(solver.primitive()[nodes, -1], solver.config)
+    # upper side: above the chord plane; on it (leading and trailing edges, a tip face) the normal
+    # decides: the fluid's outward (into-body) normal of the upper side points down
+    height = mesh.points[nodes, mesh.dim - 1]
+    upper = np.where(np.abs(height) > 1e-12, height > 0, b.normal[wall][:, mesh.dim - 1] < 0).astype(float)
+    table = np.c_[mesh.points[nodes], cp, upper]
+    return table[np.lexsort((table[:, 0], -table[:, -1]))]
+
+
+def shock_positions(solver: EulerSolver) -> dict:
+    """The chordwise positions where the surface Cp crosses the sonic value upward (compressions)
+    behind the suction peak, on each side: the shock positions of a transonic section."""
+    cp_sonic = sonic_pressure_coefficient(solver.config)
+    table = surface_table(solver)
+    out = {}
+    for name, side in (("upper_shock_x", 1.0), ("lower_shock_x", 0.0)):
+        t = table[table[:, -1] == side]
+        x, cp = t[:, 0], t[:, 2]
+        crossings = [0.5 * (x[i] + x[i + 1]) for i in range(len(x) - 1)
+                     if cp[i] < cp_sonic <= cp[i + 1] and x[i] > 0.05]
+        out[name] = float(crossings[-1]) if crossings else None
+    out["cp_sonic"] = cp_sonic
+    return out

@@ -1,0 +1,188 @@
+"""Physical time steps of the Euler solver (dual time stepping, BDF2) and the modal wall that drives
+them: the transpiration wall of DESIGN.md from generalized coordinates, and the generalized forces.
+
+Non-dimensional, as the solver: free-stream density 1, speed of sound 1, the mesh's lengths; so a
+time in seconds is t a_inf / L for a mesh length unit of L metres.
+
+>>> wall = ModalWall(solver, phi, dnormal)          # shapes per boundary entry, (entries, modes, dim)
+>>> flow = TimeMarching(solver)                     # from the solver's (steady) state
+>>> wall.apply(q, qdot); report = flow.step(dt)     # the wall at t_{n+1}, then the step to it
+>>> fa = wall.generalized_forces()
+"""
+
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CfdDivergence, CfdError
+from ..fmi.native import pointer as _pointer
+from .solver import EulerSolver
+
+
+@dataclass(frozen=True)
+class InnerControls:
+    """The inner (pseudo-time) iterations of one physical step.
+
+    cfl : pseudo-time CFL (the physical term bounds the operator, so it may be large).
+    tolerance : stop once the unsteady density residual fell by this factor from the step's first.
+    floor : ... or fell below this (a flow at rest).
+    max_iterations : the cap; a step that reaches it is reported as not converged.
+    """
+
+    cfl: float = 1000.0
+    tolerance: float = 1e-2
+    floor: float = 1e-10
+    max_iterations: int = 30
+
+    def __post_init__(self):
+        for name in ("cfl", "tolerance", "floor"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"inner {name} = {value} must be > 0")
+        if not (isinstance(self.max_iterations, int) and self.max_iterations >= 1):
+            raise ValueError(f"inner max_iterations = {self.max_iterations} must be an integer >= 1")
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """What one physical step did: inner iterations, the first and last unsteady residual."""
+
+    iterations: int
+    first_residual: float
+    last_residual: float
+    converged: bool
+
+    def __repr__(self):
+        state = "converged" if self.converged else "NOT converged"
+        return (f"StepReport({self.iterations} inner iterations, residual {self.first_residual:.3e} -> "
+                f"{self.last_residual:.3e}, {state})")
+
+
+class TimeMarching:
+    """Physical steps of one solver from its current state by BDF2. The flow is taken to have been at
+    rest before (q_nm1 = q_n, an exact history for a steady start, as in cfd.fmu); at_rest=False
+    makes the first step BDF1 instead.
+
+    The time history is (q_n, q_nm1); `levels` gets and sets it (a deep copy), so a caller can roll
+    back or restart exactly.
+    """
+
+    def __init__(self, solver: EulerSolver, at_rest: bool = True):
+        self.solver = solver
+        self.current = solver.state
+        self.previous: np.ndarray | None = self.current.copy() if at_rest else None  # None: BDF1 next
+        self.steps = 0
+
+    def __repr__(self):
+        return f"TimeMarching({self.steps} steps, {len(self.current)} nodes)"
+
+    @property
+    def levels(self):
+        return (self.steps, self.current.copy(), None if self.previous is None else self.previous.copy())
+
+    @levels.setter
+    def levels(self, value):
+        self.steps, current, previous = value
+        self.current = np.array(current, float)
+        self.previous = None if previous is None else np.array(previous, float)
+        self.solver.state = self.current
+
+    def step(self, dt: float, controls: InnerControls = InnerControls()) -> StepReport:
+        """Advance by dt (the wall motion must already be set for the new time)."""
+        solver = self.solver
+        iterations, converged, status, bad = ctypes.c_int(), ctypes.c_int(), ctypes.c_int(), ctypes.c_long()
+        residuals = np.zeros(2)
+        previous = self.previous
+        q_n = np.ascontiguousarray(self.current)
+        q_nm1 = None if previous is None else np.ascontiguousarray(previous)
+        if solver._lib.cfd_dual_time_step(
+                solver._handle, dt, _pointer(q_n, ctypes.c_double),
+                None if q_nm1 is None else _pointer(q_nm1, ctypes.c_double), controls.cfl, controls.tolerance,
+                controls.floor, controls.max_iterations, ctypes.byref(iterations), _pointer(residuals, ctypes.c_double),
+                ctypes.byref(converged), ctypes.byref(status), ctypes.byref(bad), solver._error,
+                len(solver._error)) != 0:
+            raise CfdError(f"cfd_core: {solver._error.value.decode()}")
+        if status.value:
+            solver.state = self.current
+            raise CfdDivergence(f"physical step {self.steps + 1}: non-physical state at node {bad.value} in inner "
+                                f"iteration {iterations.value} (residual {residuals[1]:.3e}); the state of step "
+                                f"{self.steps} is kept")
+        self.previous, self.current = self.current, solver.state
+        self.steps += 1
+        return StepReport(iterations.value, float(residuals[0]), float(residuals[1]), bool(converged.value))
+
+
+class ModalWall:
+    """The walls' modal shapes on one solver's boundary entries.
+
+    Parameters
+    ----------
+    solver : the solver whose boundary entries (solver.boundary) the shapes follow.
+    phi : (entries, modes, dim) displacement per unit generalized coordinate, mesh lengths.
+    dnormal : (entries, modes, dim) change of the unit outward normal per unit coordinate.
+    Entries that are not on a wall are ignored.
+    """
+
+    def __init__(self, solver: EulerSolver, phi, dnormal):
+        phi, dnormal = (np.ascontiguousarray(a, float) for a in (phi, dnormal))
+        entries, dim = solver.boundary.normal.shape
+        if phi.ndim != 3 or phi.shape[0] != entries or phi.shape[2] != dim or dnormal.shape != phi.shape:
+            raise ValueError(f"phi and dnormal must have shape ({entries}, modes, {dim}), got {phi.shape} and "
+                             f"{dnormal.shape}")
+        self.solver, self.modes = solver, phi.shape[1]
+        self.phi, self.dnormal = phi, dnormal
+        walls = np.array([solver.mesh.tags[n] for n, kind in solver.mesh.kinds.items() if kind == "wall"], np.intc)
+        handle = ctypes.c_void_p()
+        if solver._lib.cfd_modal_wall_create(solver._handle, len(walls), _pointer(walls, ctypes.c_int), self.modes,
+                                             _pointer(phi, ctypes.c_double), _pointer(dnormal, ctypes.c_double),
+                                             ctypes.byref(handle), solver._error, len(solver._error)) != 0:
+            raise CfdError(f"cfd_core: {solver._error.value.decode()}")
+        self._handle = handle
+
+    def __del__(self):
+        handle = getattr(self, "_handle", None)
+        if handle:
+            self.solver._lib.cfd_modal_wall_free(handle)
+            self._handle = None
+
+    def __repr__(self):
+        return f"ModalWall({self.modes} modes on {int(self.solver.wall_entries().sum())} wall entries)"
+
+    def _coordinates(self, values, name):
+        values = np.ascontiguousarray(values, float).reshape(-1)
+        if values.shape != (self.modes,) or not np.all(np.isfinite(values)):
+            raise ValueError(f"{name} must be {self.modes} finite values, got {values}")
+        return values
+
+    def apply(self, q, qdot, velocity_scale: float = 1.0, renormalize: bool = False) -> None:
+        """Set the solver's wall to the position q and velocity qdot (velocity_scale times sum phi qdot)."""
+        q, qdot = self._coordinates(q, "q"), self._coordinates(qdot, "qdot")
+        self.solver._lib.cfd_apply_modal_motion(self.solver._handle, self._handle, _pointer(q, ctypes.c_double),
+                                                _pointer(qdot, ctypes.c_double), velocity_scale, int(renormalize))
+
+    def generalized_forces(self) -> np.ndarray:
+        """fa_k = - sum over the wall of (p - p_inf) A0 (n0 . phi_k), from the solver's state."""
+        fa = np.empty(self.modes)
+        self.solver._lib.cfd_generalized_forces(self.solver._handle, self._handle, self.solver.config.gamma,
+                                                _pointer(fa, ctypes.c_double))
+        return fa
+
+
+def section_shapes(solver: EulerSolver, pivot) -> tuple[np.ndarray, np.ndarray]:
+    """Plunge (down) and pitch (nose up about `pivot`) of a 2D section, per boundary entry: phi and
+    dnormal of shape (entries, 2, 2), per unit h (mesh lengths) and per radian. The section lies in
+    the x-y plane, x aft, y up; nose up turns the section clockwise."""
+    if solver.mesh.dim != 2:
+        raise ValueError("section_shapes is for 2D sections")
+    b = solver.boundary
+    arm = solver.mesh.points[b.node] - np.asarray(pivot, float)
+    unit = b.normal / np.linalg.norm(b.normal, axis=1, keepdims=True)
+    phi = np.zeros((len(b.node), 2, 2))
+    dnormal = np.zeros_like(phi)
+    phi[:, 0] = [0.0, -1.0]                    # h: down
+    phi[:, 1] = np.c_[arm[:, 1], -arm[:, 0]]   # alpha: rotation by -alpha about z
+    dnormal[:, 1] = np.c_[unit[:, 1], -unit[:, 0]]
+    return phi, dnormal

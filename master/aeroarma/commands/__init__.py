@@ -1,0 +1,1 @@
+"""The `aeroarma` commands: each parses, calls the library and writes its results."""

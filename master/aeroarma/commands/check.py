@@ -1,0 +1,16 @@
+"""`aeroarma check`: validate a case file (a flutter case or a steady one) and exit."""
+
+from __future__ import annotations
+
+from ..case import load_case, read_toml
+from ..cfd.steady import load_steady_case
+
+HELP = "Validate a case file: every key, type and value, and the checks across sections."
+
+
+def main(args) -> int:
+    raw = read_toml(args.case)[1]
+    steady = "geometry" in raw and "structure" not in raw  # a flutter case with CFD has a [geometry] too
+    case = load_steady_case(args.case) if steady else load_case(args.case)
+    print(f"{case.path}: valid")
+    return 0

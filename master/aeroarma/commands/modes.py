@@ -1,0 +1,48 @@
+"""`aeroarma modes`: the FE modal analysis of a plate-wing case and its files.
+
+DIR/modes.json (documented in docs/results.md), DIR/modes.vtu (the plate mesh with thickness and the
+w, bx, by of every mode, for ParaView), DIR/surface_modes.vtu (the surface points with the displacement
+and normal change of the selected modes) and DIR/modes.png (the first modes over the planform).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..case import load_case
+from ..plots.modes import plot_modes
+from ..structure.base import structural_model
+from ..structure.modes_files import modes_report, write_vtu
+from ..structure.plate_wing import WingModes
+from .logs import configure_logging
+
+HELP = """\
+Build the plate model of a [structure] model = 'plate_wing' case (MITC4, clamped root), find its
+lowest [modes] count modes by shift-invert Lanczos, carry the kept ones to the aerodynamic surface
+points, and write modes.json, modes.vtu, surface_modes.vtu and modes.png."""
+
+
+def run_modes(case, out: Path) -> dict:
+    """Build the case's FE model and modes; write modes.json, the VTU files and modes.png."""
+    wing = structural_model(case["structure"]["model"]).build(case)
+    if not isinstance(wing, WingModes):
+        raise ValueError(f"{case.path}: `modes` needs a finite-element structure ([structure] model = 'plate_wing'); "
+                         f"this case is {case['structure']['model']!r}")
+    out.mkdir(parents=True, exist_ok=True)
+    report = modes_report(wing)
+    (out / "modes.json").write_text(json.dumps(report))
+    write_vtu(wing, out)
+    plot_modes(wing, out / "modes.png")
+    return report
+
+
+def main(args) -> int:
+    case = load_case(args.case)
+    configure_logging(args.out, args.verbose)
+    report = run_modes(case, args.out)
+    print("frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in report["frequencies_hz"]))
+    print(f"kept modes {report['selection']}; M-orthonormal to {report['orthonormality_error']:.1e}, "
+          f"largest eigen-residual {max(report['residual']):.1e}")
+    print(f"results in {args.out}/modes.json, modes.vtu, surface_modes.vtu, modes.png")
+    return 0

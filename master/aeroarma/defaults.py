@@ -1,0 +1,22 @@
+"""The procedure's fixed numbers, in one place (each with the reason for its value)."""
+
+from __future__ import annotations
+
+__all__ = ["CLAMPED_STEPS", "FREE_RESPONSE_START", "PENCIL_SAMPLES", "GROWTH_WINDOW", "MATRIX_GRID_POINTS",
+           "COMPARISON_GRID_POINTS", "COMPARISON_GRID_FACTOR", "ENVELOPE_WINDOW"]
+
+# step 1a: steps of the clamped run (q = 0) whose last force is f0
+CLAMPED_STEPS = 50
+# the impulse (and the first-order hold's ramp) act on steps 0 and 1: the free response starts after
+FREE_RESPONSE_START = 2
+# longer responses are decimated for the matrix pencil (its cost grows as samples^3)
+PENCIL_SAMPLES = 2000
+# past flutter, fit only until the response has grown this much (sweep.free_response)
+GROWTH_WINDOW = 1e3
+# densities of the scans of the coupled matrices' roots over the case's density range
+MATRIX_GRID_POINTS = 400
+# without a closed-form aerodynamic unit, piston theory is a comparison whose flutter may lie well
+# outside the unit's densities: its scan reaches this factor times the largest density
+COMPARISON_GRID_POINTS, COMPARISON_GRID_FACTOR = 1200, 3.0
+# [s] the windows over which the Fig. 7 envelope of `aeroarma ase` is compared
+ENVELOPE_WINDOW = 0.2

@@ -1,0 +1,35 @@
+"""Every enumeration of the package, defined once: the case schema, the CLI choices, the FMU builder
+(modelDescription.xml enumerations and the integer codes in the units' data files) and the checks of
+the library all read them from here.
+
+The integer codes are those the C units read (fmus/structure, fmus/cfd, cfd_core): change neither
+side alone.
+"""
+
+from __future__ import annotations
+
+__all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "BOUNDARY_KINDS", "GEOMETRY_KINDS",
+           "COUPLING_ORDERS", "MEASUREMENTS", "MULTISTEP_PATTERNS", "ARRANGEMENTS", "FIBRES"]
+
+# how structure.fmu holds the force over a step (its `hold` parameter, an FMI Enumeration)
+HOLDS = {"zoh": 1, "foh": 2}
+HOLD_DESCRIPTIONS = {"zoh": "zero-order hold: the force is constant over a step (the paper's)",
+                     "foh": "first-order hold: the force follows the line through f(k-1) and f(k)"}
+# the Euler solver's numerical flux and gradient (cfd_core's codes)
+FLUXES = {"roe": 0, "hllc": 1}
+GRADIENTS = {"least_squares": 0, "green_gauss": 1}
+# a mesh boundary's condition, by the name of its gmsh physical group
+BOUNDARY_KINDS = {"wall": 0, "farfield": 1, "symmetry": 2}
+# what the mesh of a [geometry] section is
+GEOMETRY_KINDS = ("airfoil", "biconvex", "wedge", "half_wing")
+# how the master orders a coupled step (DESIGN.md, co-simulation timing)
+COUPLING_ORDERS = ("gauss-seidel", "jacobi")
+# what a controller measures: q and qdot, or q alone
+MEASUREMENTS = ("q_qdot", "q")
+# the multistep training inputs: durations of the steps in base steps, alternating in sign
+MULTISTEP_PATTERNS = {"3211": (3, 2, 1, 1), "753211": (7, 5, 3, 2, 1, 1)}
+# how the multistep inputs of several modes are arranged
+ARRANGEMENTS = ("staggered", "uncorrelated", "per_mode")
+# the fibre direction of an orthotropic plate wing
+FIBRES = ("spanwise", "streamwise", "quarter_chord", "mid_chord")
+

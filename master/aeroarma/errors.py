@@ -1,0 +1,29 @@
+"""The package's exceptions, in one place.
+
+Every message names what is wrong (the file, section, key or variable, and the value); the command
+line prints it on one line and exits with 2 (docs/decisions.md).
+"""
+
+from __future__ import annotations
+
+__all__ = ["CaseError", "FmuError", "CfdError", "CfdDivergence", "RankDeficientWarning"]
+
+
+class CaseError(ValueError):
+    """A case file is missing, malformed or has a bad value; the message names it."""
+
+
+class FmuError(RuntimeError):
+    """An FMI call returned fmi2Error or worse; the message carries the unit's own log text."""
+
+
+class CfdError(RuntimeError):
+    """The solver refused its input or failed; the message is the solver's."""
+
+
+class CfdDivergence(CfdError):
+    """A physical step whose inner iterations reached a non-physical state (the last good state is kept)."""
+
+
+class RankDeficientWarning(UserWarning):
+    """The regressor matrix of an ARX fit has lower rank than its number of unknowns."""

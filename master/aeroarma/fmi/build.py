@@ -1,0 +1,253 @@
+"""Per-case FMU generation: data file, modelDescription.xml and the zip.
+
+The C unit is the one source of its variables: after writing the unit's data under ``resources/``,
+the builder asks the unit's own library (``aeroarma_describe``) for its variable table, and writes
+modelDescription.xml from it, so the value references in the XML and in the binary cannot disagree.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import shutil
+import tempfile
+import uuid
+import zipfile
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import numpy as np
+
+from .. import __version__
+from ..enums import HOLD_DESCRIPTIONS, HOLDS
+from .native import PLATFORM, library, unit_library
+
+__all__ = ["SI_UNITS", "Variable", "FmuSpec", "build_fmu", "describe", "coordinate_labels", "format_data_file"]
+
+# The SI units used at FMU boundaries, with their base-unit exponents (FMI 2.0 BaseUnit).
+SI_UNITS = {
+    "m": dict(m=1), "rad": dict(rad=1), "m/s": dict(m=1, s=-1), "rad/s": dict(rad=1, s=-1),
+    "N": dict(kg=1, m=1, s=-2), "N/m": dict(kg=1, s=-2), "N.m": dict(kg=1, m=2, s=-2),
+    "N.m/m": dict(kg=1, m=1, s=-2), "kg/m3": dict(kg=1, m=-3), "s": dict(s=1), "1": {},
+    # mass-normalized modal coordinates: FMI 2.0 BaseUnit exponents are integers, so no BaseUnit
+    "kg0.5.m": {}, "kg0.5.m/s": {}, "kg0.5.m/s2": {},
+}
+
+# the FMI Enumeration types the units declare (by name), from the package's enumerations
+ENUMERATIONS = {"Hold": [(name, code, HOLD_DESCRIPTIONS[name]) for name, code in HOLDS.items()]}
+
+LOG_CATEGORIES = [
+    ("logStatusError", "errors: always sent"),
+    ("logStatusWarning", "warnings: sent unless turned off by fmi2SetDebugLogging"),
+    ("logEvents", "initialization, re-discretization, progress"),
+    ("logCalls", "every FMI call"),
+]
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One row of a unit's variable table, as the unit's library declares it."""
+
+    vr: int
+    name: str
+    type: str
+    causality: str
+    variability: str
+    start: float
+    min: float
+    max: float
+    enumeration: str | None
+    dependencies: tuple[int, ...]
+
+
+@dataclass
+class FmuSpec:
+    """What the master knows of a unit for one case, beyond what the unit declares itself.
+
+    Parameters
+    ----------
+    identifier : the model identifier ("structure", "arma", "piston").
+    records : name -> values of the unit's data file (written in order, 17 significant digits).
+    step_size : the DefaultExperiment stepSize, s.
+    model_name, description : for modelDescription.xml.
+    units, descriptions : variable name -> SI unit (a key of SI_UNITS) and text.
+    variable_step : whether the unit accepts another communication step size.
+    """
+
+    identifier: str
+    records: dict[str, np.ndarray | float | int]
+    step_size: float
+    model_name: str
+    description: str = ""
+    units: dict[str, str] = field(default_factory=dict)
+    descriptions: dict[str, str] = field(default_factory=dict)
+    variable_step: bool = True
+
+
+def format_data_file(identifier: str, guid: str, records: dict) -> str:
+    """The text of a unit data file (see fmus/common/data_file.h)."""
+    lines = [f"aeroarma-data 1 {identifier} {guid}"]
+    for name, value in records.items():
+        values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"{identifier} data record {name!r} has non-finite values")
+        lines.append(f"{name} {values.size}")
+        for start in range(0, values.size, 6):
+            lines.append(" ".join(f"{v:.17g}" for v in values[start:start + 6]))
+    return "\n".join(lines) + "\n"
+
+
+def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, str]]:
+    """SI units and descriptions of name[i] for each field name ("q", "qdot", "q0", "qdot0", "f", "fa").
+
+    Parameters
+    ----------
+    coordinates : sequence of (label, q unit, qdot unit, force unit, description), one per coordinate.
+    fields : the array variables to label.
+
+    Returns
+    -------
+    units, descriptions : variable name -> unit (a key of SI_UNITS), and -> text.
+    """
+    units, text = {}, {}
+    for i, (label, q_unit, qdot_unit, f_unit, description) in enumerate(coordinates, start=1):
+        per_field = {"q": (q_unit, f"{label}: {description}"), "qdot": (qdot_unit, f"rate of {label}"),
+                     "q0": (q_unit, f"initial {label}"), "qdot0": (qdot_unit, f"initial rate of {label}"),
+                     "f": (f_unit, f"total generalized force on {label} (aerodynamic + external)"),
+                     "fa": (f_unit, f"generalized aerodynamic force on {label}")}
+        for name in fields:
+            units[f"{name}[{i}]"], text[f"{name}[{i}]"] = per_field[name]
+    return units, text
+
+
+def describe(identifier: str, resource_dir: Path) -> list[Variable]:
+    """Ask the unit's library for its variable table (the C side is the source of truth)."""
+    function = library(identifier).aeroarma_describe
+    function.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t]
+    function.restype = ctypes.c_long
+    size = 1 << 16
+    while True:
+        buffer = ctypes.create_string_buffer(size)
+        used = function(str(resource_dir).encode(), buffer, size)
+        if used < 0:
+            raise ValueError(f"unit {identifier!r} rejected its data: {buffer.value.decode()}")
+        if used < size:
+            break
+        size = used + 1
+    table = []
+    for line in buffer.value.decode().splitlines():
+        vr, name, typ, causality, variability, start, lo, hi, enum, deps = line.split("\t")
+        table.append(Variable(int(vr), name, typ, causality, variability, float(start), float(lo),
+                              float(hi), None if enum == "-" else enum,
+                              () if deps == "-" else tuple(int(d) for d in deps.split(","))))
+    return table
+
+
+def _number(x: float) -> str:
+    return repr(float(x)) if np.isfinite(x) else ""
+
+
+def _variability(v: Variable) -> str:
+    """Inputs and outputs vary between communication points: continuous if Real, discrete otherwise
+    (FMI 2.0 allows only Real variables to be continuous)."""
+    if v.causality in ("input", "output"):
+        return "continuous" if v.type == "Real" else "discrete"
+    return v.variability
+
+
+def model_description(spec: FmuSpec, guid: str, variables: list[Variable]) -> ET.Element:
+    """modelDescription.xml for one unit of one case (FMI 2.0 Co-Simulation)."""
+    root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=spec.model_name, guid=guid,
+                      description=spec.description, generationTool=f"aeroarma {__version__}",
+                      generationDateAndTime=datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+                      variableNamingConvention="structured", numberOfEventIndicators="0")
+    ET.SubElement(root, "CoSimulation", modelIdentifier=spec.identifier,
+                  canHandleVariableCommunicationStepSize=str(spec.variable_step).lower(),
+                  canGetAndSetFMUstate="true", canSerializeFMUstate="true",
+                  canNotUseMemoryManagementFunctions="true",  # the units allocate with calloc/new
+                  providesDirectionalDerivative="false")
+    used_units = sorted({spec.units[v.name] for v in variables if v.name in spec.units})
+    if used_units:
+        definitions = ET.SubElement(root, "UnitDefinitions")
+        for unit in used_units:
+            element = ET.SubElement(definitions, "Unit", name=unit)
+            if SI_UNITS[unit]:
+                ET.SubElement(element, "BaseUnit", {k: str(v) for k, v in SI_UNITS[unit].items()})
+    enums = sorted({v.enumeration for v in variables if v.enumeration})
+    if enums:
+        types = ET.SubElement(root, "TypeDefinitions")
+        for enum in enums:
+            element = ET.SubElement(ET.SubElement(types, "SimpleType", name=enum), "Enumeration")
+            for name, value, text in ENUMERATIONS[enum]:
+                ET.SubElement(element, "Item", name=name, value=str(value), description=text)
+    categories = ET.SubElement(root, "LogCategories")
+    for name, text in LOG_CATEGORIES:
+        ET.SubElement(categories, "Category", name=name, description=text)
+    ET.SubElement(root, "DefaultExperiment", startTime="0.0", stepSize=repr(float(spec.step_size)))
+
+    model_variables = ET.SubElement(root, "ModelVariables")
+    for v in variables:
+        attributes = dict(name=v.name, valueReference=str(v.vr), causality=v.causality,
+                          variability=_variability(v))
+        if v.name in spec.descriptions:
+            attributes["description"] = spec.descriptions[v.name]
+        if v.causality == "parameter":
+            attributes["initial"] = "exact"
+        scalar = ET.SubElement(model_variables, "ScalarVariable", attributes)
+        if v.enumeration:
+            ET.SubElement(scalar, "Enumeration", declaredType=v.enumeration, start=str(int(v.start)))
+            continue
+        typed = {}
+        if v.causality != "output":
+            typed["start"] = repr(v.start) if v.type == "Real" else str(int(v.start))
+        if v.name in spec.units:
+            typed["unit"] = spec.units[v.name]
+        for key, bound in (("min", v.min), ("max", v.max)):
+            if np.isfinite(bound):
+                typed[key] = _number(bound) if v.type == "Real" else str(int(bound))
+        ET.SubElement(scalar, v.type, typed)
+
+    structure = ET.SubElement(root, "ModelStructure")
+    outputs = ET.SubElement(structure, "Outputs")
+    initial = ET.SubElement(structure, "InitialUnknowns")
+    for v in variables:
+        if v.causality == "output":  # ModelVariables indices are 1-based, in vr order
+            ET.SubElement(outputs, "Unknown", index=str(v.vr + 1),
+                          dependencies=" ".join(str(d + 1) for d in v.dependencies))
+            ET.SubElement(initial, "Unknown", index=str(v.vr + 1))
+    ET.indent(root)
+    return root
+
+
+def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
+    """Write ``out_dir/<identifier>.fmu`` for one case and return its path.
+
+    The GUID is a hash of the data and of the unit's library (which fixes the variable table), so
+    the same case and build give the same GUID and any change to either gives another.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    library = unit_library(spec.identifier)
+    digest = hashlib.sha256(format_data_file(spec.identifier, "{}", spec.records).encode())
+    digest.update(library.read_bytes())
+    guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        resources = root / "resources"
+        resources.mkdir()
+        (resources / f"{spec.identifier}.dat").write_text(
+            format_data_file(spec.identifier, guid, spec.records))
+        variables = describe(spec.identifier, resources)
+        xml = ET.tostring(model_description(spec, guid, variables), encoding="unicode")
+        (root / "modelDescription.xml").write_text('<?xml version="1.0" encoding="UTF-8"?>\n' + xml + "\n")
+        binaries = root / "binaries" / PLATFORM
+        binaries.mkdir(parents=True)
+        shutil.copy2(library, binaries / library.name)
+        path = out_dir / f"{spec.identifier}.fmu"
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as fmu:
+            for file in sorted(root.rglob("*")):
+                if file.is_file():
+                    fmu.write(file, file.relative_to(root).as_posix())
+    return path

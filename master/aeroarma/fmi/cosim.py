@@ -1,0 +1,473 @@
+"""The co-simulation master on fmpy: FMU instances and the stepping loops.
+
+Timing (DESIGN.md, "Co-simulation timing"). One Gauss-Seidel step at t_k::
+
+    q, qdot <- structure           (state x_s(k))
+    aero.set(q, qdot); fa <- aero   (direct feedthrough: fa(k))
+    structure.set(f = fa + fI(k))
+    structure.doStep; aero.doStep
+
+The Jacobi order of generic masters (libcosim, Simulink) takes every output at t_k before any input
+changes, so the aerodynamic unit's feedthrough sees q(k-1): a one-step lag, offered so that results
+can be compared with any other tool exactly.
+
+The loops call the FMUs' ``fmi2GetReal``/``fmi2SetReal``/``fmi2DoStep`` through the ctypes functions
+fmpy loaded, on buffers allocated once: no Python lists or FMI wrappers per step.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import os
+import shutil
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from ..enums import COUPLING_ORDERS, MEASUREMENTS
+from ..errors import FmuError
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+log = logging.getLogger(__name__)
+
+STATUS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal",
+          5: "fmi2Pending"}
+
+_libc = ctypes.CDLL(None)
+
+
+def make_callbacks(on_message) -> fmi2CallbackFunctions:
+    """fmi2CallbackFunctions with C's calloc/free and a Python logger ``on_message(env, name, status,
+    category, text)``, one per instance. Keep the returned object alive as long as the instance.
+
+    fmpy's native logger proxy is not used: it keeps one global Python logger, so the messages of
+    several instances would all reach the last one created. The aeroarma units pass their message
+    fully formatted, with '%' doubled (the callback's message is a printf format); undo that.
+    """
+    callbacks = fmi2CallbackFunctions()
+    callbacks._logger = fmi2CallbackLoggerTYPE(on_message)  # referenced, so not collected
+    callbacks.logger = callbacks._logger
+    # the C functions themselves (by address), not Python wrappers around them
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(ctypes.cast(_libc.calloc, ctypes.c_void_p).value)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(ctypes.cast(_libc.free, ctypes.c_void_p).value)
+    return callbacks
+
+
+def _real_array(values) -> np.ndarray:
+    return np.ascontiguousarray(values, dtype=np.float64)
+
+
+class CoSimUnit:
+    """One instance of an FMU, instantiated and ready to initialize.
+
+    Parameters
+    ----------
+    fmu : path of the .fmu (extracted once per instance into a temporary folder) or an extracted folder.
+    instance_name : the FMI instance name (defaults to the model identifier).
+    logging_on : have the unit send its event messages (logEvents) too, not only warnings and errors;
+        by default when this module's logger is at DEBUG (``aeroarma flutter -v``).
+
+    Messages the unit logs are kept in ``messages``; errors raise :class:`FmuError` with the last one.
+    """
+
+    def __init__(self, fmu: str | Path, instance_name: str | None = None, logging_on: bool | None = None):
+        self.path = Path(fmu)
+        self.model = read_model_description(str(self.path))
+        self.identifier = self.model.coSimulation.modelIdentifier
+        self.name = instance_name or self.identifier
+        experiment = self.model.defaultExperiment
+        if experiment is None or experiment.stepSize is None:
+            raise FmuError(f"{self.path}: modelDescription.xml has no DefaultExperiment stepSize")
+        self.step_size = float(experiment.stepSize)
+        self._extracted = not self.path.is_dir()
+        self.directory = extract(str(self.path)) if self._extracted else str(self.path)
+        self.messages: list[tuple[int, str, str]] = []
+        self.variables = {v.name: v for v in self.model.modelVariables}
+        self.initialized = False  # fmi2ExitInitializationMode succeeded since the last reset
+        self.failed = False       # a call returned fmi2Error: only reset or free help
+        self.first_error: str | None = None  # the error that put the unit in its error state
+
+        self._callbacks = make_callbacks(self._on_message)
+
+        self.slave = FMU2Slave(guid=self.model.guid, unzipDirectory=self.directory,
+                               modelIdentifier=self.identifier, instanceName=self.name)
+        if logging_on is None:
+            logging_on = log.isEnabledFor(logging.DEBUG)
+        try:
+            self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+        except Exception as error:
+            raise FmuError(f"{self.name}: fmi2Instantiate failed: {self.last_message()}") from error
+        self.dll = self.slave.dll
+        self.component = self.slave.component
+        self._get_real = self.dll.fmi2GetReal
+        self._set_real = self.dll.fmi2SetReal
+
+    # ---- messages and status --------------------------------------------------------------------
+    def _on_message(self, env, instance, status, category, message):
+        text = message.decode(errors="replace").replace("%%", "%") if message else ""
+        category = category.decode() if category else ""
+        self.messages.append((status, category, text))
+        if status >= 3 and self.first_error is None:
+            self.first_error = text
+        (log.error if status >= 3 else log.warning if status == 1 else log.debug)("%s: %s", self.name, text)
+
+    def last_message(self) -> str:
+        errors = [text for status, _, text in self.messages if status >= 2]
+        return errors[-1] if errors else (self.messages[-1][2] if self.messages else "(no message)")
+
+    def check(self, status: int, function: str) -> None:
+        """Raise FmuError for fmi2Discard or worse, naming the function and the unit's message."""
+        if status >= 3:
+            self.failed = True
+        if status >= 2:
+            # the first error explains the failure; later calls only say the unit is in its error state
+            reason = self.first_error if status >= 3 and self.first_error else self.last_message()
+            raise FmuError(f"{self.name}: {function} returned {STATUS.get(status, status)}: {reason}")
+
+    # ---- variables --------------------------------------------------------------------------------
+    def vr(self, name: str) -> int:
+        try:
+            return self.variables[name].valueReference
+        except KeyError:
+            raise KeyError(f"{self.name}: no variable {name!r}") from None
+
+    def array_vrs(self, names: str | tuple[str, ...], count: int) -> ctypes.Array:
+        """Value references of name[1]..name[count] for each name in turn, as one ctypes array (for
+        the stepping loops: ("q", "qdot") gives the structure's outputs in the aero unit's input order)."""
+        names = (names,) if isinstance(names, str) else names
+        return (ctypes.c_uint32 * (count * len(names)))(
+            *[self.vr(f"{name}[{i + 1}]") for name in names for i in range(count)])
+
+    def count(self, name: str) -> int:
+        """N for an array variable name[1]..name[N]."""
+        n = 0
+        while f"{name}[{n + 1}]" in self.variables:
+            n += 1
+        return n
+
+    def set(self, **values) -> None:
+        """Set variables by name: scalars (rho=0.9), arrays (q0=[...]) or enumerations (hold="foh")."""
+        for name, value in values.items():
+            if name in self.variables:
+                self._set_scalar(name, value)
+            else:
+                array = np.atleast_1d(value)
+                if self.count(name) != array.size:
+                    raise KeyError(f"{self.name}: {name!r} has {self.count(name)} elements, got {array.size}")
+                for i, element in enumerate(array):
+                    self._set_scalar(f"{name}[{i + 1}]", element)
+
+    def _set_scalar(self, name: str, value) -> None:
+        variable = self.variables[name]
+        vr = (ctypes.c_uint32 * 1)(variable.valueReference)
+        if variable.type in ("Integer", "Enumeration"):
+            if isinstance(value, str):
+                items = {item.name: item.value for item in variable.declaredType.items}
+                if value not in items:
+                    raise ValueError(f"{self.name}: {name} must be one of {sorted(items)}, got {value!r}")
+                value = items[value]
+            self.check(self.dll.fmi2SetInteger(self.component, vr, 1, (ctypes.c_int * 1)(int(value))),
+                       f"fmi2SetInteger({name})")
+        else:
+            self.check(self._set_real(self.component, vr, 1, (ctypes.c_double * 1)(float(value))),
+                       f"fmi2SetReal({name})")
+
+    def get(self, name: str) -> float:
+        value = (ctypes.c_double * 1)()
+        self.check(self._get_real(self.component, (ctypes.c_uint32 * 1)(self.vr(name)), 1, value),
+                   f"fmi2GetReal({name})")
+        return value[0]
+
+    def get_integer(self, name: str) -> int:
+        value = (ctypes.c_int * 1)()
+        self.check(self.dll.fmi2GetInteger(self.component, (ctypes.c_uint32 * 1)(self.vr(name)), 1, value),
+                   f"fmi2GetInteger({name})")
+        return int(value[0])
+
+    # ---- life cycle -------------------------------------------------------------------------------
+    def initialize(self, start_time: float = 0.0, **parameters) -> "CoSimUnit":
+        """setupExperiment, set parameters, enter and exit initialization mode."""
+        self.check(self.dll.fmi2SetupExperiment(self.component, 0, 0.0, start_time, 0, 0.0),
+                   "fmi2SetupExperiment")
+        self.set(**parameters)
+        self.check(self.dll.fmi2EnterInitializationMode(self.component), "fmi2EnterInitializationMode")
+        self.check(self.dll.fmi2ExitInitializationMode(self.component), "fmi2ExitInitializationMode")
+        self.initialized = True
+        return self
+
+    def reset(self) -> None:
+        self.check(self.dll.fmi2Reset(self.component), "fmi2Reset")
+        self.initialized = self.failed = False
+        self.first_error = None
+
+    def free(self) -> None:
+        """Terminate (when the instance ran without error), free it, remove its extracted folder."""
+        if self.component is not None:
+            # fmi2Terminate is refused after an error: then the instance is only freed (never raises)
+            if self.initialized and not self.failed and self.dll.fmi2Terminate(self.component) >= 3:
+                log.warning("%s: fmi2Terminate failed: %s", self.name, self.last_message())
+            self.slave.freeInstance()
+            self.component = None
+            if self._extracted:
+                shutil.rmtree(self.directory, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
+    def __repr__(self) -> str:
+        return f"CoSimUnit({self.identifier!r}, instance={self.name!r}, dt={self.step_size:g} s)"
+
+
+@dataclass(frozen=True)
+class Response:
+    """Sampled co-simulation result: row k is t_k = k dt (u: the controller's command, if any)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    fa: np.ndarray
+    u: np.ndarray | None = None
+
+    def __repr__(self) -> str:
+        return (f"Response({len(self.t)} steps, dt={self.t[1] - self.t[0] if len(self.t) > 1 else 0:g} s, "
+                f"N={self.q.shape[1]}, max|q|={np.abs(self.q).max():.3g})")
+
+
+def _force_schedule(forcing, n_steps: int, n: int) -> tuple[np.ndarray, set[int]]:
+    if forcing is None:
+        return np.zeros((0, n)), set()
+    forcing = np.asarray(forcing, dtype=float)
+    if forcing.ndim != 2 or forcing.shape[1] != n or forcing.shape[0] > n_steps:
+        raise ValueError(f"forcing must have shape (<= {n_steps}, {n}), got {forcing.shape}")
+    if not np.all(np.isfinite(forcing)):
+        raise ValueError("forcing has non-finite values")
+    return forcing, set(np.nonzero(np.any(forcing != 0.0, axis=1))[0].tolist())
+
+
+
+
+def _check_controller(structure: CoSimUnit, controller: CoSimUnit, measured: int) -> int:
+    """The controller's inputs take the measurements and its outputs drive structure.delta_cmd."""
+    ny, nu, nc = controller.count("y"), controller.count("u"), structure.count("delta_cmd")
+    if ny != measured or nu != nc:
+        raise ValueError(f"{controller.name} has {ny} inputs y and {nu} outputs u, but the loop measures {measured} "
+                         f"signals and {structure.name} takes {nc} commands delta_cmd")
+    return nu
+
+
+def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, forcing=None,
+                order: str = "gauss-seidel", start_time: float = 0.0, initial_transfer: bool = True,
+                controller: CoSimUnit | None = None, measurements: str = "q_qdot", progress=None) -> Response:
+    """Step structure + aerodynamic unit (+ controller), all initialized, for ``n_steps`` steps of ``dt``.
+
+    Parameters
+    ----------
+    forcing : optional external generalized force fI, shape (m, N) with m <= n_steps (zero after).
+    order : "gauss-seidel" (DESIGN.md timing, reproduces the G_sa recursion) or "jacobi".
+    initial_transfer : Jacobi only. Before the first step, pass the structure's outputs to the
+        aerodynamic unit's inputs, as generic masters (libcosim) do while initializing, so that at t_0
+        the feedthrough sees q(0); pass False when continuing a run.
+    controller : a controller unit closing the loop: its inputs y are the structure's q and qdot
+        (measurements "q_qdot") or q ("q") at t_k, its outputs u the structure's delta_cmd.
+    progress : called as progress(steps done, n_steps) at each step, after the outputs at t_k are
+        read and before doStep (so that it may read more outputs without a new computation; in the
+        Jacobi order the aerodynamic unit's new inputs are already set, so reading its outputs there
+        computes the step that doStep would compute anyway).
+
+    Returns
+    -------
+    Response with q, qdot, fa (and u) at t_0 .. t_{n-1}: fa is the force the structure received
+    (without fI).
+    """
+    if order not in COUPLING_ORDERS:
+        raise ValueError(f"order must be one of {COUPLING_ORDERS}, got {order!r}")
+    if measurements not in MEASUREMENTS:
+        raise ValueError(f"measurements must be one of {MEASUREMENTS}, got {measurements!r}")
+    n = structure.count("q")
+    if aero.count("fa") != n or aero.count("q") != n:
+        raise ValueError(f"{structure.name} has {n} modes but {aero.name} has {aero.count('fa')}")
+    n_measured = 2 * n if measurements == "q_qdot" else n
+    nu = 0 if controller is None else _check_controller(structure, controller, n_measured)
+    forcing, forced_steps = _force_schedule(forcing, n_steps, n)
+    # buffers: [q; qdot] out of the structure goes straight into the aero inputs (same order), and
+    # its first n_measured values into the controller's
+    vr_state_out, vr_aero_in = structure.array_vrs(("q", "qdot"), n), aero.array_vrs(("q", "qdot"), n)
+    vr_fa, vr_f = aero.array_vrs("fa", n), structure.array_vrs("f", n)
+    state, fa, force, command = np.zeros(2 * n), np.zeros(n), np.zeros(n), np.zeros(max(nu, 1))
+    p_state, p_fa, p_force, p_command = (b.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+                                         for b in (state, fa, force, command))
+    record_state, record_fa, record_u = np.empty((n_steps, 2 * n)), np.empty((n_steps, n)), np.empty((n_steps, nu))
+    cs, ca = structure.component, aero.component
+    s_get, s_set, s_step = structure._get_real, structure._set_real, structure.dll.fmi2DoStep
+    a_get, a_set, a_step = aero._get_real, aero._set_real, aero.dll.fmi2DoStep
+    jacobi = order == "jacobi"
+    n2 = 2 * n
+    # each call's status goes to its own nibble of `st`; on an error the nibbles are checked in the order
+    # the calls ran, so the first failure is the one reported
+    names = {0: (structure, "fmi2GetReal(q, qdot)"), 4: (aero, "fmi2SetReal(q, qdot)"), 8: (aero, "fmi2GetReal(fa)"),
+             12: (structure, "fmi2SetReal(f)"), 16: (structure, "fmi2DoStep"), 20: (aero, "fmi2DoStep")}
+    if jacobi:
+        names[4], names[8] = (aero, "fmi2GetReal(fa)"), (aero, "fmi2SetReal(q, qdot)")
+    if controller is not None:
+        cc, c_get, c_set, c_step = controller.component, controller._get_real, controller._set_real, controller.dll.fmi2DoStep
+        vr_y, vr_u, vr_cmd = controller.array_vrs("y", n_measured), controller.array_vrs("u", nu), structure.array_vrs(
+            "delta_cmd", nu)
+        names.update({24: (controller, "fmi2GetReal(u)"), 28: (controller, "fmi2SetReal(y)"),
+                      32: (structure, "fmi2SetReal(delta_cmd)"), 36: (controller, "fmi2DoStep")})
+    run_order = ([0, 4, 24, 8, 28] if jacobi else [0, 4, 8, 28, 24]) + [12, 32, 36, 16, 20]
+    calls = [(shift, *names[shift]) for shift in run_order if shift in names]
+    if jacobi and initial_transfer:
+        structure.check(s_get(cs, vr_state_out, n2, p_state), "fmi2GetReal(q, qdot)")
+        aero.check(a_set(ca, vr_aero_in, n2, p_state), "fmi2SetReal(q, qdot)")
+        if controller is not None:
+            controller.check(c_set(cc, vr_y, n_measured, p_state), "fmi2SetReal(y)")
+    for k in range(n_steps):
+        t = start_time + k * dt
+        st = s_get(cs, vr_state_out, n2, p_state)
+        if jacobi:  # every output at t_k before any input changes
+            st |= a_get(ca, vr_fa, n, p_fa) << 4
+            if controller is not None:
+                st |= c_get(cc, vr_u, nu, p_command) << 24
+            st |= a_set(ca, vr_aero_in, n2, p_state) << 8
+            if controller is not None:
+                st |= c_set(cc, vr_y, n_measured, p_state) << 28
+        else:
+            st |= a_set(ca, vr_aero_in, n2, p_state) << 4
+            st |= a_get(ca, vr_fa, n, p_fa) << 8
+            if controller is not None:
+                st |= c_set(cc, vr_y, n_measured, p_state) << 28
+                st |= c_get(cc, vr_u, nu, p_command) << 24
+        if k in forced_steps:
+            np.add(fa, forcing[k], out=force)
+            st |= s_set(cs, vr_f, n, p_force) << 12
+        else:
+            st |= s_set(cs, vr_f, n, p_fa) << 12
+        if controller is not None:
+            st |= s_set(cs, vr_cmd, nu, p_command) << 32
+            st |= c_step(cc, t, dt, 1) << 36
+        if progress is not None and not st & 0xEEEEEEEEEE:  # before doStep: the outputs at t_k are valid
+            progress(k + 1, n_steps)
+        st |= s_step(cs, t, dt, 1) << 16
+        st |= a_step(ca, t, dt, 1) << 20
+        if st & 0xEEEEEEEEEE:  # any status >= fmi2Discard in one of the nibbles
+            for shift, unit, function in calls:
+                unit.check((st >> shift) & 0xF, f"{function} at t = {t:.6g} s")
+        record_state[k] = state
+        record_fa[k] = fa
+        if nu:
+            record_u[k] = command[:nu]
+    return Response(start_time + dt * np.arange(n_steps), record_state[:, :n].copy(),
+                    record_state[:, n:].copy(), record_fa, record_u if controller is not None else None)
+
+
+def run_driven(aero: CoSimUnit, q: np.ndarray, qdot: np.ndarray, dt: float, start_time: float = 0.0,
+               progress=None, checkpoint: "Checkpoint | None" = None) -> np.ndarray:
+    """Drive an (initialized) aerodynamic unit by a prescribed q(t_k), qdot(t_k); return fa(t_k).
+
+    This is the training run of the paper's step 2 (and step 1a with q = 0). With a checkpoint the
+    unit's serialized state and the forces so far are saved every checkpoint.every steps, and a run
+    that finds a checkpoint of the same unit and inputs resumes from it (bitwise the same result).
+    """
+    q, qdot = _real_array(q), _real_array(qdot)
+    n = aero.count("q")
+    if q.ndim != 2 or q.shape[1] != n or qdot.shape != q.shape:
+        raise ValueError(f"q and qdot must both have shape (n_steps, {n}); got {q.shape} and {qdot.shape}")
+    inputs = np.ascontiguousarray(np.hstack([q, qdot]))
+    record = np.empty((len(q), n))
+    vr_in = aero.array_vrs(("q", "qdot"), n)
+    vr_fa = aero.array_vrs("fa", n)
+    fa = np.zeros(n)
+    p_fa = fa.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+    ca, a_get, a_set, a_step = aero.component, aero._get_real, aero._set_real, aero.dll.fmi2DoStep
+    first = 0
+    if checkpoint is not None:
+        first = checkpoint.resume(aero, inputs, record)
+    for k in range(first, len(q)):
+        t = start_time + k * dt
+        row = inputs[k].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+        aero.check(a_set(ca, vr_in, 2 * n, row), f"fmi2SetReal(q, qdot) at t = {t:.6g} s")
+        aero.check(a_get(ca, vr_fa, n, p_fa), f"fmi2GetReal(fa) at t = {t:.6g} s")
+        if progress is not None:  # before doStep: the unit's outputs at t_k are valid
+            progress(k + 1, len(q))
+        aero.check(a_step(ca, t, dt, 1), f"fmi2DoStep at t = {t:.6g} s")
+        record[k] = fa
+        if checkpoint is not None and (k + 1) % checkpoint.every == 0 and k + 1 < len(q):
+            checkpoint.save(aero, inputs, record, k + 1)
+    if checkpoint is not None:
+        checkpoint.finish()
+    return record
+
+
+class Checkpoint:
+    """A driven run's restart file: after `steps` steps, the unit's serialized FMU state, the forces
+    so far and fingerprints of the unit (GUID) and of the inputs, so that only the same run resumes.
+
+    Written to a temporary name and renamed, so a run killed while writing leaves the previous one.
+    """
+
+    def __init__(self, path: Path, every: int):
+        if every < 1:
+            raise ValueError(f"checkpoint every {every} steps: must be >= 1")
+        self.path, self.every = Path(path), every
+
+    def __repr__(self):
+        return f"Checkpoint({self.path}, every {self.every} steps)"
+
+    @staticmethod
+    def _fingerprint(aero: CoSimUnit, inputs: np.ndarray) -> str:
+        """The unit (GUID), its parameter values (the state restores them) and the inputs."""
+        parameters = [(name, aero.get_integer(name) if v.type == "Integer" else aero.get(name))
+                      for name, v in sorted(aero.variables.items()) if v.causality == "parameter"]
+        return hashlib.sha256(aero.model.guid.encode() + repr(parameters).encode() + inputs.tobytes()).hexdigest()
+
+    def save(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray, steps: int) -> None:
+        state = aero.slave.getFMUstate()
+        try:
+            serialized = aero.slave.serializeFMUstate(state)
+        finally:
+            aero.slave.freeFMUstate(state)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        partial = self.path.with_name(self.path.name + ".partial")
+        with open(partial, "wb") as f:
+            np.savez(f, steps=steps, fingerprint=self._fingerprint(aero, inputs), forces=record[:steps],
+                     state=np.frombuffer(bytes(serialized), np.uint8))
+            f.flush()
+            os.fsync(f.fileno())  # on disk before it replaces the previous checkpoint
+        os.replace(partial, self.path)
+        log.debug("%s: checkpoint at step %d: %s", aero.name, steps, self.path)
+
+    def resume(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray) -> int:
+        """The step to continue from (0 without a matching checkpoint); the unit and record restored."""
+        if not self.path.exists():
+            return 0
+        try:
+            with np.load(self.path) as saved:
+                if str(saved["fingerprint"]) != self._fingerprint(aero, inputs):
+                    log.warning("%s: %s is of another unit, parameter set or input: starting from the beginning",
+                                aero.name, self.path)
+                    return 0
+                steps = int(saved["steps"])
+                forces, serialized = saved["forces"], saved["state"].tobytes()
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:
+            log.warning("%s: %s is damaged (%s): starting from the beginning", aero.name, self.path, error)
+            return 0
+        record[:steps] = forces
+        state = aero.slave.deSerializeFMUstate(serialized)
+        try:
+            aero.slave.setFMUstate(state)
+        finally:
+            aero.slave.freeFMUstate(state)
+        log.info("%s: resumed from %s at step %d", aero.name, self.path, steps)
+        return steps
+
+    def finish(self) -> None:
+        """The run is complete: its checkpoint is no longer needed."""
+        self.path.unlink(missing_ok=True)

@@ -1,0 +1,1 @@
+"""System identification: multistep training signals, ARX least squares and order search, damping estimates."""

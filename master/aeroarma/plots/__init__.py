@@ -1,0 +1,1 @@
+"""The PNG plots of each command's results."""

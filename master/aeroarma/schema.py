@@ -1,0 +1,115 @@
+"""The schema language of case files: a key is (type, default or REQUIRED, check), a section a dict
+of keys; `validate_section` checks one section and fills its defaults.
+
+Every check returns (ok, why); a failed one stops the load with a message naming the file, the
+section, the key and the value. The sections themselves are declared where they belong: the
+generic ones in case.py, each structural model's and each aerodynamic unit's with it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from typing import Any, Callable
+
+from .errors import CaseError
+
+__all__ = ["REQUIRED", "Number", "Key", "positive", "non_negative", "positive_int", "non_negative_int",
+           "one_of", "each", "increasing", "in_range", "validate_section", "refuse_unknown"]
+
+REQUIRED = object()
+
+
+def positive(x):
+    return math.isfinite(x) and x > 0, "must be finite and > 0"
+
+
+def non_negative(x):
+    return math.isfinite(x) and x >= 0, "must be finite and >= 0"
+
+
+def positive_int(x):
+    return isinstance(x, int) and x > 0, "must be a positive integer"
+
+
+def non_negative_int(x):
+    return isinstance(x, int) and x >= 0, "must be an integer >= 0"
+
+
+def one_of(*choices):
+    return lambda x: (x in choices, f"must be one of {', '.join(map(repr, choices))}")
+
+
+def each(check):
+    def check_all(values):
+        if not isinstance(values, list) or not values:
+            return False, "must be a non-empty list"
+        for v in values:
+            ok, why = check(v)
+            if not ok:
+                return False, f"every element {why} (found {v!r})"
+        return True, ""
+    return check_all
+
+
+def increasing(check):
+    def check_list(values):
+        ok, why = each(check)(values)
+        if ok and any(b <= a for a, b in zip(values, values[1:])):
+            return False, "must be strictly increasing"
+        return ok, why
+    return check_list
+
+
+def in_range(lo, hi):
+    return lambda x: (math.isfinite(x) and lo <= x <= hi, f"must be in [{lo}, {hi}]")
+
+
+Number = (int, float)
+Key = tuple[Any, Any, Callable | None]  # (type, default or REQUIRED, check)
+
+
+def _type_ok(value, expected) -> bool:
+    if expected is Number:
+        return isinstance(value, Number) and not isinstance(value, bool)
+    if expected is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, expected)
+
+
+def _type_name(expected) -> str:
+    return "a number" if expected is Number else f"a {expected.__name__}"
+
+
+def validate_section(name: str, keys: dict[str, Key], given, source: str) -> dict[str, Any]:
+    """One section's keys: unknown, missing, mistyped or out-of-range values are errors; defaults filled."""
+    if not isinstance(given, dict):
+        raise CaseError(f"{source}: {name} must be a [{name}] table")
+    for key in given:
+        if key not in keys:
+            hint = difflib.get_close_matches(key, keys, n=1)
+            raise CaseError(f"{source}: [{name}] unknown key {key!r}" + (f" (did you mean {hint[0]!r}?)" if hint else ""))
+    values = {}
+    for key, (expected, default, check) in keys.items():
+        if key not in given:
+            if default is REQUIRED:
+                raise CaseError(f"{source}: [{name}] required key {key!r} is missing")
+            values[key] = default
+            continue
+        value = given[key]
+        if not _type_ok(value, expected):
+            raise CaseError(f"{source}: [{name}] {key} = {value!r} must be {_type_name(expected)}")
+        if check is not None:
+            ok, why = check(value)
+            if not ok:
+                raise CaseError(f"{source}: [{name}] {key} = {value!r} {why}")
+        values[key] = float(value) if expected is Number else value
+    return values
+
+
+def refuse_unknown(names, known, source: str, what: str = "section") -> None:
+    """A name not among `known` is an error, with the closest known one as a hint."""
+    for name in names:
+        if name not in known:
+            hint = difflib.get_close_matches(name, known, n=1)
+            raise CaseError(f"{source}: unknown {what} [{name}]" + (f" (did you mean [{hint[0]}]?)" if hint else ""))

@@ -1,0 +1,1 @@
+"""Structural models behind one protocol (base.py): the typical section and the FE plate wing."""

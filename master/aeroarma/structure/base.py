@@ -1,0 +1,114 @@
+"""The structural-model seam: what every structural model gives the procedure, and the registry.
+
+A structural model has two faces:
+
+- a `StructuralModelKind`, registered by name (the case's ``[structure] model``): the case sections
+  it owns and checks, and how many generalized coordinates a case of it has, known before anything
+  is computed;
+- the `ModalStructure` it builds from a validated case (step 0): the modal matrices M, C, K, the
+  coordinates' names and units, the mode shapes at any surface points (for piston theory's points
+  and a CFD wall), and, where one exists, a closed-form aerodynamic reference.
+
+Adding a model (modes read from NASTRAN, say) is one module that defines both and calls
+`register_structural_model`; nothing else in the package changes (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import CaseError
+
+__all__ = ["StructuralModelKind", "ModalStructure", "register_structural_model", "structural_model",
+           "structural_models", "modal_coordinates"]
+
+
+@runtime_checkable
+class ModalStructure(Protocol):
+    """A built structure: M q'' + C q' + K q = f over its generalized coordinates."""
+
+    coordinates: tuple  # per coordinate: (label, q unit, qdot unit, force unit, description)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Generalized mass, damping and stiffness M, C, K (N x N)."""
+
+    def surface_modes(self, points: np.ndarray, normals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Displacement phi and normal change dnormal of every coordinate at surface points.
+
+        Parameters
+        ----------
+        points, normals : (P, 3) arrays: points on the structure's surface [m] and their unit normals
+            out of the body (into the fluid), x aft, y spanwise, z up.
+
+        Returns
+        -------
+        phi, dnormal : (P, N, 3) arrays, per unit coordinate (phi in metres).
+        """
+
+    def piston_surface(self) -> dict[str, np.ndarray]:
+        """The wetted-surface quadrature of piston.fmu: area, normal, phi, dnormal per point."""
+
+    def exact_aero(self, mach: float, speed_of_sound: float) -> tuple[np.ndarray, np.ndarray] | None:
+        """Closed-form piston theory fa = rho (E q + D qdot) as (E, D), or None if the model has none."""
+
+    def cfd_wall(self, solver) -> tuple[np.ndarray, np.ndarray, float]:
+        """The coordinates' shapes on a CFD solver's boundary entries: phi [m], dnormal, (entries, N,
+        dim), zero off the wall, and the metres of one mesh length."""
+
+
+class StructuralModelKind(Protocol):
+    """A registered structural model: its case sections, checks and builder."""
+
+    name: str
+    sections: tuple[str, ...]  # the case sections it owns (validated by `validate_sections`)
+
+    def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:
+        """Its sections of a parsed case, checked and with defaults filled in."""
+
+    def coordinate_count(self, sections: dict) -> int:
+        """N: the generalized coordinates of the case's FMUs (commanded ones, a flap, included)."""
+
+    def commanded_count(self, sections: dict) -> int:
+        """How many of the N coordinates are commanded (move by an actuator, take no force)."""
+
+    def check(self, sections: dict, source: str) -> None:
+        """Checks across its sections (list sizes, selections, positions); raise CaseError."""
+
+    def check_cfd_geometry(self, sections: dict, source: str) -> None:
+        """Whether the case's CFD [geometry] is a mesh of this structure; raise CaseError if not."""
+
+    def build(self, case) -> ModalStructure:
+        """Step 0: the modal structure of a validated case."""
+
+
+_MODELS: dict[str, StructuralModelKind] = {}
+
+
+def register_structural_model(kind: StructuralModelKind) -> StructuralModelKind:
+    """Make `kind` available as ``[structure] model = kind.name``; returns it (usable as a decorator)."""
+    if not kind.name or not isinstance(kind.name, str):
+        raise ValueError(f"a structural model needs a name, got {kind.name!r}")
+    _MODELS[kind.name] = kind
+    return kind
+
+
+def structural_models() -> dict[str, StructuralModelKind]:
+    """Every registered structural model by name (the built-in ones included)."""
+    from . import builtin  # noqa: F401  (the built-in models register themselves)
+    return dict(_MODELS)
+
+
+def structural_model(name: str, source: str = "") -> StructuralModelKind:
+    """The registered model `name`; a CaseError naming the known ones otherwise."""
+    models = structural_models()
+    if name not in models:
+        raise CaseError(f"{source}: [structure] model = {name!r} must be one of {', '.join(map(repr, models))}")
+    return models[name]
+
+
+def modal_coordinates(n: int) -> tuple:
+    """Labels of n mass-normalized modal coordinates (q in kg^0.5 m)."""
+    return tuple((f"mode {i}", "kg0.5.m", "kg0.5.m/s", "kg0.5.m/s2", f"generalized coordinate of mode {i}")
+                 for i in range(1, n + 1))

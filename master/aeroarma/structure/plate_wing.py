@@ -1,0 +1,212 @@
+"""``[structure] model = "plate_wing"``: the FE plate wing (MITC4, clamped root) as a structural
+model: the FE model, its modes, the selection, and the modes on the surface and on a CFD wall."""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..enums import FIBRES
+from ..errors import CaseError
+from ..schema import REQUIRED, Number, each, in_range, one_of, positive, positive_int, validate_section
+from .base import register_structural_model
+
+from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
+from .transfer import SurfaceModes, piston_matrices, transfer_modes, wall_shapes
+from .wing import Planform, airfoil_code, airfoil_thickness, surface_points, wing_mesh
+
+__all__ = ["WingModes", "PlateWingKind", "build_wing_modes", "kept_deflections", "SECTIONS"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class WingModes:
+    """The computed modes, the selected ones as a modal structure, and their surface shapes."""
+
+    planform: Planform
+    mesh: PlateMesh
+    modes: Modes              # every computed mode
+    selection: np.ndarray     # 0-based indices of the modes kept
+    surface: SurfaceModes     # of the selected modes on the piston points
+    damping_ratio: float
+
+    @property
+    def n(self) -> int:
+        return len(self.selection)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Generalized M, C, K of the selected (mass-normalized) modes."""
+        omega2 = self.modes.omega_squared[self.selection]
+        M = self.modes.generalized_mass[np.ix_(self.selection, self.selection)]
+        K = self.modes.generalized_stiffness[np.ix_(self.selection, self.selection)]
+        return M, np.diag(2 * self.damping_ratio * np.sqrt(omega2)), K
+
+    @property
+    def coordinates(self) -> tuple:
+        return tuple((f"mode {k + 1}", "kg0.5.m", "kg0.5.m/s", "kg0.5.m/s2",
+                      f"mass-normalized mode {k + 1} ({self.modes.frequencies_hz[k]:.4g} Hz)")
+                     for k in self.selection)
+
+    def piston_surface(self) -> dict[str, np.ndarray]:
+        """The data piston.fmu takes: area, normal, phi and dnormal per point and mode."""
+        s = self.surface
+        return dict(area=s.area, normal=s.normal, phi=s.phi, dnormal=s.dnormal)
+
+    def surface_modes(self, points, normals):
+        """The kept modes at any surface points, by the spline of structure.transfer."""
+        points = np.asarray(points, float)
+        on = transfer_modes(self.mesh.nodes, kept_deflections(self.modes, self.selection),
+                            dict(points=points, normal=np.asarray(normals, float), area=np.ones(len(points))))
+        return on.phi, on.dnormal
+
+    def exact_aero(self, mach: float, speed_of_sound: float):
+        """First-order piston theory on the surface points in closed form (the reference of piston.fmu)."""
+        return piston_matrices(self.surface, mach, speed_of_sound)
+
+    def cfd_wall(self, solver):
+        """The kept modes on the solver's boundary entries (a half wing in metres)."""
+        phi, dnormal = wall_shapes(self.mesh.nodes, kept_deflections(self.modes, self.selection), solver)
+        return phi, dnormal, 1.0
+
+    def __repr__(self) -> str:
+        return (f"WingModes({self.mesh!r}, kept modes {(self.selection + 1).tolist()} of "
+                f"{len(self.modes.frequencies_hz)})")
+
+
+def fibre_angle(planform: Planform, fibre: str) -> float:
+    """The fibre direction (radians from x towards y) of a named line of the planform."""
+    if fibre == "streamwise":
+        return 0.0
+    if fibre == "spanwise":
+        return np.pi / 2
+    fraction = {"quarter_chord": 0.25, "mid_chord": 0.5}[fibre]
+    dx = planform.point(fraction, 1.0)[0] - planform.point(fraction, 0.0)[0]
+    return float(np.arctan2(planform.semispan, dx))
+
+
+def material_from(config: dict) -> Material:
+    """[material] of a case: orthotropic, with isotropic defaults for the keys not given."""
+    E1, nu = config["E1"], config["nu12"]
+    E2 = config["E2"] or E1
+    G12 = config["G12"] or E1 / (2 * (1 + nu))
+    return Material(E1, E2, G12, config["G13"] or G12, config["G23"] or G12, nu, config["density"])
+
+
+def build_wing_modes(case) -> WingModes:
+    wing, modes_config, aero = case["wing"], case["modes"], case["aerodynamics"]
+    planform = Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
+    thickness = airfoil_thickness(wing["airfoil"])
+    mesh = wing_mesh(planform, thickness, wing["chordwise_elements"], wing["spanwise_elements"],
+                     fibre_angle(planform, case["material"]["fibre"]))
+    # a lumped mass sits on the structural node nearest to its (x, y)
+    masses = {}
+    for x, y, mass in wing["lumped_masses"]:
+        node = int(np.argmin(np.hypot(mesh.nodes[:, 0] - x, mesh.nodes[:, 1] - y)))
+        masses[node] = masses.get(node, 0.0) + mass
+    K, M = assemble(mesh, material_from(case["material"]), masses)
+    modes = solve_modes(K, M, clamped_dofs(mesh), modes_config["count"])
+    selection = np.array(modes_config["selection"] or range(1, modes_config["count"] + 1)) - 1
+    surface = transfer_modes(mesh.nodes, kept_deflections(modes, selection),
+                             surface_points(planform, thickness, aero["chordwise_panels"], aero["spanwise_panels"]))
+    return WingModes(planform, mesh, modes, selection, surface, modes_config["damping_ratio"])
+
+
+def kept_deflections(modes: Modes, selection: np.ndarray) -> np.ndarray:
+    """The plate deflection w of the kept modes at the structural nodes, (nodes, kept)."""
+    return modes.shapes[0::DOFS_PER_NODE][:, selection]
+
+
+SECTIONS = {
+    "wing": {
+        "root_chord": (Number, REQUIRED, positive),
+        "tip_chord": (Number, REQUIRED, positive),
+        "semispan": (Number, REQUIRED, positive),
+        "quarter_chord_sweep_deg": (Number, 0.0, in_range(-80.0, 80.0)),
+        "airfoil": (str, REQUIRED, None),
+        "chordwise_elements": (int, 16, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
+        "spanwise_elements": (int, 32, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
+        "lumped_masses": (list, [], lambda x: (all(isinstance(m, list) and len(m) == 3 and
+                                                   all(isinstance(v, Number) and math.isfinite(v) for v in m)
+                                                   and m[2] > 0 for m in x),
+                                               "must be a list of finite [x, y, mass] with mass > 0")),
+    },
+    "material": {
+        "E1": (Number, REQUIRED, positive),
+        "E2": (Number, None, positive),
+        "G12": (Number, None, positive),
+        "G13": (Number, None, positive),
+        "G23": (Number, None, positive),
+        "nu12": (Number, REQUIRED, in_range(-0.99, 0.99)),
+        "density": (Number, REQUIRED, positive),
+        "fibre": (str, "spanwise", one_of(*FIBRES)),
+    },
+    "modes": {
+        "count": (int, 10, positive_int),
+        "selection": (list, None, lambda x: (each(positive_int)(x)[0] and len(set(x)) == len(x),
+                                             "must be distinct positive mode numbers")),
+        "damping_ratio": (Number, 0.0, in_range(0.0, 0.99)),
+    },
+}
+# the [geometry] keys of a CFD half wing that must be the structure's
+WING_SHAPE_KEYS = ("root_chord", "tip_chord", "semispan", "quarter_chord_sweep_deg", "airfoil")
+
+
+class PlateWingKind:
+    """The registry entry of the plate wing."""
+
+    name = "plate_wing"
+    sections = tuple(SECTIONS)
+
+    def validate_sections(self, raw: dict, source: str) -> dict:
+        return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
+
+    def coordinate_count(self, sections: dict) -> int:
+        modes = sections["modes"]
+        return len(modes["selection"]) if modes["selection"] else modes["count"]
+
+    def commanded_count(self, sections: dict) -> int:
+        return 0
+
+    def check(self, sections: dict, source: str) -> None:
+        """Selected modes are computed; the airfoil is known; every lumped mass lies on the planform."""
+        modes, wing = sections["modes"], sections["wing"]
+        if modes["selection"] and max(modes["selection"]) > modes["count"]:
+            raise CaseError(f"{source}: [modes] selection = {modes['selection']} asks for mode "
+                            f"{max(modes['selection'])} but count = {modes['count']}")
+        try:
+            airfoil_thickness(wing["airfoil"])
+        except ValueError as error:
+            raise CaseError(f"{source}: [wing] airfoil = {wing['airfoil']!r}: {error}") from None
+        planform = Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
+        for i, (x, y, _) in enumerate(wing["lumped_masses"]):
+            xi = (x - planform.leading_edge(y)) / planform.chord(y)
+            if not (0.0 <= y <= wing["semispan"] * (1 + 1e-9) and -1e-9 <= xi <= 1 + 1e-9):
+                raise CaseError(f"{source}: [wing] lumped_masses[{i}] at x = {x:g}, y = {y:g} m is off the planform")
+
+    def check_cfd_geometry(self, sections: dict, source: str) -> None:
+        """The CFD mesh is a half wing of the structure's own planform and airfoil."""
+        geometry, wing = sections["geometry"], sections["wing"]
+        if geometry["kind"] != "half_wing":
+            raise CaseError(f"{source}: [geometry] kind = {geometry['kind']!r}: a plate wing's CFD mesh is 'half_wing'")
+        for key in WING_SHAPE_KEYS:
+            same = (airfoil_code(geometry[key]) == airfoil_code(wing[key]) if key == "airfoil" else
+                    math.isclose(geometry[key], wing[key], rel_tol=1e-9, abs_tol=1e-12))
+            if not same:
+                raise CaseError(f"{source}: [geometry] {key} = {geometry[key]!r} but [wing] {key} = {wing[key]!r}: "
+                                f"the CFD half wing must be the structure's")
+
+    def build(self, case) -> WingModes:
+        wing = build_wing_modes(case)
+        log.info("step 0: plate wing, %d modes: %s Hz; kept %s", len(wing.modes.frequencies_hz),
+                 np.round(wing.modes.frequencies_hz, 3).tolist(), (wing.selection + 1).tolist())
+        return wing
+
+    def __repr__(self) -> str:
+        return f"PlateWingKind(sections {list(self.sections)})"
+
+
+PLATE_WING = register_structural_model(PlateWingKind())

@@ -1,0 +1,169 @@
+"""``[structure] model = "typical_section"``: the pitch-plunge section (typical_section.py) as a
+structural model of the procedure, with an optional trailing-edge flap and its actuator."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CaseError
+from ..enums import MEASUREMENTS
+from ..schema import REQUIRED, Number, each, in_range, non_negative, one_of, positive, validate_section
+from .base import register_structural_model
+from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
+
+__all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS"]
+
+SECTIONS = {
+    "typical_section": {
+        "semichord": (Number, REQUIRED, positive),
+        "elastic_axis": (Number, REQUIRED, in_range(-1.0, 1.0)),
+        "x_alpha": (Number, REQUIRED, in_range(-1.0, 1.0)),
+        "r_alpha_squared": (Number, REQUIRED, positive),
+        "plunge_frequency_hz": (Number, REQUIRED, positive),
+        "pitch_frequency_hz": (Number, REQUIRED, positive),
+        "mass_per_span": (Number, REQUIRED, positive),
+        "damping_ratios": (list, [0.0, 0.0], each(lambda x: (isinstance(x, Number) and 0 <= x < 1,
+                                                              "must be a number in [0, 1)"))),
+    },
+    # a trailing-edge flap on the typical section, its actuator, and the control design (aeroarma ase)
+    "flap": {
+        "hinge": (Number, 0.8, in_range(0.05, 0.95)),  # fraction of the chord from the leading edge
+    },
+    "actuator": {
+        "frequency_hz": (Number, 50.0, positive),
+        "damping_ratio": (Number, 0.7, positive),
+        "stroke": (Number, 0.2618, positive),       # rad (15 deg)
+        "rate_limit": (Number, 3.491, positive),    # rad/s (200 deg/s)
+    },
+    "control": {
+        "design_density_factor": (Number, 1.3, in_range(1.0, 100.0)),
+        "measurements": (str, "q_qdot", one_of(*MEASUREMENTS)),
+        "control_weight": (Number, 1e5, positive),
+        "force_noise": (Number, 1.0, positive),
+        "input_noise": (Number, 100.0, non_negative),
+        "measurement_noise": (Number, 1e-6, positive),
+        "switch_on_time": (Number, 1.0, non_negative),
+        "response_density_factor": (Number, 1.1, positive),
+        "response_duration": (Number, 3.0, positive),
+        "disturbance": (list, None, each(lambda x: (isinstance(x, Number) and math.isfinite(x),
+                                                         "must be a finite number"))),
+        "max_density_factor": (Number, 3.0, lambda x: (math.isfinite(x) and x > 1, "must be finite and > 1")),
+        "density_points": (int, 300, lambda x: (isinstance(x, int) and x >= 10, "must be an integer >= 10")),
+    },
+}
+# sections that exist only with [flap] (filled with their defaults when it is there)
+FLAP_SECTIONS = ("flap", "actuator", "control")
+
+
+@dataclass(frozen=True)
+class SectionStructure:
+    """A built typical section: its matrices, coordinates, surface and exact piston theory."""
+
+    section: TypicalSection
+    hinge: float | None   # x of the flap hinge from mid-chord [m], or None without a flap
+    panels: int           # chordwise panels of piston.fmu's quadrature
+
+    @property
+    def coordinates(self) -> tuple:
+        return COORDINATES + ((FLAP,) if self.hinge is not None else ())
+
+    def matrices(self):
+        return self.section.matrices()
+
+    def piston_surface(self) -> dict[str, np.ndarray]:
+        return self.section.surface_points(self.panels, self.hinge)
+
+    def surface_modes(self, points, normals):
+        """Rigid plunge (down) and pitch (nose up about the elastic axis), and the flap's rotation aft
+        of its hinge, at points (x from mid-chord, y, z up)."""
+        points, normals = np.asarray(points, float), np.asarray(normals, float)
+        ab = self.section.elastic_axis * self.section.semichord
+        pivots = [None, ab] + ([self.hinge] if self.hinge is not None else [])
+        phi, dnormal = np.zeros((len(points), len(pivots), 3)), np.zeros((len(points), len(pivots), 3))
+        phi[:, 0, 2] = -1.0
+        for k, pivot in enumerate(pivots[1:], start=1):
+            moving = np.ones(len(points), bool) if k == 1 else points[:, 0] >= pivot
+            dx, dz = points[:, 0] - pivot, points[:, 2]
+            # a nose-up rotation theta about +y: u = theta x r, n turns by theta x n
+            phi[moving, k] = np.c_[dz, np.zeros_like(dx), -dx][moving]
+            dnormal[moving, k] = np.cross([0.0, 1.0, 0.0], normals)[moving]
+        return phi, dnormal
+
+    def exact_aero(self, mach: float, speed_of_sound: float):
+        # closed-form chord integrals, independent of the surface quadrature of piston.fmu
+        return piston_matrices(self.section, mach, speed_of_sound, self.hinge)
+
+    def cfd_wall(self, solver):
+        """Plunge and pitch on a 2D section at chord 1 (one mesh length is the chord 2b); the elastic
+        axis at x = a b from mid-chord is x = (1 + a) / 2 chords from the leading edge."""
+        from ..cfd.unsteady import section_shapes
+        chord = 2.0 * self.section.semichord
+        phi, dnormal = section_shapes(solver, ((1.0 + self.section.elastic_axis) / 2.0, 0.0))
+        phi[:, 1] *= chord  # pitch: mesh lengths per radian -> metres per radian (plunge: metres per metre)
+        return phi, dnormal, chord
+
+    def __repr__(self) -> str:
+        return f"SectionStructure({self.section}, flap hinge {self.hinge})"
+
+
+class TypicalSectionKind:
+    """The registry entry of the typical section."""
+
+    name = "typical_section"
+    sections = tuple(SECTIONS)
+
+    def validate_sections(self, raw: dict, source: str) -> dict:
+        out = {}
+        for name, keys in SECTIONS.items():
+            if name in FLAP_SECTIONS and "flap" not in raw:
+                if name in raw:
+                    raise CaseError(f"{source}: section [{name}] needs a [flap] section (the control surface)")
+                continue
+            out[name] = validate_section(name, keys, raw.get(name, {}), source)
+        return out
+
+    def coordinate_count(self, sections: dict) -> int:
+        return 2 + ("flap" in sections)
+
+    def commanded_count(self, sections: dict) -> int:
+        return int("flap" in sections)
+
+    def check(self, sections: dict, source: str) -> None:
+        n_free = self.coordinate_count(sections) - self.commanded_count(sections)
+        given = len(sections["typical_section"]["damping_ratios"])
+        if given != n_free:
+            raise CaseError(f"{source}: [typical_section] damping_ratios has {given} entries, the case has "
+                            f"{n_free} free (force-driven) coordinates")
+
+    def check_cfd_geometry(self, sections: dict, source: str) -> None:
+        """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""
+        if "flap" in sections:
+            raise CaseError(f"{source}: [aerodynamics] unit = \"cfd\" does not model a [flap] yet")
+        kind = sections["geometry"]["kind"]
+        if kind not in ("airfoil", "biconvex"):
+            raise CaseError(f"{source}: [geometry] kind = {kind!r}: a typical section's CFD mesh is 'airfoil' or "
+                            f"'biconvex'")
+        if kind == "airfoil":
+            from .wing import airfoil_thickness
+            try:
+                airfoil_thickness(sections["geometry"]["airfoil"])
+            except ValueError as error:
+                raise CaseError(f"{source}: [geometry] airfoil = {sections['geometry']['airfoil']!r}: {error}") from None
+
+    def build(self, case) -> SectionStructure:
+        s = case["typical_section"]
+        section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
+                                 s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"],
+                                 tuple(s["damping_ratios"]))
+        flap = case.sections.get("flap")
+        hinge = section.hinge_position(flap["hinge"]) if flap else None
+        return SectionStructure(section, hinge, case["aerodynamics"]["panels"])
+
+    def __repr__(self) -> str:
+        return f"TypicalSectionKind(sections {list(self.sections)})"
+
+
+TYPICAL_SECTION = register_structural_model(TypicalSectionKind())

@@ -1,0 +1,93 @@
+"""Mode shapes carried from the structural plate to aerodynamic surface points.
+
+The transverse displacement w of each mode is interpolated over the planform by a thin-plate spline
+(scipy's RBFInterpolator, kernel "thin_plate_spline" with its linear polynomial), which reproduces
+any affine w exactly, so the rigid plunge and the two rigid rotations transfer exactly. At a surface
+point (x, y, z) of a face at height z above the mid-plane, with w and its slopes w_x, w_y there:
+
+    displacement   u = (-z w_x, -z w_y, w)        (the section turns with the mid-surface normal)
+    rotation       theta = (w_y, -w_x, 0)
+    normal change  dn = theta x n0                 (DESIGN.md, transpiration wall)
+
+The slopes are central differences of the spline (step 1e-6 of the planform size), exact for affine w
+to round-off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import RBFInterpolator
+
+NEIGHBORS = 50  # structural nodes in each local thin-plate spline
+
+
+@dataclass(frozen=True)
+class SurfaceModes:
+    """Per surface point p and mode k: displacement phi[p, k] and normal change dnormal[p, k] (3-vectors)."""
+
+    points: np.ndarray
+    normal: np.ndarray
+    area: np.ndarray
+    phi: np.ndarray
+    dnormal: np.ndarray
+
+    def __repr__(self) -> str:
+        return f"SurfaceModes({len(self.points)} points, {self.phi.shape[1]} modes)"
+
+
+def transfer_modes(nodes_xy: np.ndarray, w: np.ndarray, surface: dict, step: float | None = None) -> SurfaceModes:
+    """Carry the plate deflections w (nodes x modes) to the surface points of `surface`
+    (points (P, 3), normal (P, 3), area (P,), as from wing.surface_points)."""
+    nodes_xy, w = np.asarray(nodes_xy, float), np.asarray(w, float)
+    if w.ndim == 1:
+        w = w[:, None]
+    if w.shape[0] != len(nodes_xy):
+        raise ValueError(f"w has {w.shape[0]} rows but there are {len(nodes_xy)} structural nodes")
+    points, normal = np.asarray(surface["points"], float), np.asarray(surface["normal"], float)
+    # a local spline on the nearest nodes keeps the cost linear in the mesh size (a global one is
+    # O(N^3)); its linear part still reproduces affine w, so rigid motions stay exact
+    spline = RBFInterpolator(nodes_xy, w, kernel="thin_plate_spline", degree=1,
+                             neighbors=min(NEIGHBORS, len(nodes_xy)))
+    xy = points[:, :2]
+    step = step or 1e-6 * np.ptp(nodes_xy, axis=0).max()
+    dx, dy = np.array([step, 0.0]), np.array([0.0, step])
+    value = spline(xy)
+    wx = (spline(xy + dx) - spline(xy - dx)) / (2 * step)
+    wy = (spline(xy + dy) - spline(xy - dy)) / (2 * step)
+    z = points[:, 2:3]
+    phi = np.stack([-z * wx, -z * wy, value], axis=-1)                 # (P, modes, 3)
+    theta = np.stack([wy, -wx, np.zeros_like(wx)], axis=-1)
+    dnormal = np.cross(theta, normal[:, None, :])
+    return SurfaceModes(points, normal, np.asarray(surface["area"], float), phi, dnormal)
+
+
+def piston_matrices(surface: SurfaceModes, mach: float, speed_of_sound: float,
+                    flow=(1.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """First-order piston theory on the surface points, fa = rho (E q + D qdot) (as piston.fmu)."""
+    normal_shape = np.einsum("pc,pkc->pk", surface.normal, surface.phi)
+    turn = np.einsum("c,pkc->pk", np.asarray(flow, float), surface.dnormal)
+    S = normal_shape.T @ (surface.area[:, None] * turn)
+    W = normal_shape.T @ (surface.area[:, None] * normal_shape)
+    return speed_of_sound * mach * speed_of_sound * S, -speed_of_sound * W
+
+
+def wall_surface(solver) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """A CFD solver's wall entries as surface points (point, unit normal out of the fluid, area) for
+    transfer_modes, and the mask of those entries among all boundary entries."""
+    b, wall = solver.boundary, solver.wall_entries()
+    area = np.linalg.norm(b.normal[wall], axis=1)
+    return dict(points=solver.mesh.points[b.node[wall]], normal=b.normal[wall] / area[:, None], area=area), wall
+
+
+def wall_shapes(nodes_xy, w, solver) -> tuple[np.ndarray, np.ndarray]:
+    """Plate deflections w (nodes x modes) at nodes_xy carried to a CFD solver's wall: phi and
+    dnormal per boundary entry, (entries, modes, 3), zero off the wall (the symmetry plane and the
+    far field stay put)."""
+    surface, wall = wall_surface(solver)
+    on_wall = transfer_modes(nodes_xy, w, surface)
+    shape = (len(wall), on_wall.phi.shape[1], 3)
+    phi, dnormal = np.zeros(shape), np.zeros(shape)
+    phi[wall], dnormal[wall] = on_wall.phi, on_wall.dnormal
+    return phi, dnormal
