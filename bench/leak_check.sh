@@ -12,18 +12,22 @@ import numpy as np
 from pathlib import Path
 sys.path.insert(0, "tests")
 from conftest import random_arx, random_structure
-from aeroarma import units
-from aeroarma.actuators import Actuators
-from aeroarma.typical_section import TypicalSection, COORDINATES
+from aeroarma.aero.arma import arma_fmu
+from aeroarma.aero.piston import piston_fmu
+from aeroarma.ase.controller import controller_fmu
+from aeroarma.structure.actuators import Actuators
+from aeroarma.structure.base import modal_coordinates
+from aeroarma.structure.fmu import structure_fmu
+from aeroarma.structure.typical_section import TypicalSection, COORDINATES
 out = Path(sys.argv[1])
 # two free coordinates and an actuated flap, so the command path and the limits run too
 actuators = Actuators(2, 50.0, 0.7, 0.26, 3.5)
 M, C, K = actuators.augment(*random_structure(2))
 section = TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)
-paths = [units.structure_fmu(M, C, K, 1e-3, "foh", units.modal_coordinates(3), out, "leak", actuators),
-         units.arma_fmu(random_arx(3, 3, 3), [0, 0, 0], 0.9, 1e-3, units.modal_coordinates(3), out, "leak"),
-         units.piston_fmu(section.surface_points(4), 2, 2.0, 340.29, 0.9, 1e-3, COORDINATES, out, "leak"),
-         units.controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3, out, "leak")]
+paths = [structure_fmu(M, C, K, 1e-3, "foh", modal_coordinates(3), out, "leak", actuators),
+         arma_fmu(random_arx(3, 3, 3), [0, 0, 0], 0.9, 1e-3, modal_coordinates(3), out, "leak"),
+         piston_fmu(section.surface_points(4), 2, 2.0, 340.29, 0.9, 1e-3, COORDINATES, out, "leak"),
+         controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3, out, "leak")]
 for p in paths:
     zipfile.ZipFile(p).extractall(out / p.stem)
 PY

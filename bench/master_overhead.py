@@ -4,7 +4,7 @@ Measured in one run, against two baselines on the same machine at the same momen
   floor   the bare FMI calls one step needs (fmi2GetReal, fmi2SetReal x 2, fmi2GetReal, fmi2DoStep x 2
           through the ctypes functions fmpy loaded, on preallocated buffers), on null.fmu units that
           do no work; nothing recorded.
-  master  aeroarma.cosim.run_coupled on the real units, recording q, qdot, fa every step.
+  master  aeroarma.fmi.cosim.run_coupled on the real units, recording q, qdot, fa every step.
   master on null units, to separate the master's own Python cost from the units' work.
 Target (issue 2): master / floor <= 1.5. Each figure is the best of REPEATS runs (noise only adds).
 """

@@ -1,4 +1,4 @@
-"""Tests of aeroarma.arx: least-squares ARX fit, its state space, and the order search."""
+"""Tests of aeroarma.identification.arx: least-squares ARX fit, its state space, and the order search."""
 
 import numpy as np
 import pytest

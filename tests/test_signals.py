@@ -1,4 +1,4 @@
-"""Tests of aeroarma.signals: multistep training inputs and BDF2 velocities."""
+"""Tests of aeroarma.identification.signals: multistep training inputs and BDF2 velocities."""
 
 import numpy as np
 import pytest

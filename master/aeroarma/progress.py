@@ -6,6 +6,8 @@ from __future__ import annotations
 import sys
 import time
 
+__all__ = ["REFRESH", "WIDTH", "ProgressBar", "progress_bar"]
+
 REFRESH = 2.0  # s
 WIDTH = 24
 

@@ -21,7 +21,7 @@ from typing import Any, Callable
 from ..errors import CaseError
 from ..schema import Key, validate_section
 
-__all__ = ["AeroUnit", "register_aero_unit", "aero_unit", "aero_units"]
+__all__ = ["AeroUnit", "register_aero_unit", "unregister_aero_unit", "aero_unit", "aero_units"]
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,11 @@ def register_aero_unit(unit: AeroUnit) -> AeroUnit:
         raise ValueError(f"{unit.name!r} is the name of another unit of a run: choose another")
     _UNITS[unit.name] = unit
     return unit
+
+
+def unregister_aero_unit(name: str) -> None:
+    """Remove a registered unit (a test's, a plugin's that is unloaded)."""
+    _UNITS.pop(name, None)
 
 
 def aero_units() -> dict[str, AeroUnit]:

@@ -1,3 +1,4 @@
-"""The built-in aerodynamic units; importing this module registers them."""
+"""The built-in aerodynamic units; importing this module registers them (piston first: the default)."""
 
-from . import cfd, piston  # noqa: F401
+from . import piston  # noqa: F401  isort: skip
+from . import cfd  # noqa: F401

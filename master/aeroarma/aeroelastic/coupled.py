@@ -22,6 +22,10 @@ from scipy.optimize import brentq
 
 from ..enums import HOLDS
 
+__all__ = ["structure_state_space", "DiscreteStructure", "discretize_structure", "AeroStateSpace",
+           "coupled_input", "coupled_matrix", "continuous_matrix", "discrete_to_continuous", "FlutterPoint",
+           "flutter_from_growth", "discrete_flutter", "continuous_flutter", "root_locus", "structural_roots"]
+
 
 
 def structure_state_space(M, C, K, force_input=None) -> tuple[np.ndarray, np.ndarray]:

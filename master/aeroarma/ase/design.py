@@ -28,6 +28,9 @@ import control
 import numpy as np
 from scipy.optimize import brentq
 
+__all__ = ["Plant", "ControlLaw", "measurement_matrix", "design_lqg", "check_finite", "closed_loop_matrix",
+           "spectral_radius", "loop_transfer", "Margins", "margins", "gain_limits", "phase_limit"]
+
 
 @dataclass(frozen=True)
 class Plant:

@@ -20,6 +20,10 @@ from .. import defaults
 from . import design as ase
 from .controller import controller_fmu
 
+__all__ = ["ENVELOPE_WINDOW", "design", "closed_loop_flutter", "window_peak", "envelope_report",
+           "time_history", "disturbance", "check_windows", "finite_or_none", "least_damping", "Design",
+           "prepare"]
+
 log = logging.getLogger(__name__)
 
 ENVELOPE_WINDOW = defaults.ENVELOPE_WINDOW

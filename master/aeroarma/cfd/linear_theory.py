@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 
+__all__ = ["section_forces_first_order"]
+
 
 def section_forces_first_order(mach: float, chord: float, pivot: float, omega: float, h_hat: complex,
                                alpha_hat: complex, rho: float = 1.0, speed: float | None = None) -> np.ndarray:

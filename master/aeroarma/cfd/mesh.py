@@ -17,6 +17,8 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 from ..enums import BOUNDARY_KINDS
 from .solver import Mesh
 
+__all__ = ["gmsh_session", "rcm", "wedge", "airfoil_points", "airfoil", "half_wing"]
+
 
 
 @contextlib.contextmanager

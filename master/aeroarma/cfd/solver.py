@@ -18,6 +18,9 @@ from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS
 from ..errors import CfdError
 from ..fmi.native import library, pointer as _pointer
 
+__all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "primitive", "pressure_coefficient",
+           "sonic_pressure_coefficient", "CflRamp", "Convergence", "run"]
+
 @dataclass
 class Mesh:
     """A simplex mesh with tagged boundary faces.

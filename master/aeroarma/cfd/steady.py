@@ -21,6 +21,10 @@ from ..schema import REQUIRED, Number, in_range, positive, refuse_unknown, valid
 from .schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
 from .solver import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
+__all__ = ["STEADY_SCHEMA", "load_steady_case", "build_mesh", "Forces", "wall_forces",
+           "pitch_by_transpiration", "solver_config", "iterate_to_convergence", "reference_geometry",
+           "surface_table", "shock_positions"]
+
 log = logging.getLogger(__name__)
 
 STEADY_SCHEMA = {

@@ -21,6 +21,8 @@ from ..errors import CfdDivergence, CfdError
 from ..fmi.native import pointer as _pointer
 from .solver import EulerSolver
 
+__all__ = ["InnerControls", "StepReport", "TimeMarching", "ModalWall", "section_shapes"]
+
 
 @dataclass(frozen=True)
 class InnerControls:

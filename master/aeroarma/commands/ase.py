@@ -35,6 +35,8 @@ from ..plots import ase as ase_plots
 from ..case import load_case
 from .logs import configure_logging
 
+__all__ = ["HELP", "run_ase", "main"]
+
 log = logging.getLogger(__name__)
 
 HELP = """\

@@ -5,6 +5,8 @@ from __future__ import annotations
 from ..case import load_case, read_toml
 from ..cfd.steady import load_steady_case
 
+__all__ = ["HELP", "main"]
+
 HELP = "Validate a case file: every key, type and value, and the checks across sections."
 
 

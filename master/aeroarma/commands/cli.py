@@ -9,6 +9,8 @@ from pathlib import Path
 from ..enums import HOLDS
 from ..errors import CaseError, FmuError
 
+__all__ = ["DESCRIPTION", "main"]
+
 DESCRIPTION = """\
 CFD-based aeroelastic analysis by the ARMA system-identification method of Gupta & Bach (2007),
 with the structure, the aerodynamics and the identified surrogate as FMI 2.0 co-simulation units.

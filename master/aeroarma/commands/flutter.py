@@ -26,6 +26,8 @@ from ..aeroelastic.training import identify
 from ..case import load_case
 from .logs import configure_logging
 
+__all__ = ["HELP", "run_flutter", "main"]
+
 log = logging.getLogger(__name__)
 
 HELP = """\

@@ -17,6 +17,8 @@ from ..structure.modes_files import modes_report, write_vtu
 from ..structure.plate_wing import WingModes
 from .logs import configure_logging
 
+__all__ = ["HELP", "run_modes", "main"]
+
 HELP = """\
 Build the plate model of a [structure] model = 'plate_wing' case (MITC4, clamped root), find its
 lowest [modes] count modes by shift-invert Lanczos, carry the kept ones to the aerodynamic surface
@@ -27,8 +29,8 @@ def run_modes(case, out: Path) -> dict:
     """Build the case's FE model and modes; write modes.json, the VTU files and modes.png."""
     wing = structural_model(case["structure"]["model"]).build(case)
     if not isinstance(wing, WingModes):
-        raise ValueError(f"{case.path}: `modes` needs a finite-element structure ([structure] model = 'plate_wing'); "
-                         f"this case is {case['structure']['model']!r}")
+        raise ValueError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
+                         f"{case['structure']['model']!r}")
     out.mkdir(parents=True, exist_ok=True)
     report = modes_report(wing)
     (out / "modes.json").write_text(json.dumps(report))

@@ -22,6 +22,8 @@ from ..cfd.steady import (build_mesh, iterate_to_convergence, reference_geometry
 from ..cfd.steady import load_steady_case
 from .logs import configure_logging
 
+__all__ = ["HELP", "run_steady", "write_results", "main"]
+
 log = logging.getLogger(__name__)
 
 HELP = """\

@@ -33,6 +33,8 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
+__all__ = ["STATUS", "make_callbacks", "CoSimUnit", "Response", "run_coupled", "run_driven", "Checkpoint"]
+
 log = logging.getLogger(__name__)
 
 STATUS = {0: "fmi2OK", 1: "fmi2Warning", 2: "fmi2Discard", 3: "fmi2Error", 4: "fmi2Fatal",

@@ -9,6 +9,8 @@ import numpy as np
 
 from .flutter import draw_root_locus, plt
 
+__all__ = ["switch_on_history", "root_locus_pair", "damping_open_closed"]
+
 
 def switch_on_history(uncontrolled, controlled, switch_on_time: float, density: float, labels: list[str],
                       path: Path) -> None:

@@ -11,6 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+__all__ = ["STYLE", "damping_and_frequency", "draw_root_locus", "root_locus", "time_histories",
+           "identification"]
+
 STYLE = {"tm": dict(marker="s", ls="-", label="TM (structure.fmu + aerodynamic unit)"),
          "arma": dict(marker="o", ls="--", label="ARMA (structure.fmu + arma.fmu)"),
          "arma_matrix": dict(marker="", ls=":", label="ARMA, eigenvalues of G_sa")}

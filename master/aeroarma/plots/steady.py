@@ -9,6 +9,8 @@ import numpy as np
 from ..cfd.solver import sonic_pressure_coefficient
 from .flutter import plt
 
+__all__ = ["convergence", "pressure"]
+
 
 def convergence(residuals, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))

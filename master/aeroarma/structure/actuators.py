@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["Actuators"]
+
 
 @dataclass(frozen=True)
 class Actuators:

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import CaseError
 
-__all__ = ["StructuralModelKind", "ModalStructure", "register_structural_model", "structural_model",
+__all__ = ["StructuralModelKind", "ModalStructure", "register_structural_model", "unregister_structural_model",
+           "structural_model",
            "structural_models", "modal_coordinates"]
 
 
@@ -92,6 +93,11 @@ def register_structural_model(kind: StructuralModelKind) -> StructuralModelKind:
         raise ValueError(f"a structural model needs a name, got {kind.name!r}")
     _MODELS[kind.name] = kind
     return kind
+
+
+def unregister_structural_model(name: str) -> None:
+    """Remove a registered model (a test's, a plugin's that is unloaded)."""
+    _MODELS.pop(name, None)
 
 
 def structural_models() -> dict[str, StructuralModelKind]:

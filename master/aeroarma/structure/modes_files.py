@@ -15,6 +15,8 @@ import numpy as np
 from .plate import DOFS_PER_NODE
 from .plate_wing import WingModes
 
+__all__ = ["modes_report", "write_vtu"]
+
 
 def modes_report(wing: WingModes) -> dict:
     m = wing.modes

@@ -17,6 +17,9 @@ from scipy.sparse.linalg import eigsh
 
 from ..fmi.native import library, pointer as _pointer
 
+__all__ = ["DOFS_PER_NODE", "Material", "PlateMesh", "assemble", "Modes", "solve_modes", "rectangular_mesh",
+           "clamped_dofs"]
+
 DOFS_PER_NODE = 3
 
 

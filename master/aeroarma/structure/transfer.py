@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import RBFInterpolator
 
+__all__ = ["NEIGHBORS", "SurfaceModes", "transfer_modes", "piston_matrices", "wall_surface", "wall_shapes"]
+
 NEIGHBORS = 50  # structural nodes in each local thin-plate spline
 
 

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["TypicalSection", "piston_matrices", "COORDINATES", "FLAP"]
+
 
 @dataclass(frozen=True)
 class TypicalSection:

@@ -13,6 +13,10 @@ import numpy as np
 
 from .plate import PlateMesh
 
+__all__ = ["NACA65A010_STATIONS", "NACA65A010_HALF_THICKNESS", "naca4_thickness", "naca65a_thickness",
+           "airfoil_code", "airfoil_thickness", "Planform", "chordwise_stations", "wing_mesh",
+           "half_thickness", "surface_points"]
+
 # NACA 65A010 half-thickness, percent chord (Abbott & von Doenhoff / NACA RM tables); 65A00t scales it
 # by t / 10. The 65A series has straight sides aft of 0.8 c (a finite trailing-edge thickness).
 NACA65A010_STATIONS = np.array([0.0, 0.5, 0.75, 1.25, 2.5, 5.0, 7.5, 10.0, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0,

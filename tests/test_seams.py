@@ -1,0 +1,118 @@
+"""The architecture's seams (docs/architecture.md): a new aerodynamic unit and a new structural
+model plug in from outside the package, by registration alone."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from aeroarma.aero.base import AeroUnit, aero_units, register_aero_unit, unregister_aero_unit
+from aeroarma.aero.piston import piston_fmu
+from aeroarma.aeroelastic.model import build_model
+from aeroarma.case import CaseError, load_case
+from aeroarma.commands.flutter import run_flutter
+from aeroarma.structure.base import ModalStructure, structural_models
+from aeroarma.structure.typical_section import TypicalSection, piston_matrices
+
+MODELS = Path(__file__).parents[1] / "models"
+
+
+def wrapped_piston_fmu(model, out_dir: Path) -> Path:
+    """A unit defined here: piston.fmu of the model's surface, written into a folder of its own (as
+    a unit wrapping another tool's FMU would be)."""
+    flow = model.case["flow"]
+    return piston_fmu(model.structure.piston_surface(), model.n, flow["mach"], flow["speed_of_sound"],
+                      flow["training_density"], model.dt, model.coordinates, Path(out_dir) / "fmus" / "wrapped",
+                      model.case.name)
+
+
+@pytest.fixture
+def wrapped_unit():
+    unit = register_aero_unit(AeroUnit("wrapped_piston", wrapped_piston_fmu, closed_form=True,
+                                       description="piston.fmu wrapped by a test"))
+    yield unit
+    unregister_aero_unit(unit.name)
+
+
+def case_with_unit(tmp_path: Path, unit: str) -> Path:
+    text = (MODELS / "typical_section" / "case.toml").read_text()
+    assert 'unit = "piston"' in text
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    (tmp_path / "case.toml").write_text(text.replace('unit = "piston"', f'unit = "{unit}"', 1))
+    return tmp_path
+
+
+def test_a_unit_registered_from_a_test_file_runs_the_whole_flutter_procedure(tmp_path, wrapped_unit):
+    case = load_case(case_with_unit(tmp_path / "case", "wrapped_piston"))
+    wrapped = run_flutter(case, tmp_path / "wrapped")
+    builtin = run_flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
+    assert wrapped["aerodynamics"] == "wrapped_piston" and wrapped["reference"] == "exact"
+    assert wrapped["fmus"]["wrapped_piston"] == "fmus/wrapped/piston.fmu"
+    # the same forces by another path: every flutter density equal to the built-in unit's, bit for bit
+    assert wrapped["flutter_density"] == builtin["flutter_density"]
+    assert wrapped["damping"] == builtin["damping"]
+    # and the TM reference is within 1% of the exact continuous density
+    exact = wrapped["flutter_density"]["exact"]
+    assert abs(wrapped["flutter_density"]["tm"] - exact) / exact < 0.01
+
+
+def test_an_unregistered_unit_is_refused_with_the_known_ones_named(tmp_path):
+    with pytest.raises(CaseError, match=r"\[aerodynamics\] unit = 'vortex_lattice' must be one of 'piston', 'cfd'"):
+        load_case(case_with_unit(tmp_path, "vortex_lattice"))
+    assert {"piston", "cfd"} <= set(aero_units())
+
+
+def test_a_section_of_another_unit_or_model_is_refused(tmp_path):
+    text = (MODELS / "typical_section" / "case.toml").read_text()
+    (tmp_path / "case.toml").write_text(text + '\n[cfd]\ninner_cfl = 100.0\n')
+    with pytest.raises(CaseError, match=r'section \[cfd\] needs \[aerodynamics\] unit = "cfd"'):
+        load_case(tmp_path)
+    (tmp_path / "case.toml").write_text(text + '\n[modes]\ncount = 4\n')
+    with pytest.raises(CaseError, match=r"section \[modes\] does not apply to \[structure\] model = 'typical_section'"):
+        load_case(tmp_path)
+
+
+@pytest.mark.parametrize("name", ["typical_section", "plate_wing"])
+def test_each_builtin_structure_implements_the_protocol(name, tmp_path):
+    case = load_case(MODELS / ("typical_section" if name == "typical_section" else "cantilever_wing"))
+    structure = structural_models()[name].build(case)
+    assert isinstance(structure, ModalStructure)
+    M, C, K = structure.matrices()
+    n = structural_models()[name].coordinate_count(case.sections)
+    assert M.shape == C.shape == K.shape == (n, n) and len(structure.coordinates) == n
+    # the shapes at the piston points, evaluated again through surface_modes at the same points
+    surface = structure.piston_surface()
+    phi, dnormal = structure.surface_modes(surface_points(structure, surface), surface["normal"])
+    np.testing.assert_allclose(phi, surface["phi"], atol=1e-9 * np.abs(surface["phi"]).max())
+    np.testing.assert_allclose(dnormal, surface["dnormal"], atol=1e-6 * np.abs(surface["dnormal"]).max())
+
+
+def surface_points(structure, surface):
+    """The piston points' positions (the typical section's quadrature keeps only its weights)."""
+    if hasattr(structure, "surface"):  # the plate wing keeps its SurfaceModes
+        return structure.surface.points
+    section = structure.section
+    b = section.semichord
+    edges = np.linspace(-b, b, structure.panels + 1)
+    centres, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
+    x = (centres[:, None] + half[:, None] * np.array([-1.0, 1.0])[None, :] / np.sqrt(3.0)).ravel()
+    return np.c_[np.r_[x, x], np.zeros(2 * len(x)), np.zeros(2 * len(x))]
+
+
+def test_the_section_exact_aero_is_the_closed_form_piston_theory():
+    case = load_case(MODELS / "typical_section")
+    model_structure = structural_models()["typical_section"].build(case)
+    s = case["typical_section"]
+    section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
+                             s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"])
+    E, D = model_structure.exact_aero(2.0, 340.29)
+    E0, D0 = piston_matrices(section, 2.0, 340.29)
+    np.testing.assert_array_equal(E, E0)
+    np.testing.assert_array_equal(D, D0)
+
+
+def test_build_model_asks_the_registries(tmp_path, wrapped_unit):
+    model = build_model(load_case(case_with_unit(tmp_path / "case", "wrapped_piston")), tmp_path)
+    assert list(model.fmus) == ["structure", "piston", "wrapped_piston"]
+    assert model.unit is wrapped_unit
+
