@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
-from ..errors import CaseError
+from ..registry import Registry
 from ..schema import Key, validate_section
 
-__all__ = ["AeroUnit", "register_aero_unit", "unregister_aero_unit", "aero_unit", "aero_units"]
+__all__ = ["AeroUnit", "UNITS", "register_aero_unit", "unregister_aero_unit", "aero_unit", "aero_units"]
 
 
 @dataclass(frozen=True)
@@ -59,33 +59,9 @@ class AeroUnit:
                 + (f": {self.description}" if self.description else "") + ")")
 
 
-_UNITS: dict[str, AeroUnit] = {}
-
-
-def register_aero_unit(unit: AeroUnit) -> AeroUnit:
-    """Make `unit` available as ``[aerodynamics] unit = unit.name``; returns it."""
-    if not unit.name or not isinstance(unit.name, str):
-        raise ValueError(f"an aerodynamic unit needs a name, got {unit.name!r}")
-    if unit.name in ("structure", "arma", "controller"):
-        raise ValueError(f"{unit.name!r} is the name of another unit of a run: choose another")
-    _UNITS[unit.name] = unit
-    return unit
-
-
-def unregister_aero_unit(name: str) -> None:
-    """Remove a registered unit (a test's, a plugin's that is unloaded)."""
-    _UNITS.pop(name, None)
-
-
-def aero_units() -> dict[str, AeroUnit]:
-    """Every registered aerodynamic unit by name (the built-in ones included)."""
-    from . import builtin  # noqa: F401  (the built-in units register themselves)
-    return dict(_UNITS)
-
-
-def aero_unit(name: str, source: str = "") -> AeroUnit:
-    """The registered unit `name`; a CaseError naming the known ones otherwise."""
-    units = aero_units()
-    if name not in units:
-        raise CaseError(f"{source}: [aerodynamics] unit = {name!r} must be one of {', '.join(map(repr, units))}")
-    return units[name]
+UNITS: Registry[AeroUnit] = Registry("aerodynamic unit", "[aerodynamics] unit", "aeroarma.aero.builtin",
+                                     reserved=("structure", "arma", "controller"))
+register_aero_unit = UNITS.register
+unregister_aero_unit = UNITS.unregister
+aero_units = UNITS.all
+aero_unit = UNITS.get

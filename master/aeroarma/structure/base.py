@@ -19,9 +19,9 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import CaseError
+from ..registry import Registry
 
-__all__ = ["StructuralModelKind", "ModalStructure", "register_structural_model", "unregister_structural_model",
+__all__ = ["StructuralModelKind", "ModalStructure", "MODELS", "register_structural_model", "unregister_structural_model",
            "structural_model",
            "structural_models", "modal_coordinates"]
 
@@ -84,34 +84,12 @@ class StructuralModelKind(Protocol):
         """Step 0: the modal structure of a validated case."""
 
 
-_MODELS: dict[str, StructuralModelKind] = {}
-
-
-def register_structural_model(kind: StructuralModelKind) -> StructuralModelKind:
-    """Make `kind` available as ``[structure] model = kind.name``; returns it (usable as a decorator)."""
-    if not kind.name or not isinstance(kind.name, str):
-        raise ValueError(f"a structural model needs a name, got {kind.name!r}")
-    _MODELS[kind.name] = kind
-    return kind
-
-
-def unregister_structural_model(name: str) -> None:
-    """Remove a registered model (a test's, a plugin's that is unloaded)."""
-    _MODELS.pop(name, None)
-
-
-def structural_models() -> dict[str, StructuralModelKind]:
-    """Every registered structural model by name (the built-in ones included)."""
-    from . import builtin  # noqa: F401  (the built-in models register themselves)
-    return dict(_MODELS)
-
-
-def structural_model(name: str, source: str = "") -> StructuralModelKind:
-    """The registered model `name`; a CaseError naming the known ones otherwise."""
-    models = structural_models()
-    if name not in models:
-        raise CaseError(f"{source}: [structure] model = {name!r} must be one of {', '.join(map(repr, models))}")
-    return models[name]
+MODELS: Registry[StructuralModelKind] = Registry("structural model", "[structure] model",
+                                                 "aeroarma.structure.builtin")
+register_structural_model = MODELS.register
+unregister_structural_model = MODELS.unregister
+structural_models = MODELS.all
+structural_model = MODELS.get
 
 
 def modal_coordinates(n: int) -> tuple:
