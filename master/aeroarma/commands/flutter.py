@@ -71,10 +71,8 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     # matrices: the exact continuous system, the discrete G_sa of the ARMA model and of TM
     sweep_config, flow = case["sweep"], case["flow"]
     densities = np.asarray(sweep_config["densities"])
-    E, D = model.exact_aero
     structure = coupled.discretize_structure(model.M, model.C, model.K, model.dt, model.hold, model.force_input)
     arma = coupled.AeroStateSpace.from_arx(*ident["model"].state_space())
-    tm = coupled.AeroStateSpace.quasi_steady(E, D)
     G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
     grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
     # without a closed-form unit (CFD), piston theory is a comparison whose flutter may lie well
@@ -82,12 +80,18 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     piston_grid = grid if model.unit.closed_form else np.linspace(
         densities[0], defaults.COMPARISON_GRID_FACTOR * densities[-1], defaults.COMPARISON_GRID_POINTS)
     notes: dict[str, str] = {}
-    exact = _attempt(lambda: coupled.continuous_flutter(
-        lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
-        notes, "exact")
+    if model.exact_aero is None:  # a structure without a closed-form aerodynamic reference
+        exact = tm_matrix = (None, None)
+        notes["exact"] = notes["tm_matrix"] = f"[structure] model = {case['structure']['model']!r} has no closed-form aerodynamics"
+    else:
+        E, D = model.exact_aero
+        tm = coupled.AeroStateSpace.quasi_steady(E, D)
+        exact = _attempt(lambda: coupled.continuous_flutter(
+            lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
+            notes, "exact")
+        tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, tm, r),
+                                                              piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
     arma_roots = _attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
-    tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, tm, r),
-                                                          piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 
@@ -132,7 +136,7 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
                          "arma_response": crossings["arma"][1], "tm_matrix": tm_matrix[1]}
     # with CFD the piston-theory values are a comparison, not the reference: TM through cfd.fmu is
     reference = "exact"
-    if not model.unit.closed_form:
+    if not model.unit.closed_form or model.exact_aero is None:
         reference = "tm"
         for values in (flutter_density, flutter_frequency):
             values["piston_theory"], values["piston_tm_matrix"] = values.pop("exact"), values.pop("tm_matrix")
