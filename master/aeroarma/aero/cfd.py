@@ -9,7 +9,6 @@ structure.transfer).
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from ..schema import Number, in_range, non_negative_int, positive
 from ..cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
 from .base import AeroUnit, register_aero_unit
+from ..atomic import write_json
 
 __all__ = ["steady_flow", "inner_controls", "cfd_fmu", "CFD"]
 
@@ -121,7 +121,7 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
     flow, cfd = case["flow"], case["cfd"]
     fmu_dir = Path(out_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
-    (fmu_dir.parent / "cfd_steady.json").write_text(json.dumps(summary, indent=2))
+    write_json(fmu_dir.parent / "cfd_steady.json", summary)
     return cfd_fmu(solver, np.ascontiguousarray(phi), np.ascontiguousarray(dnormal), rho=flow["training_density"],
                    speed_of_sound=flow["speed_of_sound"], length_scale=length_scale, dt=model.dt,
                    inner=inner_controls(case), coordinates=model.coordinates, out_dir=fmu_dir, model_name=case.name,

@@ -8,7 +8,6 @@ driven runs checkpoint (a unit that asks for it), so a failure later loses no fi
 from __future__ import annotations
 
 import csv
-import json
 import logging
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from ..identification.arx import search_orders
 from ..identification.signals import bdf2_velocity, per_mode_signals, training_signals
 from ..progress import progress_bar
 from .model import Model
+from ..atomic import atomic_open, write_json
 
 __all__ = ["identify", "drive_runs"]
 
@@ -87,7 +87,7 @@ def identify(model: Model, out_dir: Path) -> dict:
                     residual_rms=best.fit.residual_rms.tolist()),
         candidates=[dict(na=c.na, nb=c.nb, evaluation_nrmse=c.evaluation_nrmse, stable=c.stable,
                          condition_number=c.fit.condition_number, rank=c.fit.rank) for c in candidates])
-    (out_dir / "identification.json").write_text(json.dumps(report, indent=2))
+    write_json(out_dir / "identification.json", report)
     log.info("steps 3-4: best order na=%d nb=%d, held-out NRMSE %.3e (%d candidates)", best.na, best.nb,
              best.evaluation_nrmse, len(candidates))
     if not best.stable or best.evaluation_nrmse > ident["max_nrmse"]:
@@ -102,7 +102,7 @@ def identify(model: Model, out_dir: Path) -> dict:
 
 
 def _write_runs(path: Path, runs, dt: float) -> None:
-    with open(path, "w", newline="") as f:
+    with atomic_open(path, newline="") as f:
         writer = csv.writer(f)
         n = runs[0][0].shape[1]
         writer.writerow(["run", "t_s"] + [f"q{i + 1}" for i in range(n)] + [f"fa{i + 1}" for i in range(n)])

@@ -16,6 +16,7 @@ from ..aeroelastic.sweep import model_sweep
 from ..aeroelastic.training import identify
 from ..aeroelastic import coupled
 from ..case import Case
+from ..errors import CaseError
 from .. import defaults
 from . import design as ase
 from .controller import controller_fmu
@@ -136,11 +137,16 @@ class Design:
     plant: ase.Plant
 
 
+def require_flap(case: Case) -> None:
+    """`aeroarma ase` needs a control surface; a CaseError naming what to add otherwise."""
+    if "flap" not in case.sections:
+        raise CaseError(f"{case.path}: aeroarma ase needs a control surface: add a [flap] section "
+                         "(and [actuator], [control]; see docs/cases.md)")
+
+
 def prepare(case: Case, out_dir: Path) -> Design:
     """Steps 0-6 of `aeroarma ase` (writes the FMUs, identification.json and training.csv)."""
-    if "flap" not in case.sections:
-        raise ValueError(f"{case.path}: aeroarma ase needs a control surface: add a [flap] section "
-                         "(and [actuator], [control]; see docs/cases.md)")
+    require_flap(case)
     config = case["control"]
     check_windows(config)
     model = build_model(case, out_dir)

@@ -15,8 +15,6 @@ Results (docs/results.md): ase.json, ase_sweep.csv, ase_time_history.csv, PNGs, 
 
 from __future__ import annotations
 
-import csv
-import json
 import logging
 import time
 from pathlib import Path
@@ -27,13 +25,14 @@ from ..aeroelastic import coupled
 from ..aeroelastic.model import Model
 from ..aeroelastic.sweep import damping_crossing, model_sweep
 from ..ase import design as ase
-from ..ase.procedure import (closed_loop_flutter, disturbance, envelope_report, finite_or_none, least_damping,
+from ..ase.procedure import (require_flap, closed_loop_flutter, disturbance, envelope_report, finite_or_none, least_damping,
                              prepare, time_history)
 from ..case import Case
 from ..plots import ase as ase_plots
 
 from ..case import load_case
-from .logs import configure_logging
+from .logs import run_folder
+from ..atomic import write_csv, write_json
 
 __all__ = ["HELP", "run_ase", "main"]
 
@@ -56,8 +55,8 @@ def run_ase(case: Case, out_dir: Path) -> dict:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    config = case["control"]
     prepared = prepare(case, out_dir)
+    config = case["control"]
     model, law, plant = prepared.model, prepared.law, prepared.plant
     open_arma = prepared.open_loop["arma"]
     arma_A, B_arma, Cy_arma = prepared.plants["arma"]
@@ -96,7 +95,7 @@ def run_ase(case: Case, out_dir: Path) -> dict:
         if sweep.limited():  # expected past flutter, where a response grows until the flap saturates
             log.info("%s: the actuator reached a limit at densities %s; damping fitted before it", label,
                      np.round(sweep.limited(), 5).tolist())
-    _write_rows(out_dir / "ase_sweep.csv", ["method", "density"] + [f"frequency{i + 1}_hz" for i in range(2 * model.free)]
+    write_csv(out_dir / "ase_sweep.csv", ["method", "density"] + [f"frequency{i + 1}_hz" for i in range(2 * model.free)]
                 + [f"damping{i + 1}" for i in range(2 * model.free)], sweep_rows)
 
     locus_densities = np.linspace(0.0, wide[-1], case["sweep"]["locus_points"])
@@ -138,7 +137,7 @@ def run_ase(case: Case, out_dir: Path) -> dict:
         "notes": notes,
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
     }
-    (out_dir / "ase.json").write_text(json.dumps(result, indent=2))
+    write_json(out_dir / "ase.json", result)
     labels = [f"{c[0]} [{c[1]}]" for c in model.coordinates]
     ase_plots.switch_on_history(uncontrolled, controlled, config["switch_on_time"], rho_response, labels,
                             out_dir / "ase_time_history.png")
@@ -146,15 +145,8 @@ def run_ase(case: Case, out_dir: Path) -> dict:
     ase_plots.damping_open_closed(locus_densities, damping_curves, open_arma.density, closed["arma"],
                               out_dir / "ase_damping_vs_density.png")
     result["timing_s"] = {"total": time.perf_counter() - start}
-    (out_dir / "ase.json").write_text(json.dumps(result, indent=2))
+    write_json(out_dir / "ase.json", result)
     return result
-
-
-def _write_rows(path: Path, header: list[str], rows) -> None:
-    with open(path, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        writer.writerows(rows)
 
 
 def _write_history(path: Path, model: Model, uncontrolled, controlled) -> None:
@@ -162,13 +154,14 @@ def _write_history(path: Path, model: Model, uncontrolled, controlled) -> None:
     header = (["t_s"] + [f"open_{n}" for n in names] + [f"closed_{n}" for n in names] + ["closed_delta_cmd"])
     rows = ([f"{t:.9g}"] + [f"{v:.12g}" for v in a] + [f"{v:.12g}" for v in b] + [f"{u[0]:.12g}"]
             for t, a, b, u in zip(controlled.t, uncontrolled.q, controlled.q, controlled.u))
-    _write_rows(path, header, rows)
+    write_csv(path, header, rows)
 
 
 def main(args) -> int:
     case = load_case(args.case)
-    configure_logging(args.out, args.verbose)
-    result = run_ase(case, args.out)
+    require_flap(case)
+    with run_folder(args, 'ase', case.path) as run:
+        result = run_ase(case, run.path)
     closed = result["closed_loop"]
 
     def shown(value):

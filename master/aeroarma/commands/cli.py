@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import math
+import signal
 import sys
+import traceback
 from pathlib import Path
 
 from ..enums import HOLDS
-from ..errors import CaseError, FmuError
+from ..errors import CaseError
 
 __all__ = ["DESCRIPTION", "main"]
 
@@ -23,7 +26,8 @@ def _case_command(commands, name: str, summary: str, description: str, example: 
     command = commands.add_parser(name, help=summary, description=description,
                                   formatter_class=argparse.RawDescriptionHelpFormatter)
     command.add_argument("case", type=Path, help=f"case folder (or its case.toml), e.g. {example}")
-    command.add_argument("--out", type=Path, required=True, help="output folder (created; files overwritten)")
+    command.add_argument("--out", required=True, help="output folder: new, empty, or an earlier run's (whose files "
+                         "move to OUT/previous/); one run at a time (OUT/.lock)")
     command.add_argument("-v", "--verbose", action="store_true", help="debug messages, the FMUs' included")
     command.set_defaults(run=run)
     return command
@@ -50,13 +54,46 @@ def main(argv=None) -> int:
     check_command.add_argument("case", type=Path)
     check_command.set_defaults(run=check.main)
     args = parser.parse_args(argv)
-    if getattr(args, "dt", None) is not None and not args.dt > 0:
-        parser.error(f"--dt must be positive, got {args.dt}")
+    if getattr(args, "dt", None) is not None and not (math.isfinite(args.dt) and args.dt > 0):
+        parser.error(f"--dt must be a finite number > 0, got {args.dt}")
+    if getattr(args, "alpha", None) is not None and not math.isfinite(args.alpha):
+        parser.error(f"--alpha must be a finite number of degrees, got {args.alpha}")
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.run(args)
-    except (CaseError, FmuError, RuntimeError, ValueError) as error:  # CfdError is a RuntimeError
-        print(f"aeroarma: error: {error}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt as stop:
+        terminated = isinstance(stop, Terminated)
+        out = getattr(args, "out", None)
+        saved = (f"the files finished so far are in {out} (run.json: interrupted); rerun the same command to run "
+                 "again (CFD training resumes from OUT/checkpoints)" if out else "nothing was written")
+        print(f"aeroarma: interrupted by {'SIGTERM' if terminated else 'SIGINT'}: {saved}", file=sys.stderr)
+        return 143 if terminated else 130
+    except CaseError as error:  # the case or the command line is wrong (RunFolderError too)
+        return _report(error, 2, args)
+    except Exception as error:  # noqa: BLE001  a failure in the run: one line, the traceback with -v
+        return _report(error, 1, args)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the run is, so that it ends as an interrupt does (files closed, run.json)."""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
+def _report(error: BaseException, code: int, args) -> int:
+    if getattr(args, "verbose", False):
+        traceback.print_exception(error)
+    text = str(error) or type(error).__name__
+    if isinstance(error, OSError) and error.filename and error.filename not in text:
+        text = f"{error.filename}: {text}"
+    if isinstance(error, (KeyError, AttributeError, TypeError, IndexError, ZeroDivisionError)):
+        text = f"{type(error).__name__}: {text} (an internal error: please report it with the case; -v shows where)"
+    print(f"aeroarma: error: {text}", file=sys.stderr)
+    return code
 
 
 if __name__ == "__main__":

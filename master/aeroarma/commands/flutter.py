@@ -7,7 +7,6 @@ training.csv, root_locus.csv, the PNG plots and the FMUs that were used (fmus/).
 from __future__ import annotations
 
 import csv
-import json
 import logging
 import time
 from pathlib import Path
@@ -24,7 +23,8 @@ from ..aeroelastic.sweep import damping_crossing, model_sweep
 from ..aeroelastic.training import identify
 
 from ..case import load_case
-from .logs import configure_logging
+from .logs import run_folder
+from ..atomic import atomic_open, write_csv, write_json
 
 __all__ = ["HELP", "run_flutter", "main"]
 
@@ -98,30 +98,28 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     # step 5 and TM: impulse responses at each density, damping by the matrix pencil
     damping, frequency, crossings, histories = {}, {}, {}, {}
     steps = {"identification": ident["aero_steps"]}  # steps of the aerodynamic unit (CFD steps with cfd)
-    sweep_csv = out_dir / "sweep.csv"
-    with open(sweep_csv, "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["method", "density"] + [f"frequency{i + 1}_hz" for i in range(model.free)]
-                        + [f"damping{i + 1}" for i in range(model.free)])
-        for label, fmu in (("arma", model.fmus["arma"]), ("tm", model.fmus[model.aero_unit])):
-            t0 = time.perf_counter()
-            sweep = model_sweep(model, fmu, label, steady_force=np.asarray(ident["f0"]) / flow["training_density"])
-            rows_f, rows_d = [], []
-            for i, point in enumerate(sweep.run(densities)):
-                rho, modes = point.density, point.modes
-                rows_f.append(modes.frequency_hz.tolist())
-                rows_d.append(modes.damping_ratio.tolist())
-                writer.writerow([label, rho] + rows_f[-1] + rows_d[-1])
-                f.flush()  # keep what is done if a later density fails
-                log.info("%s %d/%d: rho = %.4g, damping %s", label, i + 1, len(densities), rho,
-                         np.round(modes.damping_ratio, 5).tolist())
-            damping[label], frequency[label] = rows_d, rows_f
-            crossings[label] = _attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d),
-                                                                 sweep_config["refine"]),
-                                        notes, "tm" if label == "tm" else "arma_response")
-            histories[label] = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
-            timing[label] = time.perf_counter() - t0
-            steps[label] = sweep.steps_run
+    sweep_csv, sweep_rows = out_dir / "sweep.csv", []
+    header = (["method", "density"] + [f"frequency{i + 1}_hz" for i in range(model.free)]
+              + [f"damping{i + 1}" for i in range(model.free)])
+    for label, fmu in (("arma", model.fmus["arma"]), ("tm", model.fmus[model.aero_unit])):
+        t0 = time.perf_counter()
+        sweep = model_sweep(model, fmu, label, steady_force=np.asarray(ident["f0"]) / flow["training_density"])
+        rows_f, rows_d = [], []
+        for i, point in enumerate(sweep.run(densities)):
+            rho, modes = point.density, point.modes
+            rows_f.append(modes.frequency_hz.tolist())
+            rows_d.append(modes.damping_ratio.tolist())
+            sweep_rows.append([label, rho] + rows_f[-1] + rows_d[-1])
+            write_csv(sweep_csv, header, sweep_rows)  # keep what is done if a later density fails
+            log.info("%s %d/%d: rho = %.4g, damping %s", label, i + 1, len(densities), rho,
+                     np.round(modes.damping_ratio, 5).tolist())
+        damping[label], frequency[label] = rows_d, rows_f
+        crossings[label] = _attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d),
+                                                             sweep_config["refine"]),
+                                    notes, "tm" if label == "tm" else "arma_response")
+        histories[label] = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
+        timing[label] = time.perf_counter() - t0
+        steps[label] = sweep.steps_run
     matrix_rows = [coupled.structural_roots(np.linalg.eigvals(G_sa(r)), model.dt, model.free) for r in densities]
     frequency["arma_matrix"] = [f.tolist() for f, _ in matrix_rows]
     damping["arma_matrix"] = [d.tolist() for _, d in matrix_rows]
@@ -155,18 +153,18 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         "timing_s": timing,
         "steps": steps,
     }
-    (out_dir / "flutter.json").write_text(json.dumps(result, indent=2))
+    write_json(out_dir / "flutter.json", result)
     plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
     plots.root_locus(locus_densities, locus, out_dir / "root_locus.png", flutter_density["arma"])
     plots.time_histories(histories, out_dir / "time_histories.png", [f"{c[0]} [{c[1]}]" for c in model.coordinates])
     plots.identification(*ident["evaluation"], model.dt, out_dir / "identification.png")
     timing["total"] = time.perf_counter() - start
-    (out_dir / "flutter.json").write_text(json.dumps(result, indent=2))
+    write_json(out_dir / "flutter.json", result)
     return result
 
 
 def _write_locus(path: Path, densities, roots) -> None:
-    with open(path, "w", newline="") as f:
+    with atomic_open(path, newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["density", "root", "real", "imag"])
         for rho, row in zip(densities, roots):
@@ -176,8 +174,8 @@ def _write_locus(path: Path, densities, roots) -> None:
 
 def main(args) -> int:
     case = load_case(args.case)
-    configure_logging(args.out, args.verbose)
-    result = run_flutter(case, args.out, dt=args.dt, hold=args.hold)
+    with run_folder(args, 'flutter', case.path) as run:
+        result = run_flutter(case, run.path, dt=args.dt, hold=args.hold)
     rho, error = result["flutter_density"], result["relative_error"]
 
     def shown(method):

@@ -1,12 +1,15 @@
-"""The log of a command: to the terminal and to OUT/run.log."""
+"""A command's run: its output folder (runs.RunFolder) and its log, to the terminal and to OUT/run.log."""
 
 from __future__ import annotations
 
 import logging
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["configure_logging"]
+from ..runs import RunFolder
+
+__all__ = ["configure_logging", "run_folder"]
 
 
 def configure_logging(out: Path | None, verbose: bool) -> None:
@@ -17,3 +20,14 @@ def configure_logging(out: Path | None, verbose: bool) -> None:
     logging.basicConfig(level=logging.DEBUG if verbose else logging.INFO, handlers=handlers, force=True,
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")
     logging.getLogger("matplotlib").setLevel(logging.WARNING)
+
+
+@contextmanager
+def run_folder(args, command: str, case_path: Path | None):
+    """The run's folder, opened (locked, manifest written, an earlier run set aside), with the log
+    going to it; closed with the run's status however the block ends."""
+    with RunFolder(args.out, command, case_path) as run:
+        configure_logging(run.path, args.verbose)
+        for note in run.notes:
+            logging.getLogger("aeroarma").info("%s", note)
+        yield run

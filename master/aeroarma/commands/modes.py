@@ -7,15 +7,16 @@ and normal change of the selected modes) and DIR/modes.png (the first modes over
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from ..case import load_case
+from ..errors import CaseError
 from ..plots.modes import plot_modes
 from ..structure.base import structural_model
 from ..structure.modes_files import modes_report, write_vtu
 from ..structure.plate_wing import WingModes
-from .logs import configure_logging
+from .logs import run_folder
+from ..atomic import write_json
 
 __all__ = ["HELP", "run_modes", "main"]
 
@@ -29,11 +30,11 @@ def run_modes(case, out: Path) -> dict:
     """Build the case's FE model and modes; write modes.json, the VTU files and modes.png."""
     wing = structural_model(case["structure"]["model"]).build(case)
     if not isinstance(wing, WingModes):
-        raise ValueError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
+        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
                          f"{case['structure']['model']!r}")
     out.mkdir(parents=True, exist_ok=True)
     report = modes_report(wing)
-    (out / "modes.json").write_text(json.dumps(report))
+    write_json(out / "modes.json", report, indent=None)
     write_vtu(wing, out)
     plot_modes(wing, out / "modes.png")
     return report
@@ -41,8 +42,8 @@ def run_modes(case, out: Path) -> dict:
 
 def main(args) -> int:
     case = load_case(args.case)
-    configure_logging(args.out, args.verbose)
-    report = run_modes(case, args.out)
+    with run_folder(args, 'modes', case.path) as run:
+        report = run_modes(case, run.path)
     print("frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in report["frequencies_hz"]))
     print(f"kept modes {report['selection']}; M-orthonormal to {report['orthonormality_error']:.1e}, "
           f"largest eigen-residual {max(report['residual']):.1e}")

@@ -7,7 +7,6 @@ convergence.png, cp.png.
 from __future__ import annotations
 
 import csv
-import json
 import logging
 import time
 from pathlib import Path
@@ -20,7 +19,8 @@ from ..cfd.steady import (build_mesh, iterate_to_convergence, reference_geometry
                           surface_table, wall_forces)
 
 from ..cfd.steady import load_steady_case
-from .logs import configure_logging
+from .logs import run_folder
+from ..atomic import atomic_open, write_json, write_mesh
 
 __all__ = ["HELP", "run_steady", "write_results", "main"]
 
@@ -74,7 +74,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
     write_results(solver, history, out_dir, flow)
     result.update(shock_positions(solver) if geometry["kind"] == "airfoil" else {})
     result["reference"] = reference
-    (out_dir / "steady.json").write_text(json.dumps(result, indent=2))
+    write_json(out_dir / "steady.json", result)
     return result
 
 
@@ -84,11 +84,11 @@ def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> No
     from ..plots import steady as steady_plots
     table = surface_table(solver)
     columns = ["x", "y", "cp", "upper"] if solver.mesh.dim == 2 else ["x", "y", "z", "cp", "upper"]
-    with open(out_dir / "surface_cp.csv", "w", newline="") as f:
+    with atomic_open(out_dir / "surface_cp.csv", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(columns)
         writer.writerows([[f"{v:.9g}" for v in row[:-1]] + [int(row[-1])] for row in table])
-    with open(out_dir / "convergence.csv", "w", newline="") as f:
+    with atomic_open(out_dir / "convergence.csv", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["iteration", "density_residual"])
         writer.writerows([[k, f"{r:.6e}"] for k, r in enumerate(history.residuals)])
@@ -100,10 +100,10 @@ def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> No
     cell = "triangle" if solver.mesh.dim == 2 else "tetra"
     data = {"Mach": mach, "Cp": cp, "density": w[:, 0] * flow["density"], "velocity": np.c_[w[:, 1:-1], np.zeros(
         (len(w), 3 - solver.mesh.dim))], "pressure": w[:, -1] * flow["gamma"] * flow["pressure"]}
-    meshio.write(out_dir / "volume.vtu", meshio.Mesh(points, [(cell, solver.mesh.elements)], point_data=data))
+    write_mesh(out_dir / "volume.vtu", meshio.Mesh(points, [(cell, solver.mesh.elements)], point_data=data))
     faces = solver.mesh.faces
     face_cell = "line" if solver.mesh.dim == 2 else "triangle"
-    meshio.write(out_dir / "surface.vtu", meshio.Mesh(points, [(face_cell, faces)], point_data=data,
+    write_mesh(out_dir / "surface.vtu", meshio.Mesh(points, [(face_cell, faces)], point_data=data,
                                                       cell_data={"boundary": [solver.mesh.face_tags]}))
     steady_plots.convergence(history.residuals, out_dir / "convergence.png")
     steady_plots.pressure(table, solver.config, out_dir / "cp.png", solver.mesh.dim)
@@ -111,8 +111,8 @@ def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> No
 
 def main(args) -> int:
     case = load_steady_case(args.case)
-    configure_logging(args.out, args.verbose)
-    result = run_steady(case, args.out, alpha_deg=args.alpha)
+    with run_folder(args, 'steady', case.path) as run:
+        result = run_steady(case, run.path, alpha_deg=args.alpha)
     print(f"\n{result['stopped']} after {result['iterations']} iterations, residual drop "
           f"{result['residual_drop']:.2f} orders")
     print(f"CL {result['CL']:.5f}  CD {result['CD']:.6f}  CM {result['CM']:.5f}")

@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..enums import HOLD_DESCRIPTIONS, HOLDS
+from ..atomic import atomic_path
 from .native import PLATFORM, library, unit_library
 
 __all__ = ["SI_UNITS", "Variable", "FmuSpec", "build_fmu", "describe", "coordinate_labels", "format_data_file"]
@@ -246,7 +247,7 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
         binaries.mkdir(parents=True)
         shutil.copy2(library, binaries / library.name)
         path = out_dir / f"{spec.identifier}.fmu"
-        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as fmu:
+        with atomic_path(path) as partial, zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
             for file in sorted(root.rglob("*")):
                 if file.is_file():
                     fmu.write(file, file.relative_to(root).as_posix())

@@ -22,6 +22,7 @@ import hashlib
 import logging
 import os
 import shutil
+import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +34,11 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
-__all__ = ["STATUS", "make_callbacks", "CoSimUnit", "Response", "run_coupled", "run_driven", "Checkpoint"]
+# where FMUs are extracted: None for the system's temporary folder; a run sets its OUT/.work
+# (runs.RunFolder), so that even a killed run leaves nothing behind outside its folder
+EXTRACTION_ROOT: Path | None = None
+
+__all__ = ["EXTRACTION_ROOT", "STATUS", "make_callbacks", "CoSimUnit", "Response", "run_coupled", "run_driven", "Checkpoint"]
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +92,11 @@ class CoSimUnit:
             raise FmuError(f"{self.path}: modelDescription.xml has no DefaultExperiment stepSize")
         self.step_size = float(experiment.stepSize)
         self._extracted = not self.path.is_dir()
-        self.directory = extract(str(self.path)) if self._extracted else str(self.path)
+        if self._extracted:
+            root = None if EXTRACTION_ROOT is None else tempfile.mkdtemp(prefix=f"{self.path.stem}-", dir=EXTRACTION_ROOT)
+            self.directory = extract(str(self.path), unzipdir=root)
+        else:
+            self.directory = str(self.path)
         self.messages: list[tuple[int, str, str]] = []
         self.variables = {v.name: v for v in self.model.modelVariables}
         self.initialized = False  # fmi2ExitInitializationMode succeeded since the last reset
@@ -103,6 +112,8 @@ class CoSimUnit:
         try:
             self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
         except Exception as error:
+            if self._extracted:
+                shutil.rmtree(self.directory, ignore_errors=True)
             raise FmuError(f"{self.name}: fmi2Instantiate failed: {self.last_message()}") from error
         self.dll = self.slave.dll
         self.component = self.slave.component

@@ -9,6 +9,8 @@ import numpy as np
 
 from .flutter import draw_root_locus, plt
 
+from . import save_figure
+
 __all__ = ["switch_on_history", "root_locus_pair", "damping_open_closed"]
 
 
@@ -41,8 +43,7 @@ def switch_on_history(uncontrolled, controlled, switch_on_time: float, density: 
     axes[0].set_title(f"Response at rho = {density:.4g} kg/m$^3$ (TM: structure + piston + controller FMUs)")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def root_locus_pair(densities, open_roots, closed_roots, path: Path) -> None:
@@ -50,8 +51,7 @@ def root_locus_pair(densities, open_roots, closed_roots, path: Path) -> None:
     draw_root_locus(fig, left, densities, open_roots, "Open loop: G_sa (ARMA)")
     draw_root_locus(fig, right, densities, closed_roots, "Closed loop: G_sa (ARMA) with the LQG law")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def damping_open_closed(densities, curves: dict, open_density: float, closed_density: float | None,
@@ -69,5 +69,4 @@ def damping_open_closed(densities, curves: dict, open_density: float, closed_den
     ax.set_ylim(max(min(np.min(v) for v in curves.values()), -0.2), min(max(np.max(v) for v in curves.values()), 0.5))
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

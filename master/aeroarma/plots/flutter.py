@@ -11,6 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from . import save_figure  # noqa: E402
+
 __all__ = ["STYLE", "damping_and_frequency", "draw_root_locus", "root_locus", "time_histories",
            "identification"]
 
@@ -39,8 +41,7 @@ def damping_and_frequency(result: dict, path: Path) -> None:
     bottom.set_xlabel("density [kg/m$^3$]")
     bottom.set_ylabel("frequency [Hz]")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def draw_root_locus(fig, ax, densities, roots, title: str) -> None:
@@ -67,8 +68,7 @@ def root_locus(densities, roots, path: Path, flutter_density: float) -> None:
     fig, ax = plt.subplots(figsize=(7, 6.5))
     draw_root_locus(fig, ax, densities, roots, "Root locus of G_sa " + (
         f"(flutter at {flutter_density:.4g} kg/m$^3$)" if flutter_density else "(no flutter in the densities)"))
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def time_histories(histories: dict, path: Path, labels: list[str]) -> None:
@@ -88,8 +88,7 @@ def time_histories(histories: dict, path: Path, labels: list[str]) -> None:
         axes[-1, col].set_xlabel("t [s]")
     axes[0, 0].legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def identification(reference: np.ndarray, prediction: np.ndarray, dt: float, path: Path) -> None:
@@ -104,5 +103,4 @@ def identification(reference: np.ndarray, prediction: np.ndarray, dt: float, pat
     axes[0, 0].set_title("Step 4: ARMA evaluation on a response not used in the fit")
     axes[-1, 0].set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

@@ -10,6 +10,8 @@ from ..structure.plate import DOFS_PER_NODE
 from ..structure.plate_wing import WingModes
 from .flutter import plt
 
+from . import save_figure
+
 __all__ = ["plot_modes"]
 
 
@@ -28,5 +30,4 @@ def plot_modes(wing: WingModes, path: Path, count: int = 6) -> None:
         ax.set_xlabel("x [m]")
     axes[0, 0].set_ylabel("y [m] (root clamped at y = 0)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

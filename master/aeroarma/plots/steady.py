@@ -9,6 +9,8 @@ import numpy as np
 from ..cfd.solver import sonic_pressure_coefficient
 from .flutter import plt
 
+from . import save_figure
+
 __all__ = ["convergence", "pressure"]
 
 
@@ -21,8 +23,7 @@ def convergence(residuals, path: Path) -> None:
     ax.grid(True, which="both", lw=0.3)
     ax.set_title(f"Convergence: {np.log10(r.max() / r[-1]):.1f} orders in {len(r)} iterations")
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def pressure(table: np.ndarray, config, path: Path, dim: int = 2) -> None:
@@ -46,5 +47,4 @@ def pressure(table: np.ndarray, config, path: Path, dim: int = 2) -> None:
     ax.set_title(f"Surface pressure, M = {config.mach:g}, alpha = {config.alpha_deg:g} deg")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

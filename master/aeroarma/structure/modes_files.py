@@ -14,6 +14,7 @@ import numpy as np
 
 from .plate import DOFS_PER_NODE
 from .plate_wing import WingModes
+from ..atomic import write_mesh
 
 __all__ = ["modes_report", "write_vtu"]
 
@@ -45,11 +46,11 @@ def write_vtu(wing: WingModes, out: Path) -> None:
     for k in range(len(m.frequencies_hz)):
         for d, name in enumerate(("w", "bx", "by")):
             data[f"mode{k + 1}_{name}"] = m.shapes[d::DOFS_PER_NODE, k]
-    meshio.write(out / "modes.vtu", meshio.Mesh(points, [("quad", mesh.quads)], point_data=data))
+    write_mesh(out / "modes.vtu", meshio.Mesh(points, [("quad", mesh.quads)], point_data=data))
     s = wing.surface
     surface_data = {"normal": s.normal, "area": s.area}
     for j, k in enumerate(wing.selection):
         surface_data[f"mode{k + 1}_displacement"] = s.phi[:, j]
         surface_data[f"mode{k + 1}_dnormal"] = s.dnormal[:, j]
     vertices = np.arange(len(s.points))[:, None]
-    meshio.write(out / "surface_modes.vtu", meshio.Mesh(s.points, [("vertex", vertices)], point_data=surface_data))
+    write_mesh(out / "surface_modes.vtu", meshio.Mesh(s.points, [("vertex", vertices)], point_data=surface_data))

@@ -1,0 +1,89 @@
+"""Result files written atomically: a temporary file in the same folder, fsync, rename.
+
+A kill at any moment leaves the previous complete file or the new one, never a half-written one
+(a rename within a file system is atomic); a failure while writing (a full disk) removes the
+temporary file and leaves the previous result in place.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+__all__ = ["atomic_path", "atomic_open", "write_text", "write_json", "finite", "write_mesh", "write_csv", "fsync_folder"]
+
+
+def fsync_folder(folder: Path) -> None:
+    """Flush a folder's entries (a rename into it) to disk."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def atomic_path(path: str | Path) -> Iterator[Path]:
+    """A temporary path beside `path`, with its suffix (so that writers that go by the suffix, as
+    matplotlib and meshio do, write the right format), renamed onto `path` once the block succeeds."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        fsync_folder(path.parent)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+@contextmanager
+def atomic_open(path: str | Path, mode: str = "w", newline: str | None = None):
+    """An open file whose content replaces `path` only when the block succeeds."""
+    with atomic_path(path) as tmp:
+        with open(tmp, mode, newline=newline, encoding=None if "b" in mode else "utf-8") as f:
+            yield f
+
+
+def write_text(path: str | Path, text: str) -> None:
+    """Replace `path` by `text`, atomically."""
+    with atomic_open(path) as f:
+        f.write(text)
+
+
+def finite(content):
+    """`content` with every non-finite float replaced by None (JSON has no NaN or infinity)."""
+    if isinstance(content, float):
+        return content if math.isfinite(content) else None
+    if isinstance(content, dict):
+        return {key: finite(value) for key, value in content.items()}
+    if isinstance(content, (list, tuple)):
+        return [finite(value) for value in content]
+    return content
+
+
+def write_json(path: str | Path, content, indent: int | None = 2) -> None:
+    """Replace `path` by the JSON of `content`, non-finite numbers as null, atomically."""
+    write_text(path, json.dumps(finite(content), indent=indent, allow_nan=False))
+
+
+def write_mesh(path: str | Path, mesh) -> None:
+    """Replace `path` by a meshio mesh (the format from the suffix: .vtu), atomically."""
+    import meshio
+    with atomic_path(path) as tmp:
+        meshio.write(tmp, mesh)
+
+
+def write_csv(path: str | Path, header: list[str], rows) -> None:
+    """Replace `path` by a CSV of a header and rows, atomically."""
+    import csv
+    with atomic_open(path, newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)

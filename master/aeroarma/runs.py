@@ -1,0 +1,222 @@
+"""The output folder of a run: one run at a time, a manifest, and no files of two runs mixed.
+
+`RunFolder` is what every command that writes results opens first (docs/results.md, run.json):
+
+- the folder must be a folder path: not empty, not an existing file, and, when it exists and is not
+  empty, an earlier run's folder (it holds a run.json), never a source tree or any other folder;
+- the run holds an exclusive lock on it (OUT/.lock, flock): a second run into it is refused at once,
+  naming the running one's PID and start; the lock of a dead process is taken over with a note;
+- an earlier run's files are moved to OUT/previous/ (its checkpoints stay, for a resume), so the
+  folder holds this run's files only;
+- run.json (the command, the case and its content hash, the versions, start, end, status running /
+  finished / failed / interrupted) is written first and finished last, atomically;
+- the FMUs a run extracts go to OUT/.work/, removed at the end (and at the start of the next run,
+  after a kill -9).
+"""
+
+from __future__ import annotations
+
+import datetime
+import errno
+import fcntl
+import hashlib
+import json
+import logging
+import os
+import platform
+import shutil
+import sys
+from pathlib import Path
+
+from . import __version__
+from .atomic import write_json
+from .errors import CaseError
+
+__all__ = ["RunFolder", "RunFolderError", "KEPT"]
+
+log = logging.getLogger(__name__)
+
+KEPT = ("checkpoints", "previous", ".lock", ".work")  # what an earlier run leaves in place
+
+
+class RunFolderError(CaseError):
+    """The output folder cannot be used (a usage error: exit code 2)."""
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+    found = {"aeroarma": __version__, "python": platform.python_version()}
+    for name in ("numpy", "scipy", "fmpy", "control", "gmsh"):
+        try:
+            found[name] = version(name)
+        except PackageNotFoundError:
+            found[name] = "absent"
+    return found
+
+
+def case_hash(path: Path | None) -> str | None:
+    """sha256 of a case file's bytes (None without one)."""
+    if path is None:
+        return None
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class RunFolder:
+    """The output folder of one run; use as a context manager around the run.
+
+    Parameters
+    ----------
+    out : the folder (the command's --out), as the user typed it.
+    command : the command's name ("flutter").
+    case_path : the case file the run reads (hashed into run.json), if any.
+    argv : the command line, for run.json.
+    """
+
+    def __init__(self, out: str | Path, command: str, case_path: Path | None = None, argv=None):
+        text = str(out)
+        if not text.strip():
+            raise RunFolderError("--out is empty: give the folder to write the results to")
+        self.path = Path(text)
+        self.command, self.case_path = command, case_path
+        self.argv = list(sys.argv if argv is None else argv)
+        self.manifest: dict = {}
+        self.notes: list[str] = []  # what opening the folder did, for the run's log
+        self._lock_fd: int | None = None
+
+    @property
+    def work(self) -> Path:
+        """Where the run's FMUs are extracted (removed at the end of the run)."""
+        return self.path / ".work"
+
+    def _check_path(self) -> None:
+        if self.path.exists() and not self.path.is_dir():
+            raise RunFolderError(f"--out {self.path} is an existing file, not a folder")
+        if self.path.is_dir():
+            entries = [e.name for e in self.path.iterdir() if e.name not in KEPT]
+            if entries and "run.json" not in entries:
+                raise RunFolderError(
+                    f"--out {self.path} holds {len(entries)} entries ({', '.join(sorted(entries)[:4])}"
+                    f"{', ...' if len(entries) > 4 else ''}) and no run.json: it is not an aeroarma output "
+                    "folder, and a run writes only into a new, empty or earlier output folder")
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise RunFolderError(f"--out {self.path}: cannot create the folder: {error.strerror}") from None
+        if not os.access(self.path, os.W_OK):
+            raise RunFolderError(f"--out {self.path}: the folder is not writable")
+
+    def _lock(self) -> None:
+        lock = self.path / ".lock"
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as error:
+            raise RunFolderError(f"--out {self.path}: cannot create its lock {lock}: {error.strerror}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as error:
+            os.close(fd)
+            if error.errno not in (errno.EAGAIN, errno.EACCES):
+                raise
+            raise RunFolderError(f"--out {self.path} is in use by another run ({self._holder(lock)}): wait for "
+                                 "it to end, or choose another folder") from None
+        previous = self._holder(lock, raw=True)
+        if previous and previous.get("pid") and not _alive(int(previous["pid"])):
+            self.notes.append(f"took over the lock of a dead run (pid {previous.get('pid')}, "
+                              f"`aeroarma {previous.get('command')}`, started {previous.get('start')})")
+        os.ftruncate(fd, 0)
+        os.write(fd, json.dumps({"pid": os.getpid(), "command": self.command, "start": _now()}).encode())
+        os.fsync(fd)
+        self._lock_fd = fd
+
+    @staticmethod
+    def _holder(lock: Path, raw: bool = False):
+        try:
+            holder = json.loads(lock.read_text() or "{}")
+        except (OSError, ValueError):
+            holder = {}
+        if raw:
+            return holder
+        return (f"pid {holder.get('pid', '?')}, `aeroarma {holder.get('command', '?')}`, started "
+                f"{holder.get('start', '?')}")
+
+    def _set_aside_earlier_run(self) -> None:
+        earlier = self.path / "run.json"
+        shutil.rmtree(self.work, ignore_errors=True)
+        if not earlier.exists():
+            return
+        try:
+            status = json.loads(earlier.read_text()).get("status", "?")
+        except (OSError, ValueError):
+            status = "unreadable"
+        previous = self.path / "previous"
+        shutil.rmtree(previous, ignore_errors=True)
+        previous.mkdir()
+        for entry in self.path.iterdir():
+            if entry.name not in KEPT:
+                entry.rename(previous / entry.name)
+        self.notes.append(f"moved the earlier run's files (status {status}) to {previous}")
+
+    def __enter__(self) -> "RunFolder":
+        self._check_path()
+        self._lock()
+        try:
+            self._set_aside_earlier_run()
+            self.work.mkdir(exist_ok=True)
+            from .fmi import cosim
+            cosim.EXTRACTION_ROOT = self.work
+            self.manifest = {"command": self.command, "argv": self.argv,
+                             "case": None if self.case_path is None else str(self.case_path),
+                             "case_sha256": case_hash(self.case_path), "versions": _versions(), "pid": os.getpid(),
+                             "start": _now(), "end": None, "status": "running"}
+            write_json(self.path / "run.json", self.manifest)
+        except BaseException:
+            self._unlock()
+            raise
+        return self
+
+    def finish(self, status: str, message: str | None = None) -> None:
+        """Close the manifest with a status (finished, failed, interrupted) and release the folder."""
+        try:
+            self.manifest.update(end=_now(), status=status, message=message)
+            write_json(self.path / "run.json", self.manifest)
+        except OSError as error:  # the folder was deleted or the disk filled: say so, release anyway
+            log.error("could not finish %s: %s", self.path / "run.json", error)
+        finally:
+            from .fmi import cosim
+            cosim.EXTRACTION_ROOT = None
+            shutil.rmtree(self.work, ignore_errors=True)
+            self._unlock()
+
+    def _unlock(self) -> None:
+        if self._lock_fd is not None:
+            try:
+                os.ftruncate(self._lock_fd, 0)
+            except OSError:
+                pass
+            os.close(self._lock_fd)  # releases the flock
+            self._lock_fd = None
+
+    def __exit__(self, kind, error, traceback) -> None:
+        if kind is None:
+            self.finish("finished")
+        elif issubclass(kind, KeyboardInterrupt):
+            self.finish("interrupted", str(error) or "interrupted")
+        else:
+            self.finish("failed", f"{kind.__name__}: {error}")
+
+    def __repr__(self) -> str:
+        return f"RunFolder({self.path}, {self.command}, status {self.manifest.get('status', 'not open')})"
