@@ -1,9 +1,10 @@
-/* unit.h: the small per-model API under the one generic FMI 2.0 Co-Simulation layer (fmi2_cosim.c).
+/* unit.h: the small per-model API under the one generic FMI 2.0 Co-Simulation layer (fmus/common).
  *
  * A unit (structure, arma, piston, ...) declares its variables while it loads its data from
  * resources/, and supplies five functions. Everything the FMI standard asks of a co-simulation
  * slave (call sequence, argument checks, value-reference lookup, time keeping, FMU state copy and
- * serialization, logging) is done once, in fmi2_cosim.c.
+ * serialization, logging) is done once, in the generic layer: fmi2_cosim.c (entry points, call
+ * sequence), variables.c (the variable table) and fmu_state.c (FMU state).
  *
  * Instance state is exactly two flat arrays: `values` (one double per variable, indexed by value
  * reference; integers and enumerations are stored exactly as doubles) and `internal` (the unit's own

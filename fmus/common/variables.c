@@ -1,0 +1,155 @@
+/* variables.c: the variable table of the generic FMI 2.0 Co-Simulation layer.
+ *
+ * A unit declares its variables (unit_add_*) into a UnitBuilder while it loads its data; the value
+ * references are consecutive from 0 in the order of declaration. The same table serves the FMI
+ * entry points (fmi2_cosim.c) and aeroarma_describe, through which the master writes
+ * modelDescription.xml, so the XML and the binary cannot disagree.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "instance.h"
+
+/* ---- the variable table --------------------------------------------------------------------------------- */
+
+static int add_variable(UnitBuilder *b, const char *name, VarType type, Causality causality,
+                        Variability variability, double start, double min, double max, const char *enumeration) {
+    Variable *v;
+    if (b->n_variables == b->capacity) {
+        size_t capacity = b->capacity ? 2 * b->capacity : 32;
+        Variable *grown = (Variable *)realloc(b->variables, capacity * sizeof(Variable));
+        if (!grown) {
+            log_error(b->log, "out of memory declaring variable '%s'", name);
+            return -1;
+        }
+        b->variables = grown;
+        b->capacity = capacity;
+    }
+    if (strlen(name) >= sizeof v->name) {
+        log_error(b->log, "variable name '%s' is too long", name);
+        return -1;
+    }
+    v = &b->variables[b->n_variables];
+    memset(v, 0, sizeof *v);
+    snprintf(v->name, sizeof v->name, "%s", name);
+    v->type = type;
+    v->causality = causality;
+    v->variability = variability;
+    v->start = start;
+    v->min = min;
+    v->max = max;
+    v->enumeration = enumeration;
+    return (int)b->n_variables++;
+}
+
+int unit_add_real(UnitBuilder *b, const char *name, Causality causality, Variability variability, double start,
+                  double min, double max) {
+    return add_variable(b, name, VAR_REAL, causality, variability, start, min, max, NULL);
+}
+
+int unit_add_integer(UnitBuilder *b, const char *name, Causality causality, Variability variability, int start,
+                     int min, int max, const char *enumeration) {
+    return add_variable(b, name, VAR_INTEGER, causality, variability, start, min, max, enumeration);
+}
+
+int unit_add_real_array(UnitBuilder *b, const char *name, size_t count, Causality causality,
+                        Variability variability, double start, double min, double max) {
+    int first = -1;
+    size_t i;
+    char element[64];
+    for (i = 0; i < count; i++) {
+        int vr;
+        snprintf(element, sizeof element, "%s[%zu]", name, i + 1);
+        vr = unit_add_real(b, element, causality, variability, start, min, max);
+        if (vr < 0) return -1;
+        if (i == 0) first = vr;
+    }
+    return first;
+}
+
+void unit_set_internal_size(UnitBuilder *b, size_t count) { b->n_internal = count; }
+
+/* ---- loading a unit ------------------------------------------------------------------------------------- */
+
+void *unit_load(UnitBuilder *builder, const char *resource_dir, const char *guid, const Logger *log) {
+    char path[4096];
+    DataFile *data;
+    void *unit;
+    snprintf(path, sizeof path, "%s/%s.dat", resource_dir, unit_api.identifier);
+    if (!(data = data_file_read(path, log))) return NULL;
+    if (strcmp(data_file_identifier(data), unit_api.identifier) != 0) {
+        log_error(log, "data file '%s' is for unit '%s', not '%s'", path, data_file_identifier(data),
+                  unit_api.identifier);
+        data_file_free(data);
+        return NULL;
+    }
+    if (guid && strcmp(data_file_guid(data), guid) != 0) {
+        log_error(log, "GUID mismatch: the master passed '%s' but resources/%s.dat belongs to '%s'", guid,
+                  unit_api.identifier, data_file_guid(data));
+        data_file_free(data);
+        return NULL;
+    }
+    builder->log = log;
+    unit = unit_api.load(builder, data, log);
+    data_file_free(data);
+    return unit;
+}
+
+void unit_builder_free(UnitBuilder *b) {
+    free(b->variables);
+    b->variables = NULL;
+    b->n_variables = b->capacity = 0;
+}
+
+/* ---- describe: the variable table for the master that writes modelDescription.xml ----------------------- */
+
+/* Writes one line per variable into `buffer`:
+       vr <TAB> name <TAB> Real|Integer <TAB> causality <TAB> variability <TAB> start <TAB> min <TAB> max
+          <TAB> enumeration|- <TAB> comma-separated input vrs this output depends on|-
+   Returns the number of bytes needed (excluding the terminator), or -1 with the error text in buffer.
+   Not part of FMI: the master calls it through ctypes so the C unit stays the one source of its
+   variables. */
+FMI2_Export long aeroarma_describe(const char *resource_dir, char *buffer, size_t size) {
+    static const char *causality[] = {"parameter", "input", "output"};
+    static const char *variability[] = {"fixed", "tunable", "continuous", "discrete"};
+    UnitBuilder builder;
+    Logger log;
+    char error[1024] = "";
+    void *unit;
+    size_t used = 0, i, k;
+
+    memset(&builder, 0, sizeof builder);
+    memset(&log, 0, sizeof log);
+    log.last_error = error;
+    log.last_error_size = sizeof error;
+    if (!(unit = unit_load(&builder, resource_dir, NULL, &log))) {
+        if (buffer && size) snprintf(buffer, size, "%s", error);
+        unit_builder_free(&builder);
+        return -1;
+    }
+#define APPEND(...)                                                                             \
+    do {                                                                                        \
+        int n = snprintf(buffer && used < size ? buffer + used : NULL, buffer && used < size ? size - used : 0, \
+                         __VA_ARGS__);                                                          \
+        if (n > 0) used += (size_t)n;                                                           \
+    } while (0)
+    for (i = 0; i < builder.n_variables; i++) {
+        const Variable *v = &builder.variables[i];
+        int any = 0;
+        APPEND("%zu\t%s\t%s\t%s\t%s\t%.17g\t%.17g\t%.17g\t%s\t", i, v->name, v->type == VAR_REAL ? "Real" : "Integer",
+               causality[v->causality], variability[v->variability], v->start, v->min, v->max,
+               v->enumeration ? v->enumeration : "-");
+        for (k = 0; k < builder.n_variables && v->causality == CAUSALITY_OUTPUT; k++)
+            if (builder.variables[k].causality == CAUSALITY_INPUT && unit_api.depends(unit, (int)i, (int)k)) {
+                APPEND(any ? ",%zu" : "%zu", k);
+                any = 1;
+            }
+        APPEND("%s\n", any ? "" : "-");
+    }
+#undef APPEND
+    unit_api.unload(unit);
+    unit_builder_free(&builder);
+    return (long)used;
+}
