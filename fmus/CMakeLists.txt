@@ -1,8 +1,9 @@
 # One generic FMI 2.0 Co-Simulation layer (common/), linked into one shared library per unit: the entry
 # points and call sequence (fmi2_cosim.c), the variable table and aeroarma_describe (variables.c), the
-# FMU state (fmu_state.c), sharing the private instance.h; logging, data files and resource URIs.
-set(FMI2_COMMON_SOURCES common/fmi2_cosim.c common/variables.c common/fmu_state.c common/logger.c
-    common/data_file.c common/resource_uri.c)
+# FMU state (fmu_state.c), sharing the private instance.h; the aerodynamic units' common variables
+# (aero_interface.c); logging, data files and resource URIs.
+set(FMI2_COMMON_SOURCES common/fmi2_cosim.c common/variables.c common/fmu_state.c common/aero_interface.c
+    common/logger.c common/data_file.c common/resource_uri.c)
 add_library(fmi2_common OBJECT ${FMI2_COMMON_SOURCES})
 target_include_directories(fmi2_common PUBLIC common "${FMI_HEADERS}")
 

@@ -12,6 +12,7 @@
 
 #include <Eigen/Dense>
 
+#include "aero_interface.h"
 #include "unit.h"
 #include "unit_data.hpp"
 
@@ -27,7 +28,7 @@ struct Arma {
     MatrixXd D;        // B_0
     VectorXd f0;       // steady generalized force at the training density
     double rho_hat = 0.0, dt = 0.0;
-    int vr_q = 0, vr_qdot = 0, vr_fa = 0, vr_rho = 0;
+    AeroInterface aero{};  // q, qdot, fa, rho
     VectorXd fhat, scratch;
 };
 
@@ -65,12 +66,7 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
         self->f0 = f0;
         self->rho_hat = rho_hat;
         self->dt = dt;
-        const double inf = HUGE_VAL;
-        self->vr_q = unit_add_real_array(b, "q", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_fa = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_rho = unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, rho_hat, 0.0, inf);
-        if (self->vr_q < 0 || self->vr_qdot < 0 || self->vr_fa < 0 || self->vr_rho < 0) return nullptr;
+        if (aero_interface_declare(b, n, rho_hat, &self->aero) != 0) return nullptr;
         unit_set_internal_size(b, history_size(self.get()));
         self->fhat.resize(n);
         self->scratch.resize(history_size(self.get()));
@@ -84,21 +80,21 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Arma*>(p);
     std::memset(s->internal, 0, history_size(self) * sizeof(double));  // at rest: the steady flow
     log_event(log, "arma: N = %d, na = %d, nb = %d, rho = %g (trained at %g), dt = %g", self->n, self->na, self->nb,
-              s->values[self->vr_rho], self->rho_hat, self->dt);
+              s->values[self->aero.rho], self->rho_hat, self->dt);
     return 0;
 }
 
 void scaled_force(Arma* self, const UnitState* s) {
-    Map<const VectorXd> x(s->internal, history_size(self)), q(s->values + self->vr_q, self->n);
+    Map<const VectorXd> x(s->internal, history_size(self)), q(s->values + self->aero.q, self->n);
     self->fhat.noalias() = self->D * q;
     if (x.size()) self->fhat.noalias() += self->C * x;
 }
 
 int compute_outputs(void* p, UnitState* s, const Logger*) {
     auto* self = static_cast<Arma*>(p);
-    const double rho = s->values[self->vr_rho];
+    const double rho = s->values[self->aero.rho];
     scaled_force(self, s);
-    Map<VectorXd>(s->values + self->vr_fa, self->n) = rho * (self->fhat + self->f0 / self->rho_hat);
+    Map<VectorXd>(s->values + self->aero.fa, self->n) = rho * (self->fhat + self->f0 / self->rho_hat);
     return 0;
 }
 
@@ -115,7 +111,7 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
     // shift the histories: [fhat(k), fhat(k-1) .. ; q(k), q(k-1) ..]
     double* x = s->internal;
     double* y = self->scratch.data();
-    const double* q = s->values + self->vr_q;
+    const double* q = s->values + self->aero.q;
     if (na > 0) {
         std::memcpy(y, self->fhat.data(), n * sizeof(double));
         std::memcpy(y + n, x, (size_t)(na - 1) * n * sizeof(double));
@@ -130,8 +126,7 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
 
 int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Arma*>(p);
-    (void)output_vr;
-    return input_vr >= self->vr_q && input_vr < self->vr_q + self->n;  // q only, not qdot
+    return aero_depends(&self->aero, output_vr, input_vr, AERO_ON_Q);  // q only, not qdot
 }
 
 }  // namespace

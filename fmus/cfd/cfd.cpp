@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "aero_interface.h"
 #include "solver.hpp"
 #include "unit.h"
 #include "unit_data.hpp"
@@ -34,7 +35,8 @@ struct Cfd {
     cfd::ModalWall wall;
     std::vector<double> steady;  // the initial flow
     double gamma = 1.4, mach = 0.0;
-    int vr_q = 0, vr_qdot = 0, vr_fa = 0, vr_rho = 0, vr_a_inf = 0, vr_length = 0, vr_step = 0;
+    AeroInterface aero{};  // q, qdot, fa, rho
+    int vr_a_inf = 0, vr_length = 0, vr_step = 0;
     int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0;
     bool warned_cap = false;
     long flow_size() const { return vars * nodes; }
@@ -133,11 +135,7 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
         data_file_integer(data, "renormalize", 0, 1, &renormalize, log) != 0)
         return false;
     const double inf = HUGE_VAL, tiny = 1e-300;
-    const int n = self.n;
-    self.vr_q = unit_add_real_array(b, "q", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-    self.vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-    self.vr_fa = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-    self.vr_rho = unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, rho, 0.0, inf);
+    if (aero_interface_declare(b, self.n, rho, &self.aero) != 0) return false;
     self.vr_a_inf = unit_add_real(b, "a_inf", CAUSALITY_PARAMETER, VARIABILITY_FIXED, a_inf, tiny, inf);
     self.vr_length = unit_add_real(b, "length_scale", CAUSALITY_PARAMETER, VARIABILITY_FIXED, length, tiny, inf);
     self.vr_step = unit_add_real(b, "step_size", CAUSALITY_PARAMETER, VARIABILITY_FIXED, step, tiny, inf);
@@ -149,8 +147,7 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
                                            (int)renormalize, 0, 1, nullptr);
     self.vr_inner = unit_add_integer(b, "inner_iterations", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0, 100000, nullptr);
     self.vr_drop = unit_add_real(b, "inner_residual_drop", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0.0, 0.0, inf);
-    const int refs[] = {self.vr_q, self.vr_qdot, self.vr_fa, self.vr_rho, self.vr_a_inf, self.vr_length, self.vr_step,
-                        self.vr_cfl, self.vr_tolerance, self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop};
+    const int refs[] = {self.vr_a_inf, self.vr_length, self.vr_step, self.vr_cfl, self.vr_tolerance, self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop};
     for (int r : refs)
         if (r < 0) return false;
     unit_set_internal_size(b, 3 * self.flow_size());
@@ -177,7 +174,7 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     const double* v = s->values;
     log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
               "(%g flow times), inner: cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
-              self->mach, v[self->vr_rho], v[self->vr_a_inf], v[self->vr_length],
+              self->mach, v[self->aero.rho], v[self->vr_a_inf], v[self->vr_length],
               v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], v[self->vr_cfl],
               v[self->vr_tolerance], (int)v[self->vr_max_inner]);
     return 0;
@@ -187,15 +184,15 @@ void forces(Cfd* self, UnitState* s) {
     std::vector<double> fa(self->n);
     cfd::generalized_forces(self->wall, *self->solver, self->gamma, fa.data());
     const double* v = s->values;
-    const double scale = v[self->vr_rho] * v[self->vr_a_inf] * v[self->vr_a_inf] * std::pow(v[self->vr_length], self->dim - 1);
-    for (int k = 0; k < self->n; k++) s->values[self->vr_fa + k] = scale * fa[k];
+    const double scale = v[self->aero.rho] * v[self->vr_a_inf] * v[self->vr_a_inf] * std::pow(v[self->vr_length], self->dim - 1);
+    for (int k = 0; k < self->n; k++) s->values[self->aero.fa + k] = scale * fa[k];
 }
 
 int compute_outputs(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
     double* v = s->values;  // finite: the FMI layer refuses non-finite inputs (fmi2SetReal)
     std::vector<double> normal, velocity;
-    cfd::wall_motion(self->wall, v + self->vr_q, v + self->vr_qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,
+    cfd::wall_motion(self->wall, v + self->aero.q, v + self->aero.qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,
                      normal, velocity);
     self->solver->set_wall_motion(normal.data(), velocity.data());
     cfd::InnerControls controls;
@@ -246,10 +243,9 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
 int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Cfd*>(p);
     // fa and the step's inner-iteration report come from the step to the wall at q, qdot
-    const bool forces = output_vr >= self->vr_fa && output_vr < self->vr_fa + self->n;
-    if (!forces && output_vr != self->vr_inner && output_vr != self->vr_drop) return 0;
-    return (input_vr >= self->vr_q && input_vr < self->vr_q + self->n) ||
-           (input_vr >= self->vr_qdot && input_vr < self->vr_qdot + self->n);
+    const int on = AERO_ON_Q | AERO_ON_QDOT;
+    if (output_vr == self->vr_inner || output_vr == self->vr_drop) return aero_is_input(&self->aero, input_vr, on);
+    return aero_depends(&self->aero, output_vr, input_vr, on);
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
  * resources/, and supplies five functions. Everything the FMI standard asks of a co-simulation
  * slave (call sequence, argument checks, value-reference lookup, time keeping, FMU state copy and
  * serialization, logging) is done once, in the generic layer: fmi2_cosim.c (entry points, call
- * sequence), variables.c (the variable table) and fmu_state.c (FMU state).
+ * sequence), variables.c (the variable table) and fmu_state.c (FMU state). The aerodynamic units
+ * declare their shared variables with aero_interface.h.
  *
  * Instance state is exactly two flat arrays: `values` (one double per variable, indexed by value
  * reference; integers and enumerations are stored exactly as doubles) and `internal` (the unit's own

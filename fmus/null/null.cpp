@@ -5,12 +5,14 @@
 #include <cmath>
 #include <new>
 
+#include "aero_interface.h"
 #include "unit.h"
 
 namespace {
 
 struct Null {
-    int n = 0, role = 0, vr_out = 0;
+    int n = 0, role = 0;
+    AeroInterface aero{};  // role 1
 };
 
 void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
@@ -25,13 +27,10 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
     int ok;
     if (role == 0) {
         ok = unit_add_real_array(b, "f", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf) >= 0;
-        ok = ok && (self->vr_out = unit_add_real_array(b, "q", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf)) >= 0;
+        ok = ok && unit_add_real_array(b, "q", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf) >= 0;
         ok = ok && unit_add_real_array(b, "qdot", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf) >= 0;
     } else {
-        ok = unit_add_real_array(b, "q", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf) >= 0;
-        ok = ok && unit_add_real_array(b, "qdot", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf) >= 0;
-        ok = ok && (self->vr_out = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0, -inf, inf)) >= 0;
-        ok = ok && unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, 1.0, 0.0, inf) >= 0;
+        ok = aero_interface_declare(b, n, 1.0, &self->aero) == 0;
     }
     if (!ok) {
         delete self;
@@ -47,7 +46,7 @@ int compute_outputs(void*, UnitState*, const Logger*) { return 0; }
 int do_step(void*, UnitState*, double, const Logger*) { return 0; }
 int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Null*>(p);
-    return self->role == 1 && output_vr >= self->vr_out && input_vr < self->vr_out;
+    return self->role == 1 && aero_depends(&self->aero, output_vr, input_vr, AERO_ON_Q | AERO_ON_QDOT);
 }
 
 }  // namespace

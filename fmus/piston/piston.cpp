@@ -13,6 +13,7 @@
 
 #include <Eigen/Dense>
 
+#include "aero_interface.h"
 #include "unit.h"
 #include "unit_data.hpp"
 
@@ -25,7 +26,8 @@ using Eigen::VectorXd;
 struct Piston {
     int n = 0;
     MatrixXd S, W;  // per unit rho a_inf: fa = rho a_inf (V S q - W qdot)
-    int vr_q = 0, vr_qdot = 0, vr_fa = 0, vr_rho = 0, vr_mach = 0, vr_a_inf = 0;
+    AeroInterface aero{};  // q, qdot, fa, rho
+    int vr_mach = 0, vr_a_inf = 0;
 };
 
 void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
@@ -59,15 +61,10 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
         self->S = normal_shape.transpose() * area.asDiagonal() * turn;
         self->W = normal_shape.transpose() * area.asDiagonal() * normal_shape;
         const double inf = HUGE_VAL;
-        self->vr_q = unit_add_real_array(b, "q", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_fa = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_rho = unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, rho, 0.0, inf);
+        if (aero_interface_declare(b, n, rho, &self->aero) != 0) return nullptr;
         self->vr_mach = unit_add_real(b, "mach", CAUSALITY_PARAMETER, VARIABILITY_FIXED, mach, 1.0, inf);
         self->vr_a_inf = unit_add_real(b, "a_inf", CAUSALITY_PARAMETER, VARIABILITY_FIXED, a_inf, 1e-300, inf);
-        if (self->vr_q < 0 || self->vr_qdot < 0 || self->vr_fa < 0 || self->vr_rho < 0 || self->vr_mach < 0 ||
-            self->vr_a_inf < 0)
-            return nullptr;
+        if (self->vr_mach < 0 || self->vr_a_inf < 0) return nullptr;
         unit_set_internal_size(b, 0);
         return self.release();
     });
@@ -81,16 +78,16 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     if (mach < 1.2)
         log_warning(log, "piston: Mach %g is low for piston theory, which holds for M^2 >> 1", mach);
     log_event(log, "piston: %d modes, Mach %g, a_inf %g m/s, rho %g kg/m^3", self->n, mach,
-              s->values[self->vr_a_inf], s->values[self->vr_rho]);
+              s->values[self->vr_a_inf], s->values[self->aero.rho]);
     return 0;
 }
 
 int compute_outputs(void* p, UnitState* s, const Logger*) {
     auto* self = static_cast<Piston*>(p);
-    const double rho = s->values[self->vr_rho], a_inf = s->values[self->vr_a_inf];
+    const double rho = s->values[self->aero.rho], a_inf = s->values[self->vr_a_inf];
     const double speed = s->values[self->vr_mach] * a_inf;
-    Map<const VectorXd> q(s->values + self->vr_q, self->n), qdot(s->values + self->vr_qdot, self->n);
-    Map<VectorXd> fa(s->values + self->vr_fa, self->n);
+    Map<const VectorXd> q(s->values + self->aero.q, self->n), qdot(s->values + self->aero.qdot, self->n);
+    Map<VectorXd> fa(s->values + self->aero.fa, self->n);
     fa.noalias() = (rho * a_inf * speed) * (self->S * q);
     fa.noalias() -= (rho * a_inf) * (self->W * qdot);
     return 0;
@@ -100,11 +97,8 @@ int do_step(void*, UnitState*, double, const Logger*) { return 0; }  // quasi-st
 
 int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Piston*>(p);
-    const int k = output_vr - self->vr_fa;
-    if (input_vr >= self->vr_q && input_vr < self->vr_q + self->n) return self->S(k, input_vr - self->vr_q) != 0.0;
-    if (input_vr >= self->vr_qdot && input_vr < self->vr_qdot + self->n)
-        return self->W(k, input_vr - self->vr_qdot) != 0.0;
-    return 0;
+    // fa[k] depends on q[j] where S(k, j) != 0 and on qdot[j] where W(k, j) != 0 (S, W are column-major)
+    return aero_depends_pattern(&self->aero, output_vr, input_vr, self->S.data(), self->W.data());
 }
 
 }  // namespace
