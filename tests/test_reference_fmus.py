@@ -20,9 +20,13 @@ from fmpy import simulate_fmu
 from fmpy.util import read_csv
 from fmpy.validation import validate_fmu
 
-from aeroarma import units
-from aeroarma.arx import ArxModel
-from aeroarma.cosim import CoSimUnit
+from aeroarma.aero.arma import arma_fmu
+from aeroarma.aero.piston import piston_fmu
+from aeroarma.ase.controller import controller_fmu
+from aeroarma.fmi.cosim import CoSimUnit
+from aeroarma.identification.arx import ArxModel
+from aeroarma.structure.base import modal_coordinates
+from aeroarma.structure.fmu import structure_fmu
 
 REFERENCE = Path(__file__).parent / "reference"
 CASES = sorted(p.name for p in REFERENCE.iterdir() if (p / "model.json").is_file())
@@ -51,19 +55,19 @@ def build(definition: dict, out_dir: Path) -> Path:
     array = lambda name: np.asarray(data[name], dtype=float)  # noqa: E731
     name = f"reference {unit}"
     if unit == "structure":
-        coordinates = units.modal_coordinates(len(data["M"]))
-        return units.structure_fmu(array("M"), array("C"), array("K"), dt, data["hold"], coordinates, out_dir, name)
+        coordinates = modal_coordinates(len(data["M"]))
+        return structure_fmu(array("M"), array("C"), array("K"), dt, data["hold"], coordinates, out_dir, name)
     if unit == "arma":
         model = ArxModel(array("A"), array("B"))
-        return units.arma_fmu(model, array("f0"), data["rho_hat"], dt, units.modal_coordinates(model.n_out), out_dir,
+        return arma_fmu(model, array("f0"), data["rho_hat"], dt, modal_coordinates(model.n_out), out_dir,
                               name)
     if unit == "piston":
         surface = {key: np.asarray(value, dtype=float) for key, value in data["surface"].items()}
         coordinates = tuple(tuple(c) for c in definition["coordinates"])
-        return units.piston_fmu(surface, data["n"], data["mach"], data["a_inf"], data["rho"], dt, coordinates,
+        return piston_fmu(surface, data["n"], data["mach"], data["a_inf"], data["rho"], dt, coordinates,
                                 out_dir, name)
     if unit == "controller":
-        return units.controller_fmu(array("A"), array("B"), array("C"), array("D"), dt, out_dir, name, E=array("E"))
+        return controller_fmu(array("A"), array("B"), array("C"), array("D"), dt, out_dir, name, E=array("E"))
     raise ValueError(f"no builder for unit {unit!r}")
 
 
