@@ -9,6 +9,7 @@ docs/cases.md documents every key.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,8 +17,21 @@ from typing import Any
 
 from .enums import ARRANGEMENTS, HOLDS, MULTISTEP_PATTERNS
 from .errors import CaseError
-from .schema import (REQUIRED, Key, Number, each, increasing, non_negative, non_negative_int, one_of, positive,
-                     positive_int, refuse_unknown, validate_section)
+from .preflight import preflight
+from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
+                     one_of, positive, positive_int, refuse_unknown, validate_section)
+
+MAX_DENSITY = 100.0  # kg/m^3: 80 sea-level atmospheres; more is no gas a wing flies in
+MAX_LOCUS_POINTS = 100_000  # an eigenvalue problem each
+
+
+def positive_at_most(hi: float, what: str):
+    """Finite, > 0 and <= hi (hi: the largest physical value of `what`)."""
+    def check(x):
+        if not (math.isfinite(x) and x > 0):
+            return False, "must be finite and > 0"
+        return x <= hi, f"must be <= {hi:g} ({what})"
+    return check
 
 __all__ = ["Case", "CaseError", "load_case", "read_toml", "validate", "mode_count", "free_count", "GENERIC_SECTIONS"]
 
@@ -28,10 +42,11 @@ _ARRANGEMENTS = one_of(*ARRANGEMENTS)
 GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
     "case": {"description": (str, "", None)},
     "structure": {"model": (str, REQUIRED, None)},       # a registered structural model (structure.base)
+    # physical ranges: a gas's speed of sound, a flight Mach number, an atmosphere's density
     "flow": {
-        "mach": (Number, REQUIRED, positive),
-        "speed_of_sound": (Number, REQUIRED, positive),
-        "training_density": (Number, REQUIRED, positive),
+        "mach": (Number, REQUIRED, positive_at_most(30.0, "a flight Mach number")),
+        "speed_of_sound": (Number, REQUIRED, positive_at_most(5000.0, "a gas's speed of sound in m/s")),
+        "training_density": (Number, REQUIRED, positive_at_most(MAX_DENSITY, "a gas's density in kg/m^3")),
     },
     "aerodynamics": {
         "unit": (str, "piston", None),  # a registered aerodynamic unit (aero.base): steps 1a, 2 and TM
@@ -46,7 +61,7 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
     "training": {
         "pattern": (str, "3211", _PATTERNS),
         "base_duration": (Number, REQUIRED, positive),
-        "amplitude": (list, REQUIRED, each(lambda x: (isinstance(x, Number) and x > 0, "must be > 0"))),
+        "amplitude": (list, REQUIRED, each(finite_number(lambda x: (x > 0, "must be > 0")))),
         "arrangement": (str, "staggered", _ARRANGEMENTS),
         "tail_duration": (Number, 0.0, non_negative),
         "seed": (int, 0, non_negative_int),
@@ -57,10 +72,11 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
         "max_nrmse": (Number, 0.01, positive),
     },
     "sweep": {
-        "densities": (list, REQUIRED, increasing(lambda x: (isinstance(x, Number) and x > 0, "must be > 0"))),
+        "densities": (list, REQUIRED, increasing(finite_number(
+            lambda x: (0 < x <= MAX_DENSITY, f"must be in (0, {MAX_DENSITY:g}] kg/m^3")))),
         "duration": (Number, REQUIRED, positive),
-        "impulse": (list, REQUIRED, each(lambda x: (isinstance(x, Number), "must be a number"))),
-        "locus_points": (int, 200, positive_int),
+        "impulse": (list, REQUIRED, each(finite_number())),
+        "locus_points": (int, 200, in_range(2, MAX_LOCUS_POINTS)),
         "refine": (bool, True, None),
     },
 }
@@ -77,6 +93,7 @@ class Case:
     name: str
     path: Path
     sections: dict[str, dict[str, Any]]
+    warnings: tuple[str, ...] = ()  # what the pre-flight checks found doubtful (preflight.py)
 
     def __getitem__(self, section: str) -> dict[str, Any]:
         return self.sections[section]
@@ -144,8 +161,17 @@ def read_toml(path: str | Path) -> tuple[Path, dict]:
         path = path / "case.toml"
     if not path.exists():
         raise CaseError(f"case file {path} does not exist")
+    if not path.is_file():
+        raise CaseError(f"case file {path} is not a file")
     try:
-        return path, tomllib.loads(path.read_text())
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise CaseError(f"{path}: not UTF-8 text (byte {error.start}: {error.object[error.start:error.start + 1]!r})") \
+            from None
+    except OSError as error:
+        raise CaseError(f"{path}: cannot be read: {error.strerror}") from None
+    try:
+        return path, tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseError(f"{path}: not valid TOML: {error}") from None
 
@@ -171,4 +197,5 @@ def load_case(path: str | Path) -> Case:
         unit.check(sections, source, kind)
     kind.check(sections, source)
     check_sizes(sections, source)
-    return Case(path.parent.name, path, sections)
+    warnings = preflight(sections, source, kind)
+    return Case(path.parent.name, path, sections, tuple(warnings))

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 __all__ = ["CLAMPED_STEPS", "FREE_RESPONSE_START", "PENCIL_SAMPLES", "GROWTH_WINDOW", "MATRIX_GRID_POINTS",
-           "COMPARISON_GRID_POINTS", "COMPARISON_GRID_FACTOR", "ENVELOPE_WINDOW"]
+           "COMPARISON_GRID_POINTS", "COMPARISON_GRID_FACTOR", "ENVELOPE_WINDOW",
+           "MIN_STEPS_PER_CYCLE", "WARN_STEPS_PER_CYCLE", "MIN_SWEEP_SAMPLES_PER_MODE", "MIN_SWEEP_CYCLES",
+           "MEMORY_LIMIT_GIB", "REFINE_EVALUATIONS"]
 
 # step 1a: steps of the clamped run (q = 0) whose last force is f0
 CLAMPED_STEPS = 50
@@ -20,3 +22,10 @@ MATRIX_GRID_POINTS = 400
 COMPARISON_GRID_POINTS, COMPARISON_GRID_FACTOR = 1200, 3.0
 # [s] the windows over which the Fig. 7 envelope of `aeroarma ase` is compared
 ENVELOPE_WINDOW = 0.2
+# pre-flight checks (preflight.py, docs/cases.md): the step against the fastest mode, the sweep's
+# length against the damping estimator, and the memory a run may take
+MIN_STEPS_PER_CYCLE, WARN_STEPS_PER_CYCLE = 4, 20
+MIN_SWEEP_SAMPLES_PER_MODE = 50
+MIN_SWEEP_CYCLES = 2.0
+MEMORY_LIMIT_GIB = 4.0
+REFINE_EVALUATIONS = 12  # responses a Brent refinement of the zero-damping crossing runs, about

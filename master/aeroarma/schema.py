@@ -15,7 +15,7 @@ from typing import Any, Callable
 from .errors import CaseError
 
 __all__ = ["REQUIRED", "Number", "Key", "positive", "non_negative", "positive_int", "non_negative_int",
-           "one_of", "each", "increasing", "in_range", "validate_section", "refuse_unknown"]
+           "one_of", "each", "increasing", "in_range", "is_number", "finite_number", "validate_section", "refuse_unknown"]
 
 REQUIRED = object()
 
@@ -29,11 +29,11 @@ def non_negative(x):
 
 
 def positive_int(x):
-    return isinstance(x, int) and x > 0, "must be a positive integer"
+    return isinstance(x, int) and not isinstance(x, bool) and x > 0, "must be a positive integer"
 
 
 def non_negative_int(x):
-    return isinstance(x, int) and x >= 0, "must be an integer >= 0"
+    return isinstance(x, int) and not isinstance(x, bool) and x >= 0, "must be an integer >= 0"
 
 
 def one_of(*choices):
@@ -59,6 +59,20 @@ def increasing(check):
             return False, "must be strictly increasing"
         return ok, why
     return check_list
+
+
+def is_number(x) -> bool:
+    """A real number (int or float), never a boolean (TOML's true is not 1)."""
+    return isinstance(x, Number) and not isinstance(x, bool)
+
+
+def finite_number(check=None):
+    """An element check: a finite number (not a boolean), and `check` if given."""
+    def check_element(x):
+        if not is_number(x) or not math.isfinite(x):
+            return False, "must be a finite number"
+        return (True, "") if check is None else check(x)
+    return check_element
 
 
 def in_range(lo, hi):

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..aero.base import AeroUnit, aero_unit
 from ..case import Case
+from ..preflight import check_time_step, preflight
 from ..structure.actuators import Actuators
 from ..structure.base import ModalStructure, structural_model
 from ..structure.fmu import structure_fmu
@@ -72,7 +73,8 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     out_dir : the run's folder.
     dt, hold : override the case's [time] dt and hold.
     """
-    structure = structural_model(case["structure"]["model"]).build(case)
+    kind = structural_model(case["structure"]["model"])
+    structure = kind.build(case)
     M, C, K = structure.matrices()
     flow = case["flow"]
     exact = structure.exact_aero(flow["mach"], flow["speed_of_sound"])
@@ -85,13 +87,18 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
                   hold or case["time"]["hold"], actuators, aero_unit=case["aerodynamics"]["unit"])
     if actuators is not None:
         actuators.check_resolved(model.dt)
-    # the surrogate learns qdot through the BDF2 difference of q: resolve the fastest kept mode
-    free = slice(0, model.free)  # an actuator is resolved by its own check
-    fastest = np.sqrt(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(M[free, free], K[free, free]))))) / (2 * np.pi)
-    if model.dt * fastest > 1 / 20:
-        log.warning("dt = %g s gives only %.1f steps a cycle of the fastest kept mode (%.4g Hz): the ARMA "
-                    "surrogate and the hold need about 20 or more; lower [time] dt", model.dt,
-                    1 / (model.dt * fastest), fastest)
+    # the surrogate learns qdot through the BDF2 difference of q: the step must resolve the fastest
+    # kept mode (checked up front where the frequencies are known before step 0, here otherwise)
+    source = str(case.path)
+    warnings = list(case.warnings)
+    if model.dt != case["time"]["dt"]:
+        warnings = preflight(case.sections, source, kind, model.dt)
+    if kind.natural_frequencies_hz(case.sections) is None:
+        free = slice(0, model.free)  # an actuator is resolved by its own check
+        frequencies = np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M[free, free], K[free, free])))) / (2 * np.pi)
+        warnings += check_time_step(frequencies, model.dt, source, "[time] dt" if dt is None else "--dt")
+    for warning in warnings:
+        log.warning("%s", warning)
     model.fmus["structure"] = structure_fmu(M, C, K, model.dt, model.hold, model.coordinates, out_dir / "fmus",
                                             case.name, actuators)
     for name in dict.fromkeys(("piston", model.aero_unit)):

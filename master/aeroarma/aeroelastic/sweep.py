@@ -131,7 +131,17 @@ def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = 
     """The impulse response of the coupled units at density rho and (fit) its modes.
 
     Each call instantiates the units afresh from their files, so a point depends on nothing but its
-    arguments.
+    arguments (and may run in another process or on another machine).
+
+    Parameters
+    ----------
+    units : the FMU files; config : what every point of the sweep shares; rho : the density [kg/m^3].
+    fit : fit the config.mode_count dominant modes by the matrix pencil (else modes is None).
+
+    Returns
+    -------
+    SweepPoint
+        The modes, the response (t, q, qdot, fa, u), the actuator-limit steps and the steps run.
     """
     label = config.label
     with CoSimUnit(units.structure, f"structure-{label}") as structure, CoSimUnit(units.aero, label) as aero:
@@ -221,7 +231,23 @@ def free_response(q: np.ndarray) -> np.ndarray:
 
 
 def damping_crossing(sweep: ImpulseSweep, densities, damping, refine: bool) -> FlutterPoint:
-    """Density of zero damping: linear interpolation in the sweep, then (refine) Brent on responses."""
+    """Density of zero damping: linear interpolation in the sweep, then (refine) Brent on responses.
+
+    Parameters
+    ----------
+    sweep : the sweep whose responses are refined; densities : the swept densities; damping : their
+        damping ratios (densities x modes); refine : Brent's method on new responses to 1e-6 relative.
+
+    Returns
+    -------
+    FlutterPoint
+        The density and the frequency of the least-damped mode there.
+
+    Raises
+    ------
+    RuntimeError
+        If the least damping does not go from positive to negative inside the densities.
+    """
     least = np.min(damping, axis=1)
     unstable = np.nonzero(least < 0)[0]
     if unstable.size == 0 or unstable[0] == 0:

@@ -41,9 +41,22 @@ def _signals(config: dict, n: int, dt: float) -> list[np.ndarray]:
 
 def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: str,
                checkpoints: Path | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Run the aerodynamic unit on the configured multistep signals; (q, fa) per run. With a
-    checkpoint folder (CFD), each run saves the unit's state every [cfd] checkpoint_every steps and
-    resumes from the last one it finds (a killed run restarts where it was)."""
+    """Run the aerodynamic unit on the configured multistep signals.
+
+    Parameters
+    ----------
+    model : the case's model; aero : its aerodynamic unit, instantiated.
+    config : a [training] or [evaluation] section; rho : the density of the runs; label : names
+        the progress bars and checkpoint files.
+    checkpoints : a folder; with one, and a unit that asks for it (AeroUnit.checkpoint_every), each
+        run saves the unit's state every so many steps and resumes from the last one it finds (a
+        killed run restarts where it was).
+
+    Returns
+    -------
+    list of (q, fa)
+        The prescribed displacements and the unit's forces of each run, (steps, N) each.
+    """
     runs = []
     every = model.unit.checkpoint_every(model.case)
     for r, q in enumerate(_signals(config, model.n, model.dt)):
@@ -58,7 +71,24 @@ def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: s
 
 
 def identify(model: Model, out_dir: Path) -> dict:
-    """Steps 1a to 4: f0, training, fits, evaluation; writes arma.fmu and identification.json."""
+    """Steps 1a to 4: f0, training, fits, evaluation; writes arma.fmu and identification.json.
+
+    Parameters
+    ----------
+    model : the case's model (aeroelastic.model.build_model), its aerodynamic unit's FMU built.
+    out_dir : the run's folder: training.csv, identification.json, fmus/arma.fmu, checkpoints/.
+
+    Returns
+    -------
+    dict
+        identification.json's content, plus "model" (the chosen ArxModel) and "evaluation" (the
+        held-out response and the model's prediction of it).
+
+    Raises
+    ------
+    RuntimeError
+        If no order reproduces the held-out response within [identification] max_nrmse.
+    """
     flow, ident = model.case["flow"], model.case["identification"]
     rho_hat = flow["training_density"]
     checkpoints = out_dir / "checkpoints"

@@ -106,11 +106,11 @@ def disturbance(model: Model, config: dict) -> list[float]:
     return config["disturbance"] or model.case["sweep"]["impulse"]
 
 
-def check_windows(config: dict, window: float = ENVELOPE_WINDOW) -> None:
+def check_windows(config: dict, window: float = ENVELOPE_WINDOW, source: str | Path = "") -> None:
     """The envelope windows must fit: two before the switch-on, one after it."""
     t_on, duration = config["switch_on_time"], config["response_duration"]
     if not 2 * window <= t_on <= duration - window:
-        raise ValueError(f"[control] switch_on_time = {t_on:g} s must lie in [{2 * window:g}, {duration - window:g}] s "
+        raise CaseError(f"{source}{': ' if source else ''}[control] switch_on_time = {t_on:g} s must lie in [{2 * window:g}, {duration - window:g}] s "
                          f"(response_duration = {duration:g} s): the envelope is compared over {window:g} s windows "
                          "before and after it")
 

@@ -25,7 +25,7 @@ from ..aeroelastic import coupled
 from ..aeroelastic.model import Model
 from ..aeroelastic.sweep import damping_crossing, model_sweep
 from ..ase import design as ase
-from ..ase.procedure import (require_flap, closed_loop_flutter, disturbance, envelope_report, finite_or_none, least_damping,
+from ..ase.procedure import (require_flap, check_windows, closed_loop_flutter, disturbance, envelope_report, finite_or_none, least_damping,
                              prepare, time_history)
 from ..case import Case
 from ..plots import ase as ase_plots
@@ -160,6 +160,7 @@ def _write_history(path: Path, model: Model, uncontrolled, controlled) -> None:
 def main(args) -> int:
     case = load_case(args.case)
     require_flap(case)
+    check_windows(case["control"], source=case.path)
     with run_folder(args, 'ase', case.path) as run:
         result = run_ase(case, run.path)
     closed = result["closed_loop"]

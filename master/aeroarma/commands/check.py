@@ -14,5 +14,7 @@ def main(args) -> int:
     raw = read_toml(args.case)[1]
     steady = "geometry" in raw and "structure" not in raw  # a flutter case with CFD has a [geometry] too
     case = load_steady_case(args.case) if steady else load_case(args.case)
+    for warning in getattr(case, "warnings", ()):
+        print(f"{case.path}: warning: {warning}")
     print(f"{case.path}: valid")
     return 0

@@ -23,7 +23,7 @@ import logging
 import os
 import shutil
 import tempfile
-import zipfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -441,43 +441,77 @@ class Checkpoint:
                       for name, v in sorted(aero.variables.items()) if v.causality == "parameter"]
         return hashlib.sha256(aero.model.guid.encode() + repr(parameters).encode() + inputs.tobytes()).hexdigest()
 
+    @staticmethod
+    def _checksum(steps: int, fingerprint: str, forces: np.ndarray, state: bytes) -> str:
+        """sha256 over everything a resume uses: a flipped byte anywhere is found."""
+        digest = hashlib.sha256(f"{steps}:{fingerprint}:".encode())
+        digest.update(np.ascontiguousarray(forces, np.float64).tobytes())
+        digest.update(state)
+        return digest.hexdigest()
+
     def save(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray, steps: int) -> None:
         state = aero.slave.getFMUstate()
         try:
-            serialized = aero.slave.serializeFMUstate(state)
+            serialized = bytes(aero.slave.serializeFMUstate(state))
         finally:
             aero.slave.freeFMUstate(state)
+        fingerprint = self._fingerprint(aero, inputs)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         partial = self.path.with_name(self.path.name + ".partial")
         with open(partial, "wb") as f:
-            np.savez(f, steps=steps, fingerprint=self._fingerprint(aero, inputs), forces=record[:steps],
-                     state=np.frombuffer(bytes(serialized), np.uint8))
+            np.savez(f, steps=steps, fingerprint=fingerprint, forces=record[:steps],
+                     state=np.frombuffer(serialized, np.uint8),
+                     checksum=self._checksum(steps, fingerprint, record[:steps], serialized))
             f.flush()
             os.fsync(f.fileno())  # on disk before it replaces the previous checkpoint
         os.replace(partial, self.path)
         log.debug("%s: checkpoint at step %d: %s", aero.name, steps, self.path)
 
+    def _set_aside(self, aero: CoSimUnit, why: str) -> int:
+        """Keep a damaged checkpoint under another name (for a post-mortem), say so, start over."""
+        aside = self.path.with_name(f"{self.path.stem}.damaged-{time.strftime('%Y%m%dT%H%M%S')}{self.path.suffix}")
+        try:
+            os.replace(self.path, aside)
+        except OSError as error:
+            aside = f"(could not be renamed: {error.strerror})"
+        log.warning("%s: checkpoint %s is damaged (%s): set aside as %s; starting from the beginning",
+                    aero.name, self.path, why, aside)
+        return 0
+
     def resume(self, aero: CoSimUnit, inputs: np.ndarray, record: np.ndarray) -> int:
-        """The step to continue from (0 without a matching checkpoint); the unit and record restored."""
+        """The step to continue from (0 without a matching checkpoint); the unit and record restored.
+
+        A checkpoint of another run (unit, parameters, inputs) is ignored; an empty, truncated,
+        altered or non-finite one is set aside (renamed, not deleted) and the run starts over.
+        """
         if not self.path.exists():
             return 0
         try:
             with np.load(self.path) as saved:
-                if str(saved["fingerprint"]) != self._fingerprint(aero, inputs):
+                fingerprint = str(saved["fingerprint"])
+                if fingerprint != self._fingerprint(aero, inputs):
                     log.warning("%s: %s is of another unit, parameter set or input: starting from the beginning",
                                 aero.name, self.path)
                     return 0
                 steps = int(saved["steps"])
-                forces, serialized = saved["forces"], saved["state"].tobytes()
-        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as error:
-            log.warning("%s: %s is damaged (%s): starting from the beginning", aero.name, self.path, error)
-            return 0
-        record[:steps] = forces
-        state = aero.slave.deSerializeFMUstate(serialized)
+                forces, serialized = np.array(saved["forces"]), saved["state"].tobytes()
+                checksum = str(saved["checksum"]) if "checksum" in saved.files else None
+        except Exception as error:  # noqa: BLE001  whatever np.load makes of a damaged file (EOFError, ...)
+            return self._set_aside(aero, f"{type(error).__name__}: {error}" if str(error) else type(error).__name__)
+        if checksum != self._checksum(steps, fingerprint, forces, serialized):
+            return self._set_aside(aero, "its checksum does not match its content" if checksum else "it has no checksum")
+        if not 0 < steps < len(record) or forces.shape != (steps, record.shape[1]) or not np.all(np.isfinite(forces)):
+            return self._set_aside(aero, f"{steps} steps of forces shaped {forces.shape}, finite: "
+                                         f"{bool(np.all(np.isfinite(forces)))}")
         try:
-            aero.slave.setFMUstate(state)
-        finally:
-            aero.slave.freeFMUstate(state)
+            state = aero.slave.deSerializeFMUstate(serialized)
+            try:
+                aero.slave.setFMUstate(state)
+            finally:
+                aero.slave.freeFMUstate(state)
+        except Exception as error:  # noqa: BLE001  the unit refused the state (it logged why)
+            return self._set_aside(aero, f"the unit refused its state: {aero.last_message() or error}")
+        record[:steps] = forces
         log.info("%s: resumed from %s at step %d", aero.name, self.path, steps)
         return steps
 

@@ -77,6 +77,9 @@ class StructuralModelKind(Protocol):
     def check(self, sections: dict, source: str) -> None:
         """Checks across its sections (list sizes, selections, positions); raise CaseError."""
 
+    def natural_frequencies_hz(self, sections: dict) -> np.ndarray | None:
+        """The structure's natural frequencies if known before any computation (else None)."""
+
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """Whether the case's CFD [geometry] is a mesh of this structure; raise CaseError if not."""
 

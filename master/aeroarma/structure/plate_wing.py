@@ -11,7 +11,7 @@ import numpy as np
 
 from ..enums import FIBRES
 from ..errors import CaseError
-from ..schema import REQUIRED, Number, each, in_range, one_of, positive, positive_int, validate_section
+from ..schema import REQUIRED, Number, each, in_range, is_number, one_of, positive, positive_int, validate_section
 from .base import register_structural_model
 
 from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
@@ -130,7 +130,7 @@ SECTIONS = {
         "chordwise_elements": (int, 16, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
         "spanwise_elements": (int, 32, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
         "lumped_masses": (list, [], lambda x: (all(isinstance(m, list) and len(m) == 3 and
-                                                   all(isinstance(v, Number) and math.isfinite(v) for v in m)
+                                                   all(is_number(v) and math.isfinite(v) for v in m)
                                                    and m[2] > 0 for m in x),
                                                "must be a list of finite [x, y, mass] with mass > 0")),
     },
@@ -186,6 +186,10 @@ class PlateWingKind:
             xi = (x - planform.leading_edge(y)) / planform.chord(y)
             if not (0.0 <= y <= wing["semispan"] * (1 + 1e-9) and -1e-9 <= xi <= 1 + 1e-9):
                 raise CaseError(f"{source}: [wing] lumped_masses[{i}] at x = {x:g}, y = {y:g} m is off the planform")
+
+    def natural_frequencies_hz(self, sections: dict) -> None:
+        """Unknown before the FE solve (step 0 checks the step against them)."""
+        return None
 
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """The CFD mesh is a half wing of the structure's own planform and airfoil."""

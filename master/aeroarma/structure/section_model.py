@@ -10,7 +10,7 @@ import numpy as np
 
 from ..errors import CaseError
 from ..enums import MEASUREMENTS
-from ..schema import REQUIRED, Number, each, in_range, non_negative, one_of, positive, validate_section
+from ..schema import REQUIRED, Number, each, finite_number, in_range, non_negative, one_of, positive, validate_section
 from .base import register_structural_model
 from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
 
@@ -25,8 +25,8 @@ SECTIONS = {
         "plunge_frequency_hz": (Number, REQUIRED, positive),
         "pitch_frequency_hz": (Number, REQUIRED, positive),
         "mass_per_span": (Number, REQUIRED, positive),
-        "damping_ratios": (list, [0.0, 0.0], each(lambda x: (isinstance(x, Number) and 0 <= x < 1,
-                                                              "must be a number in [0, 1)"))),
+        "off_chord": (bool, False, None),  # true: the elastic axis or the centre of mass may lie off the chord
+        "damping_ratios": (list, [0.0, 0.0], each(finite_number(lambda x: (0 <= x < 1, "must be in [0, 1)")))),
     },
     # a trailing-edge flap on the typical section, its actuator, and the control design (aeroarma ase)
     "flap": {
@@ -48,8 +48,7 @@ SECTIONS = {
         "switch_on_time": (Number, 1.0, non_negative),
         "response_density_factor": (Number, 1.1, positive),
         "response_duration": (Number, 3.0, positive),
-        "disturbance": (list, None, each(lambda x: (isinstance(x, Number) and math.isfinite(x),
-                                                         "must be a finite number"))),
+        "disturbance": (list, None, each(finite_number())),
         "max_density_factor": (Number, 3.0, lambda x: (math.isfinite(x) and x > 1, "must be finite and > 1")),
         "density_points": (int, 300, lambda x: (isinstance(x, int) and x >= 10, "must be an integer >= 10")),
     },
@@ -132,11 +131,33 @@ class TypicalSectionKind:
         return int("flap" in sections)
 
     def check(self, sections: dict, source: str) -> None:
+        """Physical checks before any computation: a positive definite mass matrix, the elastic axis
+        and the centre of mass on the chord (unless off_chord = true), one damping ratio a coordinate."""
+        s = sections["typical_section"]
+        a, x_alpha, r2 = s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"]
+        if r2 <= x_alpha**2:
+            raise CaseError(f"{source}: [typical_section] r_alpha_squared = {r2:g} must exceed x_alpha^2 = "
+                            f"{x_alpha**2:g} (x_alpha = {x_alpha:g}): the mass matrix [[m, m x_a b], [m x_a b, "
+                            f"m r_a^2 b^2]] is not positive definite otherwise")
+        if not s["off_chord"]:
+            for what, x in (("the elastic axis (elastic_axis)", a), ("the centre of mass (elastic_axis + x_alpha)",
+                                                                    a + x_alpha)):
+                if not -1.0 < x < 1.0:
+                    raise CaseError(f"{source}: [typical_section] {what} = {x:g} semichords from mid-chord is off "
+                                    "the chord (-1, 1); set off_chord = true if that is meant")
         n_free = self.coordinate_count(sections) - self.commanded_count(sections)
         given = len(sections["typical_section"]["damping_ratios"])
         if given != n_free:
             raise CaseError(f"{source}: [typical_section] damping_ratios has {given} entries, the case has "
                             f"{n_free} free (force-driven) coordinates")
+
+    def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
+        """The coupled natural frequencies of the section in vacuum (known before any computation)."""
+        s = sections["typical_section"]
+        section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
+                                 s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"])
+        M, _, K = section.matrices()
+        return np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)))) / (2 * np.pi)
 
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""

@@ -1,0 +1,116 @@
+"""Pre-flight checks of a flutter case: what `flutter` would fail on, found before any computation.
+
+Each check names the file, the section, the key and the value, and the figure it was compared
+with. Run by `case.load_case` (so `aeroarma check` finds them) and again by a run whose --dt
+differs from the case's. Limits and their reasons are in docs/cases.md ("Checks before a run").
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import defaults
+from .enums import MULTISTEP_PATTERNS
+from .errors import CaseError
+
+__all__ = ["preflight", "training_steps", "memory_estimate", "check_time_step"]
+
+GiB = 1024.0**3
+
+
+def training_steps(config: dict, n: int, dt: float) -> int:
+    """Samples over the runs of a [training] or [evaluation] signal (as identification.signals builds them)."""
+    base = max(1, round(config["base_duration"] / dt))
+    tail = round(config["tail_duration"] / dt)
+    pattern = sum(MULTISTEP_PATTERNS[config["pattern"]]) * base
+    if config["arrangement"] == "per_mode":
+        return n * (pattern + tail)
+    return (2 * n - 1) * pattern + tail  # staggered; uncorrelated lasts as long
+
+
+def memory_estimate(sections: dict, n: int, dt: float) -> dict[str, float]:
+    """Bytes the run's largest arrays take: the training and evaluation signals and responses, the
+    ARX regression, and the impulse responses a sweep keeps (each density, each refinement)."""
+    ident, sweep = sections["identification"], sections["sweep"]
+    train = training_steps(sections["training"], n, dt)
+    evaluation = training_steps(sections["evaluation"], n, dt)
+    unknowns = n * (max(ident["na"]) + max(ident["nb"]))
+    steps = round(sweep["duration"] / dt)
+    points = 2 * (len(sweep["densities"]) + (defaults.REFINE_EVALUATIONS if sweep["refine"] else 0))
+    return {"training and evaluation signals": 8.0 * 3 * n * (train + evaluation),
+            "ARX regression": 8.0 * train * unknowns * 2,
+            "impulse responses": 8.0 * (1 + 3 * n) * steps * points}
+
+
+def check_time_step(frequencies_hz, dt: float, source: str, key: str = "[time] dt") -> list[str]:
+    """The step must resolve the fastest kept mode: an error below MIN_STEPS_PER_CYCLE steps a
+    cycle, a warning below WARN_STEPS_PER_CYCLE; returns the warnings."""
+    fastest = float(np.max(frequencies_hz))
+    per_cycle = 1.0 / (fastest * dt)
+    if per_cycle < defaults.MIN_STEPS_PER_CYCLE:
+        raise CaseError(f"{source}: {key} = {dt:g} s gives {per_cycle:.2f} steps a cycle of the fastest mode "
+                        f"({fastest:.4g} Hz); at least {defaults.MIN_STEPS_PER_CYCLE} are needed "
+                        f"(about {defaults.WARN_STEPS_PER_CYCLE} for the surrogate and the hold)")
+    if per_cycle < defaults.WARN_STEPS_PER_CYCLE:
+        return [f"dt = {dt:g} s gives only {per_cycle:.1f} steps a cycle of the fastest kept mode ({fastest:.4g} Hz): "
+                f"the ARMA surrogate and the hold need about {defaults.WARN_STEPS_PER_CYCLE} or more; lower [time] dt"]
+    return []
+
+
+def preflight(sections: dict, source: str, kind, dt: float | None = None) -> list[str]:
+    """Every check of a flutter case that needs no computation; returns the warnings.
+
+    Parameters
+    ----------
+    sections : the validated sections.
+    source : the case file, for messages.
+    kind : the case's structural model (structure.base.StructuralModelKind).
+    dt : the run's step, if it overrides [time] dt.
+    """
+    dt_key = "[time] dt" if dt is None else "--dt"
+    dt = sections["time"]["dt"] if dt is None else dt
+    n = kind.coordinate_count(sections)
+    free = n - kind.commanded_count(sections)
+    warnings: list[str] = []
+    sweep = sections["sweep"]
+    if not any(sweep["impulse"]):
+        raise CaseError(f"{source}: [sweep] impulse = {sweep['impulse']} is all zero: the responses would be zero "
+                        "and have no damping to measure")
+    # the damping estimator needs samples, and cycles of the slowest mode where that is known
+    samples = round(sweep["duration"] / dt) - defaults.FREE_RESPONSE_START
+    needed = defaults.MIN_SWEEP_SAMPLES_PER_MODE * free
+    if samples < needed:
+        raise CaseError(f"{source}: [sweep] duration = {sweep['duration']:g} s is {max(samples, 0)} free-response "
+                        f"samples at {dt_key} = {dt:g} s; the damping estimate of {free} modes needs at least "
+                        f"{needed} ({defaults.MIN_SWEEP_SAMPLES_PER_MODE} a mode)")
+    frequencies = kind.natural_frequencies_hz(sections)
+    if frequencies is not None:
+        warnings += check_time_step(frequencies, dt, source, dt_key)
+        slowest = float(np.min(frequencies))
+        cycles = sweep["duration"] * slowest
+        if cycles < defaults.MIN_SWEEP_CYCLES:
+            raise CaseError(f"{source}: [sweep] duration = {sweep['duration']:g} s is {cycles:.2f} cycles of the "
+                            f"slowest mode ({slowest:.4g} Hz); the damping estimate needs at least "
+                            f"{defaults.MIN_SWEEP_CYCLES}")
+    for name in ("training", "evaluation"):
+        if sections[name]["base_duration"] < dt * (1 - 1e-9):
+            raise CaseError(f"{source}: [{name}] base_duration = {sections[name]['base_duration']:g} s is shorter than "
+                            f"the step {dt_key} = {dt:g} s: a multistep needs at least one step a unit")
+    # least squares needs more training samples than unknowns
+    ident = sections["identification"]
+    unknowns = n * (max(ident["na"]) + max(ident["nb"]))
+    train = training_steps(sections["training"], n, dt)
+    if train < 2 * unknowns:
+        raise CaseError(f"{source}: [training] gives {train} samples at {dt_key} = {dt:g} s, fewer than twice the "
+                        f"{unknowns} unknowns of the largest ARX order (na = {max(ident['na'])}, nb = "
+                        f"{max(ident['nb'])}, N = {n}): lengthen base_duration or tail_duration, or lower the orders")
+    parts = memory_estimate(sections, n, dt)
+    total = sum(parts.values())
+    if total > defaults.MEMORY_LIMIT_GIB * GiB or not math.isfinite(total):
+        detail = ", ".join(f"{name} {size / GiB:.3g} GiB" for name, size in parts.items())
+        raise CaseError(f"{source}: the run would need about {total / GiB:.3g} GiB ({detail}) at {dt_key} = {dt:g} s, "
+                        f"over the limit of {defaults.MEMORY_LIMIT_GIB:g} GiB: shorten [sweep] duration or the "
+                        f"training, or raise dt")
+    return warnings
