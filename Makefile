@@ -30,6 +30,7 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/master_overhead.py
+	$(BIN)/python bench/jacobi_lag.py
 	$(BIN)/python bench/default_case.py
 	$(BIN)/python bench/structure_hold.py
 	$(BIN)/python bench/modal_analysis.py

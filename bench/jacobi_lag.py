@@ -27,12 +27,14 @@ from aeroarma.fmi.cosim import CoSimUnit, run_coupled  # noqa: E402
 DT, STEPS, IMPULSE = 1e-3, 2000, np.array([1.0, 1.0])
 
 
-def peak_of_tail(structure_fmu, arma_fmu, rho, order):
+def peaks(structure_fmu, arma_fmu, rho, order):
+    """max |q| over the last 0.2 s, and its ratio to the max over 0.1-0.3 s (> 1: growing)."""
     with CoSimUnit(structure_fmu) as s, CoSimUnit(arma_fmu) as a:
         s.initialize()
         a.initialize(rho=rho)
         response = run_coupled(s, a, STEPS, DT, IMPULSE[None, :] / DT, order=order)
-    return float(np.abs(response.q[-200:]).max())
+    last, early = float(np.abs(response.q[-200:]).max()), float(np.abs(response.q[100:300]).max())
+    return last, last / early
 
 
 def main():
@@ -44,10 +46,12 @@ def main():
             sys.exit(f"aeroarma flutter failed: {run.stderr}")
         structure_fmu, arma_fmu = out / "fmus/structure.fmu", out / "fmus/arma.fmu"
         print("models/typical_section, structure.fmu + arma.fmu, impulse [1, 1], 2 s at dt = 1 ms")
-        print("rho [kg/m^3]   max |q| over the last 0.2 s: Gauss-Seidel (exact)   Jacobi (one-step lag)")
-        for rho in (0.3, 0.4, 0.5, 0.6, 0.7):
-            gs, jacobi = (peak_of_tail(structure_fmu, arma_fmu, rho, order) for order in ("gauss-seidel", "jacobi"))
-            print(f"{rho:12.2f}   {gs:44.3g}   {jacobi:.3g}")
+        print("max |q| over the last 0.2 s (and its ratio to the max over 0.1-0.3 s: > 1 grows)")
+        print("rho [kg/m^3]   Gauss-Seidel (the project's, exact)   Jacobi (a generic master, one-step lag)")
+        for rho in (0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
+            (gs, gs_ratio), (jacobi, jacobi_ratio) = (peaks(structure_fmu, arma_fmu, rho, order)
+                                                      for order in ("gauss-seidel", "jacobi"))
+            print(f"{rho:12.2f}   {gs:12.3g} (x{gs_ratio:8.3g})            {jacobi:12.3g} (x{jacobi_ratio:.3g})")
 
 
 if __name__ == "__main__":
