@@ -117,3 +117,15 @@ def test_plate_wing_runs_end_to_end_and_arma_matches_tm(tmp_path):
     assert tm.shape == (6, 3) and np.all(tm > 0) and np.all(np.diff(tm, axis=0) > 0)
     assert np.abs(arma - tm).max() < 0.02 * np.abs(tm).max()
     assert (tmp_path / "damping_vs_density.png").stat().st_size > 0
+
+
+def test_without_tm_the_surrogate_s_results_are_those_of_the_full_run(default_result, tmp_path):
+    result = run_flutter(load_case(CASE), tmp_path, tm=False)
+    assert result["time_marched"] is False and default_result["time_marched"] is True
+    assert result["reference"] == "exact"  # piston theory's closed form needs no time marching
+    assert result["flutter_density"]["tm"] is None and "not run" in result["notes"]["tm"]
+    assert "tm" not in result["damping"] and "tm" in default_result["damping"]
+    for method in ("exact", "arma", "arma_response", "tm_matrix"):
+        assert result["flutter_density"][method] == default_result["flutter_density"][method], method
+    assert result["damping"]["arma"] == default_result["damping"]["arma"]
+    assert result["steps"].get("tm") is None and result["steps"]["arma"] == default_result["steps"]["arma"]

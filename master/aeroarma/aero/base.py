@@ -39,6 +39,8 @@ class AeroUnit:
     closed_form : whether its forces are those of the structure's closed-form reference
         (ModalStructure.exact_aero), so that the exact continuous flutter density is the reference.
     checkpoint_every : (case) -> steps between checkpoints of its long driven runs (0: none).
+    time_march_by_default : whether `flutter` and `ase` time-march through the unit (TM) unless told
+        (--tm / --no-tm): yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).
     description : one line for --help and the logs.
     """
 
@@ -48,6 +50,7 @@ class AeroUnit:
     check: Callable[[dict, str, Any], None] | None = None
     closed_form: bool = False
     checkpoint_every: Callable[[Any], int] = lambda case: 0
+    time_march_by_default: bool = True
     description: str = ""
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:

@@ -135,4 +135,5 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
 
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,
                                   checkpoint_every=lambda case: case["cfd"]["checkpoint_every"],
+                                  time_march_by_default=False,
                                   description="unsteady Euler CFD with a transpiration wall"))

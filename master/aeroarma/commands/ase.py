@@ -50,8 +50,15 @@ plots, identification.json, training.csv, fmus/, run.log."""
 
 
 
-def run_ase(case: Case, out_dir: Path) -> dict:
-    """Steps 0-8; returns the ase.json content."""
+def run_ase(case: Case, out_dir: Path, tm: bool | None = None) -> dict:
+    """Steps 0-8; returns the ase.json content.
+
+    Parameters
+    ----------
+    case : a validated case with a [flap]; out_dir : the run's folder.
+    tm : run the closed-loop sweep and the Fig. 7 runs through the case's aerodynamic unit (TM);
+        without, the Fig. 7 runs go through arma.fmu. None: the unit's default.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
@@ -78,7 +85,11 @@ def run_ase(case: Case, out_dir: Path) -> dict:
             log.warning("closed loop %s: %s", label, reason)
     cosim_densities = np.linspace(open_arma.density, wide[-1], 6)
     sweep_rows, cosim = [], {}
-    for label, fmu in (("arma_response", model.fmus["arma"]), ("tm", model.fmus[model.aero_unit])):
+    tm = model.unit.time_march_by_default if tm is None else tm
+    sweeps = [("arma_response", model.fmus["arma"])] + ([("tm", model.fmus[model.aero_unit])] if tm else [])
+    if not tm:
+        cosim["tm"], notes["tm"] = None, f"not run: no time marching through {model.aero_unit}.fmu (--no-tm)"
+    for label, fmu in sweeps:
         # from the disturbance of the Fig. 7 run, small enough that the actuator stays linear
         sweep = model_sweep(model, fmu, label, model.fmus["controller"], config["measurements"], 2 * model.free,
                             impulse=disturbance(model, config))
@@ -105,10 +116,11 @@ def run_ase(case: Case, out_dir: Path) -> dict:
     damping_curves = {"open loop (ARMA G_sa)": [least_damping(z, model.dt) for z in locus_open],
                       "closed loop (ARMA G_sa)": [least_damping(z, model.dt) for z in locus_closed]}
 
-    # step 8: Fig. 7, TM (structure + piston + controller)
+    # step 8: Fig. 7 (structure + the aerodynamic unit, or arma.fmu without TM, + controller)
     rho_response = config["response_density_factor"] * open_arma.density
-    uncontrolled, _ = time_history(model, model.fmus[model.aero_unit], rho_response, config, False, "tm-open")
-    controlled, limits = time_history(model, model.fmus[model.aero_unit], rho_response, config, True, "tm-closed")
+    fig7, fig7_label = (model.fmus[model.aero_unit], "tm") if tm else (model.fmus["arma"], "arma")
+    uncontrolled, _ = time_history(model, fig7, rho_response, config, False, f"{fig7_label}-open")
+    controlled, limits = time_history(model, fig7, rho_response, config, True, f"{fig7_label}-closed")
     envelope = envelope_report(controlled, config["switch_on_time"], model.free)
     log.info("step 8: rho = %.4g: envelope x%.3g before the switch-on, x%.3g after; flap |beta| <= %.4g rad, "
              "|beta'| <= %.4g rad/s; limit steps %s", rho_response, envelope["growth_before_switch_on"],
@@ -132,7 +144,8 @@ def run_ase(case: Case, out_dir: Path) -> dict:
                     "crossover_hz": margins.crossover_hz, "phase_crossover_hz": margins.phase_crossover_hz,
                     "gain_limits_by_eigenvalues": [finite_or_none(lower), finite_or_none(upper)],
                     "phase_limit_by_eigenvalues_deg": finite_or_none(phase_limit)},
-        "response": {"density": rho_response, **envelope, **limits},
+        "response": {"density": rho_response, "aerodynamics": fig7_label, **envelope, **limits},
+        "time_marched": tm,
         "law": {"states": law.A.shape[0], "measurements": config["measurements"], "method": "LQG (dlqr + dlqe)"},
         "notes": notes,
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
@@ -162,7 +175,7 @@ def main(args) -> int:
     require_flap(case)
     check_windows(case["control"], source=case.path)
     with run_folder(args, 'ase', case.path) as run:
-        result = run_ase(case, run.path)
+        result = run_ase(case, run.path, tm=args.tm)
     closed = result["closed_loop"]
 
     def shown(value):

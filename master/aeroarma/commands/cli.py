@@ -21,6 +21,11 @@ A case is a folder models/<case>/ with a case.toml (see docs/cases.md); a steady
 [geometry] section and no [structure], and runs with `aeroarma steady`."""
 
 
+TM_HELP = ("time-march through the case's aerodynamic unit (TM, the reference) at the sweep's densities, or "
+           "not; by default yes for piston theory (seconds), no for cfd.fmu (an hour: the surrogate exists to "
+           "avoid it; --tm asks for the reference)")
+
+
 def _case_command(commands, name: str, summary: str, description: str, example: str, run):
     """A command on a case folder with --out and -v."""
     command = commands.add_parser(name, help=summary, description=description,
@@ -41,10 +46,12 @@ def main(argv=None) -> int:
     flutter_command = _case_command(commands, "flutter", "the whole ARMA flutter procedure and the TM reference",
                                     flutter.HELP, "models/typical_section", flutter.main)
     flutter_command.add_argument("--dt", type=float, help="override [time] dt of the case, in seconds")
+    flutter_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None, help=TM_HELP)
     flutter_command.add_argument("--hold", choices=tuple(HOLDS), help="override [time] hold: zoh (the paper's "
                                  "zero-order hold) or foh (first-order hold, second order in dt)")
-    _case_command(commands, "ase", "flutter suppression: control law on G_sa, closed loop through FMI", ase.HELP,
-                  "models/typical_section_flap (it needs a [flap] section)", ase.main)
+    ase_command = _case_command(commands, "ase", "flutter suppression: control law on G_sa, closed loop through FMI",
+                                ase.HELP, "models/typical_section_flap (it needs a [flap] section)", ase.main)
+    ase_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None, help=TM_HELP)
     steady_command = _case_command(commands, "steady", "steady Euler solution of a [geometry] case", steady.HELP,
                                    "models/naca0012_transonic", steady.main)
     steady_command.add_argument("--alpha", type=float, help="override [flow] alpha_deg, in degrees")

@@ -38,10 +38,10 @@ with structure.fmu + the aerodynamic unit (TM), damping by the matrix pencil, th
 (exact, TM, ARMA) and the root locus of G_sa. With [aerodynamics] unit = "cfd" the aerodynamic unit
 is cfd.fmu, the unsteady Euler solver on the case's [geometry] (steady flow first, progress bars on
 every CFD run, training checkpoints in OUT/checkpoints/ that a rerun into the same OUT resumes
-from): a long run (models/typical_section_cfd: about an hour on one core). Writes to OUT:
+from). A CFD case does not time-march unless --tm asks: the surrogate's answer takes minutes, the
+TM reference through cfd.fmu about an hour on models/typical_section_cfd. Writes to OUT:
 flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG plots, fmus/,
-run.log (and cfd_steady.json)."""
-
+run.json, run.log (and cfd_steady.json)."""
 
 
 def _attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]:
@@ -56,13 +56,23 @@ def _attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]
     return point.density, point.frequency_hz
 
 
-def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None) -> dict:
-    """Run steps 0-5 and the TM reference; return the flutter.json content."""
+def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None,
+                tm: bool | None = None) -> dict:
+    """Run steps 0-5 and (tm) the time-marched reference; return the flutter.json content.
+
+    Parameters
+    ----------
+    case : a validated case; out_dir : the run's folder.
+    dt, hold : override [time] dt and hold.
+    tm : time-march through the case's aerodynamic unit at the sweep's densities; None: the unit's
+        default (AeroUnit.time_march_by_default: piston yes, CFD no).
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     timing = {}
     start = time.perf_counter()
     model = build_model(case, out_dir, dt, hold)
+    tm = model.unit.time_march_by_default if tm is None else tm
     log.info("step 0: %s, N = %d, dt = %g s, hold %s; FMUs in %s", case.name, model.n, model.dt, model.hold,
              out_dir / "fmus")
     ident = identify(model, out_dir)
@@ -85,11 +95,11 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         notes["exact"] = notes["tm_matrix"] = f"[structure] model = {case['structure']['model']!r} has no closed-form aerodynamics"
     else:
         E, D = model.exact_aero
-        tm = coupled.AeroStateSpace.quasi_steady(E, D)
+        quasi_steady = coupled.AeroStateSpace.quasi_steady(E, D)  # TM's aerodynamics as matrices
         exact = _attempt(lambda: coupled.continuous_flutter(
             lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
             notes, "exact")
-        tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, tm, r),
+        tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, quasi_steady, r),
                                                               piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
     arma_roots = _attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
     if exact[0] is not None:
@@ -101,7 +111,12 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     sweep_csv, sweep_rows = out_dir / "sweep.csv", []
     header = (["method", "density"] + [f"frequency{i + 1}_hz" for i in range(model.free)]
               + [f"damping{i + 1}" for i in range(model.free)])
-    for label, fmu in (("arma", model.fmus["arma"]), ("tm", model.fmus[model.aero_unit])):
+    sweeps = [("arma", model.fmus["arma"])] + ([("tm", model.fmus[model.aero_unit])] if tm else [])
+    if not tm:
+        crossings["tm"] = (None, None)
+        notes["tm"] = f"not run: no time marching through {model.aero_unit}.fmu (--no-tm, or the unit's default)"
+        log.info("TM: %s", notes["tm"])
+    for label, fmu in sweeps:
         t0 = time.perf_counter()
         sweep = model_sweep(model, fmu, label, steady_force=np.asarray(ident["f0"]) / flow["training_density"])
         rows_f, rows_d = [], []
@@ -135,12 +150,13 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     # with CFD the piston-theory values are a comparison, not the reference: TM through cfd.fmu is
     reference = "exact"
     if not model.unit.closed_form or model.exact_aero is None:
-        reference = "tm"
+        reference = "tm" if tm else "none"
         for values in (flutter_density, flutter_frequency):
             values["piston_theory"], values["piston_tm_matrix"] = values.pop("exact"), values.pop("tm_matrix")
-    base = flutter_density[reference]
+    base = flutter_density.get(reference)
     result = {
-        "case": case.name, "aerodynamics": model.aero_unit, "reference": reference, "dt": model.dt,
+        "case": case.name, "aerodynamics": model.aero_unit, "reference": reference, "time_marched": tm,
+        "dt": model.dt,
         "hold": model.hold, "training_density": flow["training_density"],
         "flutter_density": flutter_density,
         "flutter_frequency_hz": flutter_frequency,
@@ -175,17 +191,19 @@ def _write_locus(path: Path, densities, roots) -> None:
 def main(args) -> int:
     case = load_case(args.case)
     with run_folder(args, 'flutter', case.path) as run:
-        result = run_flutter(case, run.path, dt=args.dt, hold=args.hold)
+        result = run_flutter(case, run.path, dt=args.dt, hold=args.hold, tm=args.tm)
     rho, error = result["flutter_density"], result["relative_error"]
 
     def shown(method):
+        if method == "tm" and not result["time_marched"]:
+            return "not run"
         if rho[method] is None:
             return "none in range"
         return f"{rho[method]:.6g}" + (f" ({100 * error[method]:+.3f}%)" if method in error else "")
 
-    if result["aerodynamics"] == "cfd":  # TM through cfd.fmu is the reference
-        print(f"\nflutter density [kg/m^3]: TM (CFD) {shown('tm')} | ARMA {shown('arma')} | "
-              f"piston theory {shown('piston_theory')}")
+    if "piston_theory" in rho:  # a unit without a closed form: TM through it is the reference, if run
+        tm = f"TM ({result['aerodynamics']}) {shown('tm')} | " if result["time_marched"] else ""
+        print(f"\nflutter density [kg/m^3]: {tm}ARMA {shown('arma')} | piston theory {shown('piston_theory')}")
     else:
         print(f"\nflutter density [kg/m^3]: exact {shown('exact')} | TM {shown('tm')} | ARMA {shown('arma')}")
     for method, reason in result["notes"].items():

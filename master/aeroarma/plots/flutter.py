@@ -25,6 +25,8 @@ def damping_and_frequency(result: dict, path: Path) -> None:
     rho = np.asarray(result["densities"])
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
     for method, style in STYLE.items():
+        if method not in result["damping"]:  # TM not run (--no-tm)
+            continue
         d, f = np.asarray(result["damping"][method]), np.asarray(result["frequency_hz"][method])
         for mode in range(d.shape[1]):
             top.plot(rho, d[:, mode], color=f"C{mode}", **{**style, "label": style["label"] if mode == 0 else None})
