@@ -4,12 +4,9 @@ with one CaseError naming the file (Hypothesis; a fixed seed and example count k
 import tomllib
 from pathlib import Path
 
-import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
-
-from aeroarma.case import CaseError, load_case  # noqa: E402
+from aeroarma.case import CaseError, load_case
 
 MODELS = Path(__file__).parents[1] / "models"
 CASES = ["typical_section", "typical_section_flap", "cantilever_wing", "typical_section_cfd"]
@@ -40,9 +37,11 @@ def to_toml(raw: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-scalars = st.one_of(st.booleans(), st.integers(-10**6, 10**6), st.sampled_from([0, 1, 2, -1, 10**12]),
-                    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, 1e-300, 5e-324, 1e308]),
-                    st.text(max_size=8))
+# the extremes every key should meet: zero, denormals, the largest float, integers past any float
+EXTREMES = [0, 1, 2, -1, 10**12, 2**63, 10**400, -10**400, 0.0, -0.0, 1e-300, 5e-324, 1e308, -1e308,
+            float("inf"), float("-inf"), float("nan"), True, False, "", "x"]
+scalars = st.one_of(st.sampled_from(EXTREMES), st.sampled_from(EXTREMES), st.booleans(), st.integers(-10**6, 10**6),
+                    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8))
 values = st.one_of(scalars, st.lists(scalars, max_size=4), st.dictionaries(st.sampled_from(["a", "b"]), scalars,
                                                                            max_size=2))
 
@@ -73,7 +72,7 @@ def mutations(draw):
     return raw
 
 
-@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=400, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(mutations())
 def test_a_mutated_case_loads_or_is_refused_with_a_case_error(tmp_path_factory, raw):
     folder = tmp_path_factory.mktemp("fuzz")
@@ -84,4 +83,24 @@ def test_a_mutated_case_loads_or_is_refused_with_a_case_error(tmp_path_factory, 
         assert str(folder / "case.toml") in str(error) or "case file" in str(error), str(error)
         assert "\n" not in str(error)
         return
-    assert case.sections["time"]["dt"] > 0
+    # a valid case: every number the run will use is finite, and the run's arrays fit (pre-flight)
+    assert case.sections["time"]["dt"] > 0 and all(0 < rho <= 100 for rho in case["sweep"]["densities"])
+
+
+def mutate_bytes(text: str, data) -> bytes:
+    raw = bytearray(text.encode())
+    for _ in range(data.draw(st.integers(1, 4))):
+        position = data.draw(st.integers(0, len(raw) - 1))
+        raw[position] = data.draw(st.integers(0, 255))
+    return bytes(raw)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(CASES), st.data())
+def test_a_case_file_with_changed_bytes_loads_or_is_refused_with_a_case_error(tmp_path_factory, name, data):
+    folder = tmp_path_factory.mktemp("bytes")
+    (folder / "case.toml").write_bytes(mutate_bytes((MODELS / name / "case.toml").read_text(), data))
+    try:
+        load_case(folder)
+    except CaseError as error:
+        assert "\n" not in str(error)

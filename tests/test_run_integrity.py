@@ -38,7 +38,8 @@ def test_a_second_run_into_a_folder_in_use_is_refused_naming_the_first(tmp_path)
         assert manifest["status"] == "running" and manifest["pid"] == os.getpid()
         assert manifest["case_sha256"] and manifest["versions"]["aeroarma"]
         with pytest.raises(RunFolderError, match=rf"in use by another run \(pid {os.getpid()}, `aeroarma flutter`"):
-            RunFolder(tmp_path / "out", "ase").__enter__()
+            with RunFolder(tmp_path / "out", "ase"):
+                pass
     assert json.loads((tmp_path / "out" / "run.json").read_text())["status"] == "finished"
 
 
@@ -78,11 +79,12 @@ def a_source_folder(folder: Path) -> Path:
 @pytest.mark.parametrize("make, message", [
     (lambda p: "", "--out is empty"),
     (a_file, "is an existing file, not a folder"),
-    (a_source_folder, "holds 1 entries (setup.py) and no run.json: it is not an aeroarma output folder"),
+    (a_source_folder, "holds 1 entries (setup.py) and no run.json of aeroarma: it is not an aeroarma output folder"),
 ])
 def test_an_out_that_is_not_an_output_folder_is_refused(tmp_path, make, message):
     with pytest.raises(RunFolderError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        RunFolder(make(tmp_path), "flutter").__enter__()
+        with RunFolder(make(tmp_path), "flutter"):
+            pass
 
 
 def test_an_atomic_write_that_fails_leaves_the_previous_file_and_no_partial(tmp_path):
@@ -147,19 +149,32 @@ def flip_a_byte(path: Path) -> None:
     path.write_bytes(bytes(data))
 
 
-def nan_forces(path: Path) -> None:
+def rewritten(path: Path, forces=None, state=None, checksum: bool = False) -> None:
+    """The checkpoint with its forces or state replaced, its checksum left or made to match."""
     with np.load(path) as saved:
         content = {k: saved[k] for k in saved.files}
-    content["forces"] = content["forces"].copy()
-    content["forces"][3, 0] = np.nan
+    if forces is not None:
+        content["forces"] = forces(content["forces"].copy())
+    if state is not None:
+        content["state"] = state(content["state"].copy())
+    if checksum:
+        content["checksum"] = Checkpoint._checksum(int(content["steps"]), str(content["fingerprint"]),
+                                                   content["forces"], content["state"].tobytes())
     np.savez(path, **content)
 
 
+def with_nan(forces):
+    forces[3, 0] = np.nan
+    return forces
+
+
 @pytest.mark.parametrize("damage, why", [
-    (lambda p: p.write_bytes(b""), "damaged"),
-    (lambda p: p.write_bytes(p.read_bytes()[:200]), "damaged"),
-    (flip_a_byte, "damaged"),
-    (nan_forces, "checksum does not match"),
+    (lambda p: p.write_bytes(b""), "is damaged (EOFError"),
+    (lambda p: p.write_bytes(p.read_bytes()[:200]), "is damaged (BadZipFile"),
+    (flip_a_byte, "is damaged ("),
+    (lambda p: rewritten(p, forces=with_nan), "its checksum does not match its content"),
+    (lambda p: rewritten(p, forces=with_nan, checksum=True), "finite: False"),
+    (lambda p: rewritten(p, state=lambda s: s[: len(s) // 2], checksum=True), "the unit refused its state"),
 ])
 def test_a_damaged_checkpoint_is_set_aside_and_the_run_starts_over(interrupted_run, caplog, damage, why):
     checkpoint, reference, rerun = interrupted_run
@@ -179,8 +194,9 @@ BAD_EDITS = [
     ("impulse = [1.0, 1.0]", "impulse = [0, 0]", "[sweep] impulse = [0, 0] is all zero"),
     ("duration = 2.0", "duration = 0.002", "[sweep] duration = 0.002 s is 0 free-response samples"),
     ("densities = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]", "densities = [0.5, 0.6, inf]", "must be a finite number (found inf)"),
-    ("speed_of_sound = 340.29", "speed_of_sound = 1e200", "[flow] speed_of_sound = 1e+200 must be <= 5000"),
-    ("duration = 2.0", "duration = 1e9", "over the limit of 4 GiB"),
+    ("speed_of_sound = 340.29", "speed_of_sound = 1e200", "[flow] speed_of_sound = 1e+200 must be in [1.0, 5000.0]"),
+    ("duration = 2.0", "duration = 1e9", "[sweep] duration = 1e+09 s is 1e+12 steps of [time] dt = 0.001 s, more than"),
+    ("duration = 2.0", "duration = 1e5", "over the limit of 4 GiB"),
     ("locus_points = 200", "locus_points = 100000000", "[sweep] locus_points = 100000000 must be in [2, 100000]"),
     ("densities = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]", "densities = [0.5, true]", "must be a finite number (found True)"),
     ("dt = 1.0e-3", "dt = 5.0e-3", None),  # a warning only: 9 steps a cycle of the fastest mode
@@ -212,7 +228,8 @@ def test_unreadable_case_files_and_bad_options_end_with_one_line(tmp_path):
             (("check", tmp_path / "dir"), 2, "is not a file"),
             (("check", tmp_path / "latin1"), 2, "not UTF-8 text"),
             (("flutter", DEFAULT, "--out", tmp_path / "o", "--dt", "inf"), 2, "--dt must be a finite number > 0"),
-            (("flutter", DEFAULT, "--out", tmp_path / "o", "--dt", "1e-12"), 2, "over the limit of 4 GiB"),
+            (("flutter", DEFAULT, "--out", tmp_path / "o", "--dt", "1e-12"), 2, "steps of --dt = 1e-12 s, more than"),
+            (("flutter", DEFAULT, "--out", tmp_path / "o", "--dt", "1e-7"), 2, "over the limit of 4 GiB"),
             (("flutter", DEFAULT, "--out", tmp_path / "afile"), 2, "is an existing file"),
             (("flutter", DEFAULT, "--out", ""), 2, "--out is empty"),
             (("ase", DEFAULT, "--out", tmp_path / "ase"), 2, "aeroarma ase needs a control surface")):

@@ -9,7 +9,6 @@ docs/cases.md documents every key.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,24 +18,14 @@ from .enums import ARRANGEMENTS, HOLDS, MULTISTEP_PATTERNS
 from .errors import CaseError
 from .preflight import preflight
 from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
-                     one_of, positive, positive_int, refuse_unknown, validate_section)
+                     one_of, positive, positive_at_most, positive_int, refuse_unknown, validate_section)
 
 MAX_DENSITY = 100.0  # kg/m^3: 80 sea-level atmospheres; more is no gas a wing flies in
 MAX_LOCUS_POINTS = 100_000  # an eigenvalue problem each
 
-
-def positive_at_most(hi: float, what: str):
-    """Finite, > 0 and <= hi (hi: the largest physical value of `what`)."""
-    def check(x):
-        if not (math.isfinite(x) and x > 0):
-            return False, "must be finite and > 0"
-        return x <= hi, f"must be <= {hi:g} ({what})"
-    return check
-
-__all__ = ["Case", "CaseError", "load_case", "read_toml", "validate", "mode_count", "free_count", "GENERIC_SECTIONS"]
-
 _PATTERNS = one_of(*MULTISTEP_PATTERNS)
 _ARRANGEMENTS = one_of(*ARRANGEMENTS)
+
 
 # the sections of every flutter case, whatever its structure and aerodynamics
 GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
@@ -45,14 +34,14 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
     # physical ranges: a gas's speed of sound, a flight Mach number, an atmosphere's density
     "flow": {
         "mach": (Number, REQUIRED, positive_at_most(30.0, "a flight Mach number")),
-        "speed_of_sound": (Number, REQUIRED, positive_at_most(5000.0, "a gas's speed of sound in m/s")),
+        "speed_of_sound": (Number, REQUIRED, in_range(1.0, 5000.0)),  # m/s: a gas's speed of sound
         "training_density": (Number, REQUIRED, positive_at_most(MAX_DENSITY, "a gas's density in kg/m^3")),
     },
     "aerodynamics": {
         "unit": (str, "piston", None),  # a registered aerodynamic unit (aero.base): steps 1a, 2 and TM
-        "panels": (int, 4, positive_int),  # typical section: chordwise panels
-        "chordwise_panels": (int, 24, positive_int),  # wing surface
-        "spanwise_panels": (int, 24, positive_int),
+        "panels": (int, 4, in_range(1, 10_000)),  # typical section: chordwise panels
+        "chordwise_panels": (int, 24, in_range(1, 10_000)),  # wing surface
+        "spanwise_panels": (int, 24, in_range(1, 10_000)),
     },
     "time": {
         "dt": (Number, REQUIRED, positive),
@@ -61,7 +50,7 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
     "training": {
         "pattern": (str, "3211", _PATTERNS),
         "base_duration": (Number, REQUIRED, positive),
-        "amplitude": (list, REQUIRED, each(finite_number(lambda x: (x > 0, "must be > 0")))),
+        "amplitude": (list, REQUIRED, each(finite_number(lambda x: (0 < x <= 1e3, "must be in (0, 1000]")))),
         "arrangement": (str, "staggered", _ARRANGEMENTS),
         "tail_duration": (Number, 0.0, non_negative),
         "seed": (int, 0, non_negative_int),
@@ -176,8 +165,9 @@ def read_toml(path: str | Path) -> tuple[Path, dict]:
         raise CaseError(f"{path}: not valid TOML: {error}") from None
 
 
-def load_case(path: str | Path) -> Case:
-    """Read and validate ``path`` (a case.toml, or a folder holding one).
+def load_case(path: str | Path, dt: float | None = None) -> Case:
+    """Read and validate ``path`` (a case.toml, or a folder holding one), checked for the step `dt`
+    when a run overrides [time] dt.
 
     Raises
     ------
@@ -197,5 +187,5 @@ def load_case(path: str | Path) -> Case:
         unit.check(sections, source, kind)
     kind.check(sections, source)
     check_sizes(sections, source)
-    warnings = preflight(sections, source, kind)
+    warnings = preflight(sections, source, kind, dt)
     return Case(path.parent.name, path, sections, tuple(warnings))

@@ -1,16 +1,26 @@
 """The package's exceptions, in one place.
 
 Every message names what is wrong (the file, section, key or variable, and the value); the command
-line prints it on one line and exits with 2 (docs/decisions.md).
+line prints it on one line and exits with 2 for a CaseError (the case or the command line is wrong)
+and 1 for the others (the run failed), 130 / 143 on SIGINT / SIGTERM (docs/decisions.md).
 """
 
 from __future__ import annotations
 
-__all__ = ["CaseError", "FmuError", "CfdError", "CfdDivergence", "RankDeficientWarning"]
+__all__ = ["CaseError", "RunFolderError", "FmuError", "CfdError", "CfdDivergence", "RankDeficientWarning",
+           "Terminated"]
 
 
 class CaseError(ValueError):
     """A case file is missing, malformed or has a bad value; the message names it."""
+
+
+class RunFolderError(CaseError):
+    """The output folder cannot be used (a usage error: exit code 2)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the run is, so that it ends as an interrupt does (files closed, run.json)."""
 
 
 class FmuError(RuntimeError):

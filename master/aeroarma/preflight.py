@@ -18,30 +18,46 @@ from .errors import CaseError
 __all__ = ["preflight", "training_steps", "memory_estimate", "check_time_step"]
 
 GiB = 1024.0**3
+MAX_STEPS = 10**9  # of any one run: beyond, the arrays do not fit and the run would take weeks
 
 
-def training_steps(config: dict, n: int, dt: float) -> int:
+def steps_of(duration: float, dt: float, what: str, source: str, dt_key: str) -> int:
+    """round(duration / dt), refused (naming `what`) when it is not a finite number of steps below MAX_STEPS."""
+    ratio = duration / dt
+    if not math.isfinite(ratio) or ratio > MAX_STEPS:
+        raise CaseError(f"{source}: {what} = {duration:g} s is {ratio:.3g} steps of {dt_key} = {dt:g} s, more than "
+                        f"{MAX_STEPS:.0e}")
+    return round(ratio)
+
+
+def training_steps(config: dict, n: int, dt: float, source: str = "", dt_key: str = "[time] dt",
+                   name: str = "training") -> int:
     """Samples over the runs of a [training] or [evaluation] signal (as identification.signals builds them)."""
-    base = max(1, round(config["base_duration"] / dt))
-    tail = round(config["tail_duration"] / dt)
+    base = max(1, steps_of(config["base_duration"], dt, f"[{name}] base_duration", source, dt_key))
+    tail = steps_of(config["tail_duration"], dt, f"[{name}] tail_duration", source, dt_key)
     pattern = sum(MULTISTEP_PATTERNS[config["pattern"]]) * base
     if config["arrangement"] == "per_mode":
         return n * (pattern + tail)
     return (2 * n - 1) * pattern + tail  # staggered; uncorrelated lasts as long
 
 
-def memory_estimate(sections: dict, n: int, dt: float) -> dict[str, float]:
+def memory_estimate(sections: dict, n: int, dt: float, source: str = "", dt_key: str = "[time] dt") -> dict[str, float]:
     """Bytes the run's largest arrays take: the training and evaluation signals and responses, the
-    ARX regression, and the impulse responses a sweep keeps (each density, each refinement)."""
+    ARX regression, the impulse responses a sweep keeps (each density, each refinement) and, with a
+    [control], the closed-loop responses."""
     ident, sweep = sections["identification"], sections["sweep"]
-    train = training_steps(sections["training"], n, dt)
-    evaluation = training_steps(sections["evaluation"], n, dt)
+    train = training_steps(sections["training"], n, dt, source, dt_key, "training")
+    evaluation = training_steps(sections["evaluation"], n, dt, source, dt_key, "evaluation")
     unknowns = n * (max(ident["na"]) + max(ident["nb"]))
-    steps = round(sweep["duration"] / dt)
+    steps = steps_of(sweep["duration"], dt, "[sweep] duration", source, dt_key)
     points = 2 * (len(sweep["densities"]) + (defaults.REFINE_EVALUATIONS if sweep["refine"] else 0))
-    return {"training and evaluation signals": 8.0 * 3 * n * (train + evaluation),
-            "ARX regression": 8.0 * train * unknowns * 2,
-            "impulse responses": 8.0 * (1 + 3 * n) * steps * points}
+    estimate = {"training and evaluation signals": 8.0 * 3 * n * (train + evaluation),
+                "ARX regression": 8.0 * train * unknowns * 2,
+                "impulse responses": 8.0 * (1 + 3 * n) * steps * points}
+    if "control" in sections:
+        control = steps_of(sections["control"]["response_duration"], dt, "[control] response_duration", source, dt_key)
+        estimate["closed-loop responses"] = 8.0 * (2 + 3 * n) * (2 * control + steps * 12)
+    return estimate
 
 
 def check_time_step(frequencies_hz, dt: float, source: str, key: str = "[time] dt") -> list[str]:
@@ -79,7 +95,7 @@ def preflight(sections: dict, source: str, kind, dt: float | None = None) -> lis
         raise CaseError(f"{source}: [sweep] impulse = {sweep['impulse']} is all zero: the responses would be zero "
                         "and have no damping to measure")
     # the damping estimator needs samples, and cycles of the slowest mode where that is known
-    samples = round(sweep["duration"] / dt) - defaults.FREE_RESPONSE_START
+    samples = steps_of(sweep["duration"], dt, "[sweep] duration", source, dt_key) - defaults.FREE_RESPONSE_START
     needed = defaults.MIN_SWEEP_SAMPLES_PER_MODE * free
     if samples < needed:
         raise CaseError(f"{source}: [sweep] duration = {sweep['duration']:g} s is {max(samples, 0)} free-response "
@@ -101,12 +117,12 @@ def preflight(sections: dict, source: str, kind, dt: float | None = None) -> lis
     # least squares needs more training samples than unknowns
     ident = sections["identification"]
     unknowns = n * (max(ident["na"]) + max(ident["nb"]))
-    train = training_steps(sections["training"], n, dt)
+    train = training_steps(sections["training"], n, dt, source, dt_key)
     if train < 2 * unknowns:
         raise CaseError(f"{source}: [training] gives {train} samples at {dt_key} = {dt:g} s, fewer than twice the "
                         f"{unknowns} unknowns of the largest ARX order (na = {max(ident['na'])}, nb = "
                         f"{max(ident['nb'])}, N = {n}): lengthen base_duration or tail_duration, or lower the orders")
-    parts = memory_estimate(sections, n, dt)
+    parts = memory_estimate(sections, n, dt, source, dt_key)
     total = sum(parts.values())
     if total > defaults.MEMORY_LIMIT_GIB * GiB or not math.isfinite(total):
         detail = ", ".join(f"{name} {size / GiB:.3g} GiB" for name, size in parts.items())

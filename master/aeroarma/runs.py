@@ -19,6 +19,7 @@ from __future__ import annotations
 import datetime
 import errno
 import fcntl
+import fnmatch
 import hashlib
 import json
 import logging
@@ -30,17 +31,36 @@ from pathlib import Path
 
 from . import __version__
 from .atomic import write_json
-from .errors import CaseError
+from .errors import RunFolderError
 
-__all__ = ["RunFolder", "RunFolderError", "KEPT"]
+__all__ = ["RunFolder", "RunFolderError", "KEPT", "RESULTS", "LAST_OPENED"]
 
 log = logging.getLogger(__name__)
 
 KEPT = ("checkpoints", "previous", ".lock", ".work")  # what an earlier run leaves in place
+# what a run writes (docs/results.md): an earlier run's entries of these names move to previous/;
+# anything else in the folder is left alone (and named in the run's log)
+RESULTS = ("*.json", "*.csv", "*.png", "*.vtu", "*.log", "fmus", "sweeps")
+# the folder of the last run opened in this process (for the line a signal prints), or None
+LAST_OPENED: Path | None = None
 
 
-class RunFolderError(CaseError):
-    """The output folder cannot be used (a usage error: exit code 2)."""
+def _is_result(name: str) -> bool:
+    return any(fnmatch.fnmatch(name, pattern) for pattern in RESULTS)
+
+
+def _earlier_run(folder: Path) -> bool:
+    """Whether a folder holds an aeroarma run: a run.json of ours, or (from before run.json) a
+    run.log beside one of the commands' result files."""
+    manifest = folder / "run.json"
+    if manifest.is_file():
+        try:
+            content = json.loads(manifest.read_text())
+        except (OSError, ValueError):
+            return False
+        return isinstance(content, dict) and "command" in content and "aeroarma" in content.get("versions", {})
+    return (folder / "run.log").is_file() and any((folder / name).is_file() for name in
+                                                  ("flutter.json", "ase.json", "steady.json", "modes.json"))
 
 
 def _now() -> str:
@@ -107,10 +127,10 @@ class RunFolder:
             raise RunFolderError(f"--out {self.path} is an existing file, not a folder")
         if self.path.is_dir():
             entries = [e.name for e in self.path.iterdir() if e.name not in KEPT]
-            if entries and "run.json" not in entries:
+            if entries and not _earlier_run(self.path):
                 raise RunFolderError(
                     f"--out {self.path} holds {len(entries)} entries ({', '.join(sorted(entries)[:4])}"
-                    f"{', ...' if len(entries) > 4 else ''}) and no run.json: it is not an aeroarma output "
+                    f"{', ...' if len(entries) > 4 else ''}) and no run.json of aeroarma: it is not an aeroarma output "
                     "folder, and a run writes only into a new, empty or earlier output folder")
         try:
             self.path.mkdir(parents=True, exist_ok=True)
@@ -154,25 +174,34 @@ class RunFolder:
                 f"{holder.get('start', '?')}")
 
     def _set_aside_earlier_run(self) -> None:
-        earlier = self.path / "run.json"
         shutil.rmtree(self.work, ignore_errors=True)
-        if not earlier.exists():
+        if not _earlier_run(self.path):
             return
         try:
-            status = json.loads(earlier.read_text()).get("status", "?")
+            status = json.loads((self.path / "run.json").read_text()).get("status", "?")
         except (OSError, ValueError):
-            status = "unreadable"
+            status = "unknown (no run.json)"
         previous = self.path / "previous"
         shutil.rmtree(previous, ignore_errors=True)
         previous.mkdir()
+        others = []
         for entry in self.path.iterdir():
-            if entry.name not in KEPT:
+            if entry.name in KEPT:
+                continue
+            if _is_result(entry.name):
                 entry.rename(previous / entry.name)
+            else:
+                others.append(entry.name)
         self.notes.append(f"moved the earlier run's files (status {status}) to {previous}")
+        if others:
+            self.notes.append(f"left in place, not a result of a run: {', '.join(sorted(others))}")
 
     def __enter__(self) -> "RunFolder":
+        global LAST_OPENED
+        digest = case_hash(self.case_path)  # before anything moves (a case file may live in OUT)
         self._check_path()
         self._lock()
+        LAST_OPENED = self.path
         try:
             self._set_aside_earlier_run()
             self.work.mkdir(exist_ok=True)
@@ -180,7 +209,7 @@ class RunFolder:
             cosim.EXTRACTION_ROOT = self.work
             self.manifest = {"command": self.command, "argv": self.argv,
                              "case": None if self.case_path is None else str(self.case_path),
-                             "case_sha256": case_hash(self.case_path), "versions": _versions(), "pid": os.getpid(),
+                             "case_sha256": digest, "versions": _versions(), "pid": os.getpid(),
                              "start": _now(), "end": None, "status": "running"}
             write_json(self.path / "run.json", self.manifest)
         except BaseException:

@@ -15,7 +15,7 @@ from typing import Any, Callable
 from .errors import CaseError
 
 __all__ = ["REQUIRED", "Number", "Key", "positive", "non_negative", "positive_int", "non_negative_int",
-           "one_of", "each", "increasing", "in_range", "is_number", "finite_number", "validate_section", "refuse_unknown"]
+           "one_of", "each", "increasing", "in_range", "is_number", "finite_number", "positive_at_most", "MAX_INTEGER", "validate_section", "refuse_unknown"]
 
 REQUIRED = object()
 
@@ -69,7 +69,7 @@ def is_number(x) -> bool:
 def finite_number(check=None):
     """An element check: a finite number (not a boolean), and `check` if given."""
     def check_element(x):
-        if not is_number(x) or not math.isfinite(x):
+        if not is_number(x) or abs(x) > MAX_INTEGER or not math.isfinite(x):
             return False, "must be a finite number"
         return (True, "") if check is None else check(x)
     return check_element
@@ -80,6 +80,30 @@ def in_range(lo, hi):
 
 
 Number = (int, float)
+# TOML integers are unbounded; anything larger is a typo (and overflows a float or an array size)
+MAX_INTEGER = 10**15
+
+
+def positive_at_most(hi: float, what: str):
+    """Finite, > 0 and <= hi (hi: the largest physical value of `what`)."""
+    def check(x):
+        if not (math.isfinite(x) and x > 0):
+            return False, "must be finite and > 0"
+        return x <= hi, f"must be <= {hi:g} ({what})"
+    return check
+
+
+def _too_large(value) -> bool:
+    """An integer beyond MAX_INTEGER anywhere in a value (lists and tables included)."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int):
+        return abs(value) > MAX_INTEGER
+    if isinstance(value, list):
+        return any(_too_large(v) for v in value)
+    if isinstance(value, dict):
+        return any(_too_large(v) for v in value.values())
+    return False
 Key = tuple[Any, Any, Callable | None]  # (type, default or REQUIRED, check)
 
 
@@ -111,6 +135,8 @@ def validate_section(name: str, keys: dict[str, Key], given, source: str) -> dic
             values[key] = default
             continue
         value = given[key]
+        if _too_large(value):
+            raise CaseError(f"{source}: [{name}] {key} = {value!r:.40} is too large (integers up to {MAX_INTEGER:.0e})")
         if not _type_ok(value, expected):
             raise CaseError(f"{source}: [{name}] {key} = {value!r} must be {_type_name(expected)}")
         if check is not None:

@@ -155,7 +155,7 @@ def prepare(case: Case, out_dir: Path) -> Design:
                                              model.command_input)
     arma = coupled.AeroStateSpace.from_arx(*ident["model"].state_space())
     if model.exact_aero is None:
-        raise ValueError(f"{case.path}: aeroarma ase compares with the structure's closed-form aerodynamics, which "
+        raise CaseError(f"{case.path}: aeroarma ase compares with the structure's closed-form aerodynamics, which "
                          f"[structure] model = {case['structure']['model']!r} does not have")
     E, D = model.exact_aero
     tm = coupled.AeroStateSpace.quasi_steady(E, D)

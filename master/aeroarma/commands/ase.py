@@ -171,6 +171,7 @@ def _write_history(path: Path, model: Model, uncontrolled, controlled) -> None:
 
 
 def main(args) -> int:
+    """`aeroarma ase CASE --out DIR [--tm | --no-tm]`."""
     case = load_case(args.case)
     require_flap(case)
     check_windows(case["control"], source=case.path)

@@ -11,6 +11,7 @@ HELP = "Validate a case file: every key, type and value, and the checks across s
 
 
 def main(args) -> int:
+    """`aeroarma check CASE`: 0 and "valid" (with any warnings), or the first problem (exit 2)."""
     raw = read_toml(args.case)[1]
     steady = "geometry" in raw and "structure" not in raw  # a flutter case with CFD has a [geometry] too
     case = load_steady_case(args.case) if steady else load_case(args.case)

@@ -10,7 +10,8 @@ import traceback
 from pathlib import Path
 
 from ..enums import HOLDS
-from ..errors import CaseError
+from .. import runs
+from ..errors import CaseError, Terminated
 
 __all__ = ["DESCRIPTION", "main"]
 
@@ -70,9 +71,9 @@ def main(argv=None) -> int:
         return args.run(args)
     except KeyboardInterrupt as stop:
         terminated = isinstance(stop, Terminated)
-        out = getattr(args, "out", None)
+        out = runs.LAST_OPENED
         saved = (f"the files finished so far are in {out} (run.json: interrupted); rerun the same command to run "
-                 "again (CFD training resumes from OUT/checkpoints)" if out else "nothing was written")
+                 f"again (CFD training resumes from {out}/checkpoints)" if out else "nothing was written")
         print(f"aeroarma: interrupted by {'SIGTERM' if terminated else 'SIGINT'}: {saved}", file=sys.stderr)
         return 143 if terminated else 130
     except CaseError as error:  # the case or the command line is wrong (RunFolderError too)
@@ -81,10 +82,6 @@ def main(argv=None) -> int:
         return _report(error, 1, args)
     finally:
         signal.signal(signal.SIGTERM, previous)
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the run is, so that it ends as an interrupt does (files closed, run.json)."""
 
 
 def _terminate(signum, frame):

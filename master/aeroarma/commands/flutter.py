@@ -189,7 +189,8 @@ def _write_locus(path: Path, densities, roots) -> None:
 
 
 def main(args) -> int:
-    case = load_case(args.case)
+    """`aeroarma flutter CASE --out DIR [--dt DT] [--hold H] [--tm | --no-tm]`."""
+    case = load_case(args.case, dt=args.dt)  # a --dt is checked before the folder is touched
     with run_folder(args, 'flutter', case.path) as run:
         result = run_flutter(case, run.path, dt=args.dt, hold=args.hold, tm=args.tm)
     rho, error = result["flutter_density"], result["relative_error"]

@@ -14,7 +14,6 @@ from ..errors import CaseError
 from ..plots.modes import plot_modes
 from ..structure.base import structural_model
 from ..structure.modes_files import modes_report, write_vtu
-from ..structure.plate_wing import WingModes
 from .logs import run_folder
 from ..atomic import write_json
 
@@ -26,12 +25,17 @@ lowest [modes] count modes by shift-invert Lanczos, carry the kept ones to the a
 points, and write modes.json, modes.vtu, surface_modes.vtu and modes.png."""
 
 
+def require_fe_model(case) -> None:
+    """`modes` needs a structural model with finite-element modes (its registry entry says so)."""
+    if not getattr(structural_model(case["structure"]["model"]), "finite_elements", False):
+        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
+                        f"{case['structure']['model']!r}")
+
+
 def run_modes(case, out: Path) -> dict:
     """Build the case's FE model and modes; write modes.json, the VTU files and modes.png."""
+    require_fe_model(case)
     wing = structural_model(case["structure"]["model"]).build(case)
-    if not isinstance(wing, WingModes):
-        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
-                         f"{case['structure']['model']!r}")
     out.mkdir(parents=True, exist_ok=True)
     report = modes_report(wing)
     write_json(out / "modes.json", report, indent=None)
@@ -41,7 +45,9 @@ def run_modes(case, out: Path) -> dict:
 
 
 def main(args) -> int:
+    """`aeroarma modes CASE --out DIR`."""
     case = load_case(args.case)
+    require_fe_model(case)
     with run_folder(args, 'modes', case.path) as run:
         report = run_modes(case, run.path)
     print("frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in report["frequencies_hz"]))

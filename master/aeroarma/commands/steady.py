@@ -110,13 +110,18 @@ def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> No
 
 
 def main(args) -> int:
+    """`aeroarma steady CASE --out DIR [--alpha A]`: 0 when the solve converged or reached its limit."""
     case = load_steady_case(args.case)
     with run_folder(args, 'steady', case.path) as run:
         result = run_steady(case, run.path, alpha_deg=args.alpha)
+        if result["stopped"] not in ("converged", "iteration limit"):  # diverged: the state reached is written
+            raise RuntimeError(f"the steady solve {result['stopped']} after {result['iterations']} iterations "
+                               f"(residual drop {result['residual_drop']:.2f} orders; bad node "
+                               f"{result.get('bad_node')}); what it reached is in {run.path}")
     print(f"\n{result['stopped']} after {result['iterations']} iterations, residual drop "
           f"{result['residual_drop']:.2f} orders")
     print(f"CL {result['CL']:.5f}  CD {result['CD']:.6f}  CM {result['CM']:.5f}")
     if result.get("upper_shock_x") is not None or result.get("lower_shock_x") is not None:
         print(f"shocks at x/c: upper {result.get('upper_shock_x')}, lower {result.get('lower_shock_x')}")
     print(f"results in {args.out}/steady.json; total {result['timing_s']['total']:.1f} s")
-    return 0 if result["stopped"] in ("converged", "iteration limit") else 3
+    return 0

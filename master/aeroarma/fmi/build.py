@@ -234,7 +234,8 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
     digest = hashlib.sha256(format_data_file(spec.identifier, "{}", spec.records).encode())
     digest.update(library.read_bytes())
     guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
-    with tempfile.TemporaryDirectory() as tmp:
+    from . import cosim  # a run's work folder (runs.RunFolder), so a kill leaves nothing outside it
+    with tempfile.TemporaryDirectory(dir=cosim.EXTRACTION_ROOT) as tmp:
         root = Path(tmp)
         resources = root / "resources"
         resources.mkdir()

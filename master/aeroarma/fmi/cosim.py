@@ -503,6 +503,9 @@ class Checkpoint:
         if not 0 < steps < len(record) or forces.shape != (steps, record.shape[1]) or not np.all(np.isfinite(forces)):
             return self._set_aside(aero, f"{steps} steps of forces shaped {forces.shape}, finite: "
                                          f"{bool(np.all(np.isfinite(forces)))}")
+        # the unit as initialized, to return to if it refuses the saved state (a refused or partial
+        # restore must not leave it changed: the run then starts from this state)
+        fresh = aero.slave.getFMUstate()
         try:
             state = aero.slave.deSerializeFMUstate(serialized)
             try:
@@ -510,7 +513,16 @@ class Checkpoint:
             finally:
                 aero.slave.freeFMUstate(state)
         except Exception as error:  # noqa: BLE001  the unit refused the state (it logged why)
-            return self._set_aside(aero, f"the unit refused its state: {aero.last_message() or error}")
+            try:
+                aero.slave.setFMUstate(fresh)
+            except Exception as again:  # noqa: BLE001
+                raise FmuError(f"{aero.name}: could not return to its initial state after refusing "
+                               f"{self.path}: {aero.last_message()}") from again
+            aero.failed, aero.first_error = False, None
+            reason = aero.last_message() if aero.messages else f"{type(error).__name__}: {error}"
+            return self._set_aside(aero, f"the unit refused its state: {reason}")
+        finally:
+            aero.slave.freeFMUstate(fresh)
         record[:steps] = forces
         log.info("%s: resumed from %s at step %d", aero.name, self.path, steps)
         return steps

@@ -127,8 +127,8 @@ SECTIONS = {
         "semispan": (Number, REQUIRED, positive),
         "quarter_chord_sweep_deg": (Number, 0.0, in_range(-80.0, 80.0)),
         "airfoil": (str, REQUIRED, None),
-        "chordwise_elements": (int, 16, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
-        "spanwise_elements": (int, 32, lambda x: (x >= 2, "must be >= 2 (too coarse a mesh)")),
+        "chordwise_elements": (int, 16, in_range(2, 1000)),  # 2: the coarsest mesh
+        "spanwise_elements": (int, 32, in_range(2, 1000)),
         "lumped_masses": (list, [], lambda x: (all(isinstance(m, list) and len(m) == 3 and
                                                    all(is_number(v) and math.isfinite(v) for v in m)
                                                    and m[2] > 0 for m in x),
@@ -145,7 +145,7 @@ SECTIONS = {
         "fibre": (str, "spanwise", one_of(*FIBRES)),
     },
     "modes": {
-        "count": (int, 10, positive_int),
+        "count": (int, 10, in_range(1, 500)),
         "selection": (list, None, lambda x: (each(positive_int)(x)[0] and len(set(x)) == len(x),
                                              "must be distinct positive mode numbers")),
         "damping_ratio": (Number, 0.0, in_range(0.0, 0.99)),
@@ -160,6 +160,7 @@ class PlateWingKind:
 
     name = "plate_wing"
     sections = tuple(SECTIONS)
+    finite_elements = True  # `aeroarma modes` writes its FE modes
 
     def validate_sections(self, raw: dict, source: str) -> dict:
         return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}

@@ -10,7 +10,8 @@ import numpy as np
 
 from ..errors import CaseError
 from ..enums import MEASUREMENTS
-from ..schema import REQUIRED, Number, each, finite_number, in_range, non_negative, one_of, positive, validate_section
+from ..schema import (REQUIRED, Number, each, finite_number, in_range, non_negative, one_of, positive,
+                      positive_at_most, validate_section)
 from .base import register_structural_model
 from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
 
@@ -18,13 +19,13 @@ __all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS"]
 
 SECTIONS = {
     "typical_section": {
-        "semichord": (Number, REQUIRED, positive),
-        "elastic_axis": (Number, REQUIRED, in_range(-1.0, 1.0)),
-        "x_alpha": (Number, REQUIRED, in_range(-1.0, 1.0)),
-        "r_alpha_squared": (Number, REQUIRED, positive),
-        "plunge_frequency_hz": (Number, REQUIRED, positive),
-        "pitch_frequency_hz": (Number, REQUIRED, positive),
-        "mass_per_span": (Number, REQUIRED, positive),
+        "semichord": (Number, REQUIRED, positive_at_most(1e3, "m")),
+        "elastic_axis": (Number, REQUIRED, in_range(-10.0, 10.0)),  # on the chord (-1, 1) unless off_chord
+        "x_alpha": (Number, REQUIRED, in_range(-10.0, 10.0)),
+        "r_alpha_squared": (Number, REQUIRED, positive_at_most(1e3, "semichords squared")),
+        "plunge_frequency_hz": (Number, REQUIRED, positive_at_most(1e5, "Hz")),
+        "pitch_frequency_hz": (Number, REQUIRED, positive_at_most(1e5, "Hz")),
+        "mass_per_span": (Number, REQUIRED, positive_at_most(1e9, "kg/m")),
         "off_chord": (bool, False, None),  # true: the elastic axis or the centre of mass may lie off the chord
         "damping_ratios": (list, [0.0, 0.0], each(finite_number(lambda x: (0 <= x < 1, "must be in [0, 1)")))),
     },
@@ -47,10 +48,10 @@ SECTIONS = {
         "measurement_noise": (Number, 1e-6, positive),
         "switch_on_time": (Number, 1.0, non_negative),
         "response_density_factor": (Number, 1.1, positive),
-        "response_duration": (Number, 3.0, positive),
+        "response_duration": (Number, 3.0, positive),  # its steps are in the memory estimate
         "disturbance": (list, None, each(finite_number())),
         "max_density_factor": (Number, 3.0, lambda x: (math.isfinite(x) and x > 1, "must be finite and > 1")),
-        "density_points": (int, 300, lambda x: (isinstance(x, int) and x >= 10, "must be an integer >= 10")),
+        "density_points": (int, 300, in_range(10, 100_000)),
     },
 }
 # sections that exist only with [flap] (filled with their defaults when it is there)
@@ -145,6 +146,9 @@ class TypicalSectionKind:
                 if not -1.0 < x < 1.0:
                     raise CaseError(f"{source}: [typical_section] {what} = {x:g} semichords from mid-chord is off "
                                     "the chord (-1, 1); set off_chord = true if that is meant")
+        if "control" in sections:
+            from ..ase.procedure import check_windows
+            check_windows(sections["control"], source=source)
         n_free = self.coordinate_count(sections) - self.commanded_count(sections)
         given = len(sections["typical_section"]["damping_ratios"])
         if given != n_free:
@@ -157,7 +161,10 @@ class TypicalSectionKind:
         section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
                                  s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"])
         M, _, K = section.matrices()
-        return np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)))) / (2 * np.pi)
+        try:
+            return np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)))) / (2 * np.pi)
+        except np.linalg.LinAlgError as error:  # check() has refused a singular mass matrix already
+            raise CaseError(f"[typical_section]: the section's frequencies cannot be computed: {error}") from None
 
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""
