@@ -1,5 +1,5 @@
 """The architecture's seams (docs/architecture.md): a new aerodynamic unit and a new structural
-model plug in from outside the package, by registration alone."""
+model plug in from outside the package, by registration alone (the flutter command runs with both)."""
 
 from pathlib import Path
 
@@ -116,3 +116,79 @@ def test_build_model_asks_the_registries(tmp_path, wrapped_unit):
     assert list(model.fmus) == ["structure", "piston", "wrapped_piston"]
     assert model.unit is wrapped_unit
 
+
+
+class BareSection:
+    """A structural model defined in this file: the typical section's matrices and shapes under a
+    section of its own, and no closed-form aerodynamics (as a NASTRAN import would have)."""
+
+    name = "bare_section"
+    sections = ("bare_section",)
+
+    def validate_sections(self, raw, source):
+        from aeroarma.schema import validate_section
+        from aeroarma.structure.section_model import SECTIONS
+        return {"bare_section": validate_section("bare_section", SECTIONS["typical_section"],
+                                                 raw.get("bare_section", {}), source)}
+
+    def coordinate_count(self, sections):
+        return 2
+
+    def commanded_count(self, sections):
+        return 0
+
+    def check(self, sections, source):
+        pass
+
+    def check_cfd_geometry(self, sections, source):
+        raise CaseError(f"{source}: no CFD for a bare section")
+
+    def natural_frequencies_hz(self, sections):
+        return None  # unknown up front: step 0 checks the step
+
+    def build(self, case):
+        from aeroarma.structure.section_model import TYPICAL_SECTION
+        inner = TYPICAL_SECTION.build(type(case)(case.name, case.path, {**case.sections,
+                                                                        "typical_section": case["bare_section"]}))
+
+        class Structure:
+            coordinates = inner.coordinates
+            matrices, surface_modes, piston_surface, cfd_wall = (inner.matrices, inner.surface_modes,
+                                                                 inner.piston_surface, inner.cfd_wall)
+
+            def exact_aero(self, mach, speed_of_sound):
+                return None
+        return Structure()
+
+
+@pytest.fixture
+def bare_section_and_open_unit():
+    from aeroarma.structure.base import register_structural_model, unregister_structural_model
+    register_structural_model(BareSection())
+    unit = register_aero_unit(AeroUnit("piston_open", wrapped_piston_fmu, closed_form=False))
+    yield
+    unregister_structural_model("bare_section")
+    unregister_aero_unit(unit.name)
+
+
+def test_a_structural_model_and_an_open_unit_registered_here_run_from_the_command_line(tmp_path,
+                                                                                       bare_section_and_open_unit):
+    from aeroarma.commands.cli import main
+    text = (MODELS / "typical_section" / "case.toml").read_text()
+    for old, new in (('model = "typical_section"', 'model = "bare_section"'), ("[typical_section]", "[bare_section]"),
+                     ('unit = "piston"', 'unit = "piston_open"')):
+        assert old in text
+        text = text.replace(old, new)
+    (tmp_path / "case").mkdir()
+    (tmp_path / "case" / "case.toml").write_text(text)
+    assert main(["flutter", str(tmp_path / "case"), "--out", str(tmp_path / "out")]) == 0
+    import json
+    result = json.loads((tmp_path / "out" / "flutter.json").read_text())
+    builtin = run_flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
+    # without a closed form TM is the reference, and the comparisons that need one say why they are missing
+    assert result["reference"] == "tm" and result["time_marched"] is True
+    assert result["flutter_density"]["piston_theory"] is None and "no closed-form aerodynamics" in result["notes"]["exact"]
+    # the same structure and forces by other paths: TM and ARMA equal the built-in run's
+    for method in ("tm", "arma", "arma_response"):
+        assert result["flutter_density"][method] == builtin["flutter_density"][method], method
+    assert abs(result["relative_error"]["arma"]) < 0.01

@@ -21,26 +21,32 @@ REQUIRED = object()
 
 
 def positive(x):
+    """Finite and > 0."""
     return math.isfinite(x) and x > 0, "must be finite and > 0"
 
 
 def non_negative(x):
+    """Finite and >= 0."""
     return math.isfinite(x) and x >= 0, "must be finite and >= 0"
 
 
 def positive_int(x):
+    """An integer > 0 (not a boolean)."""
     return isinstance(x, int) and not isinstance(x, bool) and x > 0, "must be a positive integer"
 
 
 def non_negative_int(x):
+    """An integer >= 0 (not a boolean)."""
     return isinstance(x, int) and not isinstance(x, bool) and x >= 0, "must be an integer >= 0"
 
 
 def one_of(*choices):
+    """One of the choices (an enumeration's names)."""
     return lambda x: (x in choices, f"must be one of {', '.join(map(repr, choices))}")
 
 
 def each(check):
+    """A non-empty list whose every element passes `check`."""
     def check_all(values):
         if not isinstance(values, list) or not values:
             return False, "must be a non-empty list"
@@ -53,6 +59,7 @@ def each(check):
 
 
 def increasing(check):
+    """A non-empty, strictly increasing list whose every element passes `check`."""
     def check_list(values):
         ok, why = each(check)(values)
         if ok and any(b <= a for a, b in zip(values, values[1:])):
@@ -76,6 +83,7 @@ def finite_number(check=None):
 
 
 def in_range(lo, hi):
+    """Finite and within [lo, hi]."""
     return lambda x: (math.isfinite(x) and lo <= x <= hi, f"must be in [{lo}, {hi}]")
 
 

@@ -13,6 +13,8 @@ __all__ = ["arma_fmu"]
 
 
 def arma_fmu(model: ArxModel, f0, rho_hat: float, dt: float, coordinates, out_dir: Path, model_name: str) -> Path:
+    """arma.fmu of an identified ARX model, its steady force f0 and training density rho_hat [kg/m^3],
+    tied to the step dt [s] it was identified with, in out_dir."""
     units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
     units["rho"] = "kg/m3"
     text["rho"] = "free-stream density (the forces scale with it)"

@@ -17,6 +17,8 @@ __all__ = ["piston_fmu", "PISTON"]
 
 def piston_fmu(surface: dict, n: int, mach: float, speed_of_sound: float, rho: float, dt: float,
                coordinates, out_dir: Path, model_name: str) -> Path:
+    """piston.fmu for a wetted surface (area, normal, phi, dnormal per point, DESIGN.md's normal
+    velocity) at a free stream (Mach, a_inf [m/s]) and density rho [kg/m^3], with step dt [s], in out_dir."""
     units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
     units.update(rho="kg/m3", a_inf="m/s")
     text.update(rho="free-stream density", mach="free-stream Mach number", a_inf="free-stream speed of sound")

@@ -10,8 +10,9 @@ drop-in with the same `map` (docs/architecture.md).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
-from typing import Callable, Iterable, Iterator
+from typing import Callable, Iterable, Iterator, Protocol
 
 import numpy as np
 from scipy.optimize import brentq
@@ -22,8 +23,8 @@ from ..identification.damping import ModalEstimate, dominant_modes, matrix_penci
 from ..progress import progress_bar
 from .coupled import FlutterPoint
 
-__all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "SerialExecutor",
-           "ImpulseSweep", "free_response", "damping_crossing"]
+__all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "Executor", "SerialExecutor",
+           "ImpulseSweep", "free_response", "fit_modes", "linear_part", "damping_crossing", "model_sweep"]
 
 
 @dataclass(frozen=True)
@@ -164,6 +165,12 @@ def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = 
     return SweepPoint(float(rho), fit_modes(response, config) if fit else None, response, limit_steps, config.n_steps)
 
 
+class Executor(Protocol):
+    """What runs sweep points: `map(function, items)` yields function(item) for each item, in order."""
+
+    def map(self, function: Callable, items: Iterable) -> Iterator: ...
+
+
 class SerialExecutor:
     """Runs the points in this process, one after another, in order (the default executor)."""
 
@@ -183,7 +190,7 @@ class ImpulseSweep:
 
     units: SweepUnits
     config: SweepConfig
-    executor: SerialExecutor = field(default_factory=SerialExecutor)
+    executor: Executor = field(default_factory=SerialExecutor)
     points: dict[float, SweepPoint] = field(default_factory=dict)
     steps_run: int = 0  # co-simulation steps over all points run (the cost of a CFD sweep)
 
@@ -197,7 +204,8 @@ class ImpulseSweep:
 
     def run(self, densities, fit: bool = True) -> Iterator[SweepPoint]:
         """The points at the densities, through the executor, yielded (and kept) as they arrive."""
-        for point in self.executor.map(lambda rho: sweep_point(self.units, self.config, rho, fit), densities):
+        # a partial of plain data (not a closure over this sweep): an executor may pickle it
+        for point in self.executor.map(partial(sweep_point, self.units, self.config, fit=fit), densities):
             self.points[point.density] = point
             self.steps_run += point.steps
             yield point

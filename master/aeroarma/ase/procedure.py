@@ -61,6 +61,7 @@ def design(model: Model, structure, plant_matrices, config: dict,
 
 
 def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, method: str) -> coupled.FlutterPoint:
+    """The first density of `grid` at which the closed loop of G_sa(rho) with `law` loses stability."""
     return coupled.discrete_flutter(lambda r: ase.closed_loop_matrix(A_of(r), B, Cy, law), grid, dt, method)
 
 

@@ -43,6 +43,7 @@ STEADY_SCHEMA = {
 
 
 def load_steady_case(path) -> Case:
+    """Read and validate a steady case ([geometry], [flow], [numerics], [iterations]); CaseError otherwise."""
     path, raw = read_toml(path)
     if "geometry" not in raw:
         raise CaseError(f"{path}: a steady case needs a [geometry] section (see docs/cases.md)")

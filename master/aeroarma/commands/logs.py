@@ -13,6 +13,7 @@ __all__ = ["configure_logging", "run_folder"]
 
 
 def configure_logging(out: Path | None, verbose: bool) -> None:
+    """Log to the terminal and (out) to out/run.log: INFO, or DEBUG with -v (the FMUs' messages too)."""
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stdout)]
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

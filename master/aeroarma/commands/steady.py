@@ -79,6 +79,7 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
 
 
 def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict) -> None:
+    """surface_cp.csv, convergence.csv, volume.vtu, surface.vtu and the plots of a steady solution."""
     import meshio
 
     from ..plots import steady as steady_plots

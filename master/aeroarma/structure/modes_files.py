@@ -20,6 +20,7 @@ __all__ = ["modes_report", "write_vtu"]
 
 
 def modes_report(wing: WingModes) -> dict:
+    """modes.json's content (docs/results.md): frequencies, generalized matrices, shapes."""
     m = wing.modes
     shapes = m.shapes.reshape(len(wing.mesh.nodes), DOFS_PER_NODE, -1)
     return {
@@ -40,6 +41,7 @@ def modes_report(wing: WingModes) -> dict:
 
 
 def write_vtu(wing: WingModes, out: Path) -> None:
+    """modes.vtu (the plate with every mode's w, bx, by) and surface_modes.vtu (the kept modes at the surface points)."""
     m, mesh = wing.modes, wing.mesh
     points = np.column_stack([mesh.nodes, np.zeros(len(mesh.nodes))])
     data = {"thickness": mesh.thickness}

@@ -97,6 +97,8 @@ def material_from(config: dict) -> Material:
 
 
 def build_wing_modes(case) -> WingModes:
+    """Step 0 of a plate wing: the MITC4 mesh of the planform, its modes (clamped root), the
+    kept ones and their shapes at the piston points."""
     wing, modes_config, aero = case["wing"], case["modes"], case["aerodynamics"]
     planform = Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
     thickness = airfoil_thickness(wing["airfoil"])
