@@ -5,7 +5,7 @@ from __future__ import annotations
 __all__ = ["CLAMPED_STEPS", "FREE_RESPONSE_START", "PENCIL_SAMPLES", "GROWTH_WINDOW", "MATRIX_GRID_POINTS",
            "COMPARISON_GRID_POINTS", "COMPARISON_GRID_FACTOR", "ENVELOPE_WINDOW",
            "MIN_STEPS_PER_CYCLE", "WARN_STEPS_PER_CYCLE", "MIN_SWEEP_SAMPLES_PER_MODE", "MIN_SWEEP_CYCLES",
-           "MEMORY_LIMIT_GIB", "REFINE_EVALUATIONS"]
+           "MEMORY_LIMIT_GIB", "REFINE_EVALUATIONS", "COMPARISON_UNIT"]
 
 # step 1a: steps of the clamped run (q = 0) whose last force is f0
 CLAMPED_STEPS = 50
@@ -29,3 +29,6 @@ MIN_SWEEP_SAMPLES_PER_MODE = 50
 MIN_SWEEP_CYCLES = 2.0
 MEMORY_LIMIT_GIB = 4.0
 REFINE_EVALUATIONS = 12  # responses a Brent refinement of the zero-damping crossing runs, about
+# the aerodynamic unit every run builds besides the case's own, the quick-look comparison
+# (piston theory: cheap, with a closed form on every built-in structure)
+COMPARISON_UNIT = "piston"

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import defaults
 from ..aero.base import AeroUnit, aero_unit
 from ..case import Case
 from ..preflight import check_time_step, preflight
@@ -38,7 +39,7 @@ class Model:
     hold: str
     actuators: Actuators | None = None
     fmus: dict[str, Path] = field(default_factory=dict)
-    aero_unit: str = "piston"  # the registered unit of steps 1a and 2 and of the TM reference (aero.base)
+    aero_unit: str = defaults.COMPARISON_UNIT  # the registered unit of steps 1a, 2 and TM (aero.base)
 
     @property
     def unit(self) -> AeroUnit:
@@ -101,6 +102,7 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         log.warning("%s", warning)
     model.fmus["structure"] = structure_fmu(M, C, K, model.dt, model.hold, model.coordinates, out_dir / "fmus",
                                             case.name, actuators)
-    for name in dict.fromkeys(("piston", model.aero_unit)):
+    # piston theory, the comparison every run has, then the case's unit (once if they are the same)
+    for name in dict.fromkeys((defaults.COMPARISON_UNIT, model.aero_unit)):
         model.fmus[name] = aero_unit(name).build_fmu(model, out_dir)
     return model

@@ -169,7 +169,8 @@ class TypicalSectionKind:
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""
         if "flap" in sections:
-            raise CaseError(f"{source}: [aerodynamics] unit = \"cfd\" does not model a [flap] yet")
+            raise CaseError(f"{source}: [aerodynamics] unit = {sections['aerodynamics']['unit']!r} (a CFD mesh) does "
+                            "not model a [flap] yet")
         kind = sections["geometry"]["kind"]
         if kind not in ("airfoil", "biconvex"):
             raise CaseError(f"{source}: [geometry] kind = {kind!r}: a typical section's CFD mesh is 'airfoil' or "
