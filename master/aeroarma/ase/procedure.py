@@ -12,7 +12,7 @@ import numpy as np
 
 
 from ..aeroelastic.model import Model, build_model
-from ..aeroelastic.sweep import model_sweep
+from ..aeroelastic.sweep import damping_crossing, model_sweep
 from ..aeroelastic.training import identify
 from ..aeroelastic import coupled
 from ..case import Case
@@ -23,7 +23,7 @@ from .controller import controller_fmu
 
 __all__ = ["ENVELOPE_WINDOW", "design", "closed_loop_flutter", "window_peak", "envelope_report",
            "time_history", "disturbance", "check_windows", "finite_or_none", "least_damping", "Design",
-           "prepare"]
+           "prepare", "require_flap", "AseStudy", "ase_study"]
 
 log = logging.getLogger(__name__)
 
@@ -179,3 +179,131 @@ def prepare(case: Case, out_dir: Path) -> Design:
     model.fmus["controller"] = controller_fmu(law.A, law.B, law.C, law.D, model.dt, out_dir / "fmus", case.name,
                                                     E=law.E)
     return Design(model, structure, plants, open_loop, law, plant)
+
+
+@dataclass
+class AseStudy:
+    """ase.json's content (`result`), the model, the closed-loop sweep's rows (method, density,
+    frequencies, damping), the Fig. 7 responses without and with control, and the root loci and
+    least damping of G_sa open and closed over density."""
+
+    result: dict
+    model: Model
+    sweep_rows: list
+    uncontrolled: object
+    controlled: object
+    locus_densities: np.ndarray
+    locus_open: np.ndarray
+    locus_closed: np.ndarray
+    damping_curves: dict
+
+    def __repr__(self) -> str:
+        r = self.result
+        return (f"AseStudy({r['case']}, open loop {r['open_loop_flutter_density']:.6g}, closed loop "
+                f"{r['closed_loop_flutter_density']})")
+
+
+def ase_study(case: Case, out_dir: Path, tm: bool | None = None) -> AseStudy:
+    """Steps 0-8 of `aeroarma ase`.
+
+    Parameters
+    ----------
+    case : a validated case with a [flap]; out_dir : the run's folder (the FMUs, training.csv and
+        identification.json go there as the steps finish).
+    tm : run the closed-loop sweep and the Fig. 7 runs through the case's aerodynamic unit (TM);
+        without, the Fig. 7 runs go through arma.fmu. None: the unit's default.
+
+    Returns
+    -------
+    AseStudy
+        ase.json's content and what ase_sweep.csv, ase_time_history.csv and the plots show.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    prepared = prepare(case, out_dir)
+    config = case["control"]
+    model, law, plant = prepared.model, prepared.law, prepared.plant
+    open_arma = prepared.open_loop["arma"]
+    arma_A, B_arma, Cy_arma = prepared.plants["arma"]
+    margins = ase.margins(plant, law)
+    lower, upper = ase.gain_limits(plant, law)
+    phase_limit = ase.phase_limit(plant, law)
+    log.info("step 6: %r; %r; by eigenvalues: gain limits %.4g .. %.4g, phase limit %.2f deg", law, margins, lower,
+             upper, phase_limit)
+
+    # step 7: closed loop, by the matrices and through the FMUs
+    wide = np.linspace(0.02, config["max_density_factor"], config["density_points"]) * open_arma.density
+    notes = {}
+    closed = {}
+    for label, (A_of, B, Cy) in prepared.plants.items():
+        try:
+            closed[label] = closed_loop_flutter(A_of, B, Cy, law, wide, model.dt, f"{label}: closed loop").density
+        except ValueError as reason:
+            closed[label], notes[label] = None, str(reason)
+            log.warning("closed loop %s: %s", label, reason)
+    cosim_densities = np.linspace(open_arma.density, wide[-1], 6)
+    sweep_rows, cosim = [], {}
+    tm = model.unit.time_march_by_default if tm is None else tm
+    sweeps = [("arma_response", model.fmus["arma"])] + ([("tm", model.fmus[model.aero_unit])] if tm else [])
+    if not tm:
+        cosim["tm"], notes["tm"] = None, f"not run: no time marching through {model.aero_unit}.fmu (--no-tm)"
+    for label, fmu in sweeps:
+        # from the disturbance of the Fig. 7 run, small enough that the actuator stays linear
+        sweep = model_sweep(model, fmu, label, model.fmus["controller"], config["measurements"], 2 * model.free,
+                            impulse=disturbance(model, config))
+        damping = []
+        for point in sweep.run(cosim_densities):
+            rho, modes = point.density, point.modes
+            damping.append(modes.damping_ratio.tolist())
+            sweep_rows.append([label, rho] + modes.frequency_hz.tolist() + modes.damping_ratio.tolist())
+            log.info("closed loop %s: rho = %.4g, damping %s", label, rho, np.round(modes.damping_ratio, 5).tolist())
+        try:
+            cosim[label] = damping_crossing(sweep, cosim_densities, np.array(damping), True).density
+        except RuntimeError as reason:
+            cosim[label], notes[label] = None, str(reason)
+        if sweep.limited():  # expected past flutter, where a response grows until the flap saturates
+            log.info("%s: the actuator reached a limit at densities %s; damping fitted before it", label,
+                     np.round(sweep.limited(), 5).tolist())
+
+    locus_densities = np.linspace(0.0, wide[-1], case["sweep"]["locus_points"])
+    locus_open = coupled.root_locus(arma_A, locus_densities)
+    locus_closed = coupled.root_locus(lambda r: ase.closed_loop_matrix(arma_A(r), B_arma, Cy_arma, law),
+                                      locus_densities)
+    damping_curves = {"open loop (ARMA G_sa)": [least_damping(z, model.dt) for z in locus_open],
+                      "closed loop (ARMA G_sa)": [least_damping(z, model.dt) for z in locus_closed]}
+
+    # step 8: Fig. 7 (structure + the aerodynamic unit, or arma.fmu without TM, + controller)
+    rho_response = config["response_density_factor"] * open_arma.density
+    fig7, fig7_label = (model.fmus[model.aero_unit], "tm") if tm else (model.fmus["arma"], "arma")
+    uncontrolled, _ = time_history(model, fig7, rho_response, config, False, f"{fig7_label}-open")
+    controlled, limits = time_history(model, fig7, rho_response, config, True, f"{fig7_label}-closed")
+    envelope = envelope_report(controlled, config["switch_on_time"], model.free)
+    log.info("step 8: rho = %.4g: envelope x%.3g before the switch-on, x%.3g after; flap |beta| <= %.4g rad, "
+             "|beta'| <= %.4g rad/s; limit steps %s", rho_response, envelope["growth_before_switch_on"],
+             envelope["decay_after_switch_on"], limits["max_deflection"], limits["max_rate"],
+             {k: limits[k] for k in ("stroke_limit_steps", "rate_limit_steps")})
+
+    result = {
+        "case": case.name, "dt": model.dt, "hold": model.hold,
+        "open_loop_flutter_density": open_arma.density,
+        "closed_loop_flutter_density": closed["arma"],
+        "gain_margin_db": finite_or_none(margins.gain_margin_db),
+        "phase_margin_deg": finite_or_none(margins.phase_margin_deg),
+        "switch_on_time": config["switch_on_time"],
+        "design_density": plant.density,
+        "open_loop": {**{k: p.density for k, p in prepared.open_loop.items()}, "frequency_hz": open_arma.frequency_hz},
+        "closed_loop": {"arma": closed["arma"], "tm_matrix": closed["tm_matrix"], **cosim},
+        "closed_loop_ratio": closed["arma"] / open_arma.density if closed["arma"] else None,
+        "margins": {"upper_gain_margin_db": finite_or_none(margins.upper_gain_margin_db),
+                    "lower_gain_margin_db": finite_or_none(margins.lower_gain_margin_db),
+                    "crossover_hz": margins.crossover_hz, "phase_crossover_hz": margins.phase_crossover_hz,
+                    "gain_limits_by_eigenvalues": [finite_or_none(lower), finite_or_none(upper)],
+                    "phase_limit_by_eigenvalues_deg": finite_or_none(phase_limit)},
+        "response": {"density": rho_response, "aerodynamics": fig7_label, **envelope, **limits},
+        "time_marched": tm,
+        "law": {"states": law.A.shape[0], "measurements": config["measurements"], "method": "LQG (dlqr + dlqe)"},
+        "notes": notes,
+        "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
+    }
+    return AseStudy(result, model, sweep_rows, uncontrolled, controlled, locus_densities, locus_open, locus_closed,
+                    damping_curves)
