@@ -1,6 +1,7 @@
 """Bad input: every case gives fmi2Error (or NULL from instantiate) with a message naming the problem."""
 
 import ctypes
+import re
 import shutil
 import subprocess
 import sys
@@ -220,3 +221,164 @@ def test_corrupt_serialized_state_is_refused(arma_fmu):
             blob = good[:offset] + value + good[offset + len(value):]
             status = u.dll.fmi2DeSerializeFMUstate(u.component, blob, len(blob), ctypes.byref(ctypes.c_void_p()))
             assert status == 3 and expected in u.messages[-1][2], u.messages[-1][2]
+
+
+# ---- finite outputs and states (issue 14): a non-finite value is refused, never returned with fmi2OK ----
+
+def _piston(build, **kwargs):
+    from aeroarma.structure.typical_section import TypicalSection
+    return build.piston(TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0), **kwargs)
+
+
+def _refused(unit, call, pattern):
+    """`call` returns fmi2Error and its message matches `pattern`; the instance is then in its error state."""
+    before = len(unit.messages)
+    status = call()
+    errors = [text for s, _, text in unit.messages[before:] if s >= 3]
+    assert status == 3 and errors, f"status {status}, messages {unit.messages[before:]}"
+    assert re.search(pattern, errors[0]), errors[0]
+    state = ctypes.c_int()
+    assert unit.dll.fmi2GetStatus(unit.component, 0, ctypes.byref(state)) == 0 and state.value == 3
+    return errors[0]
+
+
+def _get_reals(unit, names):
+    vr = (ctypes.c_uint32 * len(names))(*[unit.vr(n) for n in names])
+    value = (ctypes.c_double * len(names))()
+    return unit.dll.fmi2GetReal(unit.component, vr, len(names), value), list(value)
+
+
+NON_FINITE = r"(-?nan|-?inf)"
+
+
+@pytest.mark.parametrize("hold", ["zoh", "foh"])
+def test_structure_huge_force_is_refused_naming_the_state(build, hold):
+    # reported: f = 1e308 gave q = NaN with fmi2OK; now a step whose state overflows is an error
+    M, C, K = random_structure(2)
+    with CoSimUnit(build.structure(M, C, K, 1e-3, hold)) as u:
+        # foh: the slope of f(k) - f(k-1) = 2e308 overflows; zoh (bounded for any finite f): a state near
+        # the largest double
+        u.initialize(**({} if hold == "foh" else dict(q0=[1.7e308, -1.7e308], qdot0=[1.7e308, 1.7e308])))
+        names = ["q[1]", "q[2]", "qdot[1]", "qdot[2]"]
+        for k in range(2000):
+            u.set(f=[1e308, -1e308] if k % 2 == 0 else [-1e308, 1e308])
+            status = u.dll.fmi2DoStep(u.component, k * 1e-3, 1e-3, 1)
+            if status != 0:
+                break
+            status, values = _get_reals(u, names)
+            assert status == 0 and np.all(np.isfinite(values)), (k, values)  # never fmi2OK with a non-finite q
+        else:
+            pytest.fail("2000 steps of f = +-1e308 never overflowed")
+        assert status == 3
+        message = next(text for s, _, text in u.messages if s >= 3)
+        assert re.search(rf"fmi2DoStep: state q(dot)?\[\d\] = {NON_FINITE} after the step from t = [0-9.e-]+ s by "
+                         r"0.001 s: the unit's state is not finite", message), message
+        # in the error state the outputs stay those of the last good communication point
+        status, values = _get_reals(u, names)
+        assert status == 0 and np.all(np.isfinite(values))
+
+
+def test_structure_absurd_step_sizes_are_refused(build):
+    M, C, K = random_structure(2)
+    with CoSimUnit(build.structure(M, C, K)) as u:
+        for h, pattern in ((1e300, r"^structure: fmi2DoStep at t = 0 s: communicationStepSize = 1e\+300 is too long: "
+                                   r"the modes turn by \|A\| h = .* over it, past the precision of a double"),
+                           (np.nan, r"fmi2DoStep: communicationStepSize = nan at t = 0 s must be positive and finite"),
+                           (np.inf, r"communicationStepSize = inf at t = 0 s must be positive and finite"),
+                           (-1e-3, r"communicationStepSize = -0.001 at t = 0 s must be positive and finite"),
+                           (0.0, r"communicationStepSize = 0 at t = 0 s must be positive and finite")):
+            u.reset()
+            u.initialize()
+            _refused(u, lambda: u.dll.fmi2DoStep(u.component, 0.0, h, 1), pattern)
+        # a step below the resolution of the time, and one past the largest double
+        u.reset()
+        u.initialize(start_time=1.0)
+        _refused(u, lambda: u.dll.fmi2DoStep(u.component, 1.0, 1e-300, 1),
+                 r"communicationStepSize = 1e-300 at t = 1 s does not advance the time")
+        u.reset()
+        u.initialize(start_time=1.7e308)
+        _refused(u, lambda: u.dll.fmi2DoStep(u.component, 1.7e308, 1e308, 1),
+                 r"communicationStepSize = 1e\+308 at t = 1.7e\+308 s takes the time past the largest number")
+        # after all this, a valid run still gives its numbers (the discretization is not kept from 1e300)
+        u.reset()
+        u.initialize(q0=[0.01, 0.0])
+        assert u.dll.fmi2DoStep(u.component, 0.0, 1e-3, 1) == 0 and np.isfinite(u.get("q[1]"))
+
+
+def test_arma_huge_input_is_refused_naming_the_output(build, arma_fmu):
+    # reported: q = 1e308 gave fa = NaN with fmi2OK
+    with CoSimUnit(arma_fmu) as u:
+        u.initialize()
+        u.set(q=[1e308, 1e308, 1e308])
+        message = _refused(u, lambda: _get_reals(u, ["fa[1]", "fa[2]", "fa[3]"])[0],
+                           rf"^fmi2GetReal: fa\[\d\] = {NON_FINITE} at t = 0 s: the output is not finite")
+        assert "overflow" in message
+
+
+def test_piston_huge_inputs_and_parameter_are_refused(build):
+    # reported: q = qdot = 1e308 gave -inf, a_inf = 1e200 gave -inf, both with fmi2OK
+    with CoSimUnit(_piston(build)) as u:
+        u.initialize()
+        u.dll.fmi2DoStep(u.component, 0.0, 1e-3, 1)
+        u.set(q=[1e308, 1e308], qdot=[1e308, 1e308])
+        _refused(u, lambda: _get_reals(u, ["fa[1]", "fa[2]"])[0],
+                 rf"^fmi2GetReal: fa\[\d\] = {NON_FINITE} at t = 0.001 s: the output is not finite")
+        u.reset()
+        u.check(u.dll.fmi2SetupExperiment(u.component, 0, 0.0, 0.0, 0, 0.0), "setup")
+        u.set(a_inf=1e200)
+        u.check(u.dll.fmi2EnterInitializationMode(u.component), "enter")
+        _refused(u, lambda: u.dll.fmi2ExitInitializationMode(u.component),
+                 rf"^fmi2ExitInitializationMode: fa\[\d\] = {NON_FINITE} at t = 0 s: the output is not finite")
+
+
+def test_controller_huge_measurement_is_refused(tmp_path):
+    from aeroarma.ase.controller import controller_fmu
+    with CoSimUnit(controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3,
+                                  tmp_path, "test")) as u:
+        u.initialize()
+        u.set(y=[1e308, 1e308, 1e308])
+        _refused(u, lambda: _get_reals(u, ["u[1]"])[0], rf"^fmi2GetReal: u\[1\] = {NON_FINITE} at t = 0 s")
+        # the state too: with the output unread, the step that overflows x is refused, naming it
+        u.reset()
+        u.initialize()
+        u.set(y=[1e308, 1e308, 0.0])
+        assert u.dll.fmi2DoStep(u.component, 0.0, 1e-3, 1) == 3
+        assert re.search(rf"^fmi2DoStep: (u\[1\]|state x\[\d\]) = {NON_FINITE}", u.first_error), u.first_error
+
+
+@pytest.mark.parametrize("kind", ["structure", "arma", "piston"])
+def test_non_finite_inputs_are_refused_at_the_set(build, arma_fmu, kind):
+    fmu = {"structure": lambda: build.structure(*random_structure(2)), "arma": lambda: arma_fmu,
+           "piston": lambda: _piston(build)}[kind]()
+    name = "f[1]" if kind == "structure" else "q[1]"
+    with CoSimUnit(fmu) as u:
+        for bad in (np.nan, np.inf, -np.inf):
+            u.reset()
+            u.initialize()
+            assert u.dll.fmi2DoStep(u.component, 0.0, 1e-3, 1) == 0
+            vr, value = (ctypes.c_uint32 * 1)(u.vr(name)), (ctypes.c_double * 1)(bad)
+            _refused(u, lambda: u.dll.fmi2SetReal(u.component, vr, 1, value),
+                     rf"^fmi2SetReal: the value of '{re.escape(name)}' is not finite \({NON_FINITE}\) at "
+                     r"t = 0.001 s")
+            assert u.get(name) == 0.0  # not stored
+
+
+@pytest.mark.parametrize("kind", ["arma", "controller"])
+def test_initialization_is_logged_once(build, arma_fmu, tmp_path, kind):
+    # arma and controller logged their "N = 2, na = 1, ..." line twice: exitInitializationMode
+    # initialized the unit, then computing the outputs initialized it again
+    from aeroarma.ase.controller import controller_fmu
+    fmu = arma_fmu if kind == "arma" else controller_fmu(np.eye(1) * 0.5, np.ones((1, 2)), np.ones((1, 1)),
+                                                         np.ones((1, 2)), 1e-3, tmp_path, "test")
+    with CoSimUnit(fmu, logging_on=True) as u:
+        u.initialize()
+        lines = [text for _, _, text in u.messages if text.startswith(f"{kind}: ")]
+        assert len(lines) == 1, lines
+        # an output asked for in initialization mode still initializes first, once
+        u.reset()
+        u.check(u.dll.fmi2SetupExperiment(u.component, 0, 0.0, 0.0, 0, 0.0), "setup")
+        u.check(u.dll.fmi2EnterInitializationMode(u.component), "enter")
+        u.get("fa[1]" if kind == "arma" else "u[1]")
+        u.check(u.dll.fmi2ExitInitializationMode(u.component), "exit")
+        lines = [text for _, _, text in u.messages if text.startswith(f"{kind}: ")]
+        assert len(lines) == 2, lines  # once more, at the get; exit has nothing new to initialize

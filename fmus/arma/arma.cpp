@@ -7,6 +7,7 @@
 // Internal state x_a = [fhat(k-1) .. fhat(k-na); q(k-1) .. q(k-nb+1)]. The model is tied to the step
 // it was identified with: any other step size is refused.
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 
@@ -68,6 +69,15 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
         self->dt = dt;
         if (aero_interface_declare(b, n, rho_hat, &self->aero) != 0) return nullptr;
         unit_set_internal_size(b, history_size(self.get()));
+        char name[48];  // x_a = [fhat(k-1) .. fhat(k-na); q(k-1) .. q(k-nb+1)], named for the generic layer's checks
+        for (long i = 1; i <= na; i++) {
+            std::snprintf(name, sizeof name, "fhat(k-%ld)", i);
+            if (unit_name_internal(b, (size_t)((i - 1) * n), (size_t)n, name) != 0) return nullptr;
+        }
+        for (long i = 1; i < nb; i++) {
+            std::snprintf(name, sizeof name, "q(k-%ld)", i);
+            if (unit_name_internal(b, (size_t)((na + i - 1) * n), (size_t)n, name) != 0) return nullptr;
+        }
         self->fhat.resize(n);
         self->scratch.resize(history_size(self.get()));
         return self.release();

@@ -151,6 +151,10 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
     for (int r : refs)
         if (r < 0) return false;
     unit_set_internal_size(b, 3 * self.flow_size());
+    const size_t flow = (size_t)self.flow_size();  // [Q_k, Q_{k-1}, pending], named for the generic layer's checks
+    if (unit_name_internal(b, 0, flow, "flow Q(k)") != 0 || unit_name_internal(b, flow, flow, "flow Q(k-1)") != 0 ||
+        unit_name_internal(b, 2 * flow, flow, "pending flow") != 0)
+        return false;
     return true;
 }
 

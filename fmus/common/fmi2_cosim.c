@@ -67,18 +67,55 @@ static UnitState unit_state(Instance *inst) {
     return s;
 }
 
-static int initialize_unit(Instance *inst);
+/* ---- finite values: every Real output after each computation, the internal state after each change --- */
 
-static int ensure_outputs(Instance *inst) {
+/* 0 if every Real output is finite; else -1 with the first one that is not named (by `function`, at
+   the current time). The outputs are computed from finite inputs and parameters (fmi2SetReal refuses
+   others), so a non-finite one is the unit's arithmetic overflowing: a refusal, never fmi2OK. */
+static int check_outputs(Instance *inst, const char *function) {
+    size_t i;
+    for (i = 0; i < inst->n_real_outputs; i++) {
+        const size_t vr = inst->real_outputs[i];
+        const double x = inst->now.values[vr];
+        if (!isfinite(x)) {
+            log_error(&inst->log, "%s: %s = %g at t = %.10g s: the output is not finite (the inputs or parameters "
+                      "overflow the unit's arithmetic)", function, inst->builder.variables[vr].name, x,
+                      current_time(inst));
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* 0 if the unit's internal state (what its next step and outputs use) is finite; else -1, naming the
+   first value that is not. `when` says what made it (a step, an initialization). */
+static int check_internal(Instance *inst, const char *function, const char *when) {
+    size_t i;
+    for (i = 0; i < inst->builder.n_internal; i++) {
+        const double x = inst->now.internal[i];
+        if (!isfinite(x)) {
+            char name[96];
+            internal_value_name(&inst->builder, i, name, sizeof name);
+            log_error(&inst->log, "%s: %s = %g %s: the unit's state is not finite", function, name, x, when);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int initialize_unit(Instance *inst, const char *function);
+
+static int ensure_outputs(Instance *inst, const char *function) {
     UnitState s = unit_state(inst);
     /* Outputs asked for in initialization mode (masters that iterate connections there) must
        already reflect the parameters: q = q0 before exitInitializationMode. */
     if (inst->now.phase == PHASE_INITIALIZATION && inst->now.needs_initialize) {
-        if (initialize_unit(inst) != 0) return -1;
+        if (initialize_unit(inst, function) != 0) return -1;
         inst->now.needs_initialize = 0;
     }
     if (inst->now.outputs_valid) return 0;
     if (unit_api.compute_outputs(inst->unit, &s, &inst->log) != 0) return -1;
+    if (check_outputs(inst, function) != 0) return -1;
     inst->now.outputs_valid = 1;
     return 0;
 }
@@ -120,12 +157,13 @@ static int settable(Instance *inst, const char *function, const Variable *v, dou
         return 0;
     }
     if (!isfinite(value)) {
-        log_error(&inst->log, "%s: the value of '%s' is not finite (%g)", function, v->name, value);
+        log_error(&inst->log, "%s: the value of '%s' is not finite (%g) at t = %.10g s", function, v->name, value,
+                  current_time(inst));
         return 0;
     }
     if (value < v->min || value > v->max) {
-        log_error(&inst->log, "%s: '%s' = %.17g is outside its range [%g, %g]", function, v->name, value, v->min,
-                  v->max);
+        log_error(&inst->log, "%s: '%s' = %.17g is outside its range [%g, %g] at t = %.10g s", function, v->name,
+                  value, v->min, v->max, current_time(inst));
         return 0;
     }
     return 1;
@@ -142,6 +180,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
     Instance *inst;
     char resource_dir[4096];
+    size_t i;
     (void)visible;
 
     /* All memory comes from calloc/free (canNotUseMemoryManagementFunctions="true"): the callbacks
@@ -174,12 +213,20 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     if (resource_uri_to_path(fmuResourceLocation, resource_dir, sizeof resource_dir, &inst->log) != 0) goto fail;
     if (!(inst->unit = unit_load(&inst->builder, resource_dir, fmuGUID, &inst->log))) goto fail;
+    /* the GUID matched the data file's: it and the identifier mark this unit's FMU states */
+    snprintf(inst->guid, sizeof inst->guid, "%s", fmuGUID);
+    inst->owner = fnv1a64(fnv1a64(FNV_OFFSET, unit_api.identifier, strlen(unit_api.identifier) + 1), inst->guid,
+                          strlen(inst->guid));
     inst->now.values = (double *)calloc(inst->builder.n_variables + 1, sizeof(double));
     inst->now.internal = (double *)calloc(inst->builder.n_internal + 1, sizeof(double));
-    if (!inst->now.values || !inst->now.internal) {
+    inst->real_outputs = (size_t *)calloc(inst->builder.n_variables + 1, sizeof(size_t));
+    if (!inst->now.values || !inst->now.internal || !inst->real_outputs) {
         log_error(&inst->log, "fmi2Instantiate: out of memory");
         goto fail;
     }
+    for (i = 0; i < inst->builder.n_variables; i++)
+        if (inst->builder.variables[i].type == VAR_REAL && inst->builder.variables[i].causality == CAUSALITY_OUTPUT)
+            inst->real_outputs[inst->n_real_outputs++] = i;
     set_start_values(inst);
     log_event(&inst->log, "instantiated unit '%s' from '%s': %zu variables, %zu internal states",
               unit_api.identifier, resource_dir, inst->builder.n_variables, inst->builder.n_internal);
@@ -196,6 +243,7 @@ void fmi2FreeInstance(fmi2Component c) {
     unit_builder_free(&inst->builder);
     free(inst->now.values);
     free(inst->now.internal);
+    free(inst->real_outputs);
     free(inst);
 }
 
@@ -260,16 +308,24 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
     return fmi2OK;
 }
 
-static int initialize_unit(Instance *inst) {
+static int initialize_unit(Instance *inst, const char *function) {
     UnitState s = unit_state(inst);
+    char when[96];
     inst->now.outputs_valid = 0;
-    return unit_api.initialize(inst->unit, &s, &inst->log);
+    if (unit_api.initialize(inst->unit, &s, &inst->log) != 0) return -1;
+    snprintf(when, sizeof when, "at t = %.10g s after initialization", current_time(inst));
+    return check_internal(inst, function, when);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     Instance *inst = (Instance *)c;
-    if (!instance_allowed(inst, "fmi2ExitInitializationMode", PHASE_INITIALIZATION)) return fmi2Error;
-    if (initialize_unit(inst) != 0 || ensure_outputs(inst) != 0) return fail(inst);
+    const char *function = "fmi2ExitInitializationMode";
+    if (!instance_allowed(inst, function, PHASE_INITIALIZATION)) return fmi2Error;
+    /* initialized once, here unless already done for outputs asked for since the last change
+       (ensure_outputs): initializing again would only repeat it */
+    if (inst->now.needs_initialize && initialize_unit(inst, function) != 0) return fail(inst);
+    inst->now.needs_initialize = 0;
+    if (ensure_outputs(inst, function) != 0) return fail(inst);
     inst->now.phase = PHASE_STEP_COMPLETE;
     return fmi2OK;
 }
@@ -278,7 +334,7 @@ fmi2Status fmi2Terminate(fmi2Component c) {
     Instance *inst = (Instance *)c;
     if (!instance_allowed(inst, "fmi2Terminate", PHASE_STEP_COMPLETE | PHASE_STEP_FAILED)) return fmi2Error;
     /* "the final values of all variables can be inquired": outputs at the last communication point */
-    if (inst->now.phase == PHASE_STEP_COMPLETE && ensure_outputs(inst) != 0) return fail(inst);
+    if (inst->now.phase == PHASE_STEP_COMPLETE && ensure_outputs(inst, "fmi2Terminate") != 0) return fail(inst);
     inst->now.phase = PHASE_TERMINATED;
     return fmi2OK;
 }
@@ -304,8 +360,14 @@ static fmi2Status get_values(Instance *inst, const char *function, const fmi2Val
         const Variable *v = lookup(inst, function, vr[i], type);
         if (!v) return fail(inst);
         if (v->causality == CAUSALITY_OUTPUT && (inst->now.phase & (PHASE_INITIALIZATION | PHASE_STEP_COMPLETE)) &&
-            ensure_outputs(inst) != 0)
+            ensure_outputs(inst, function) != 0)
             return fail(inst);
+        /* in the error state the values may be those a failed computation left: never returned as fmi2OK */
+        if (!isfinite(inst->now.values[vr[i]])) {
+            log_error(&inst->log, "%s: %s = %g at t = %.10g s is not finite (the instance is in state '%s')",
+                      function, v->name, inst->now.values[vr[i]], current_time(inst), phase_name(inst->now.phase));
+            return fail(inst);
+        }
         if (type == VAR_REAL)
             reals[i] = inst->now.values[vr[i]];
         else
@@ -419,15 +481,23 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     Instance *inst = (Instance *)c;
     UnitState s;
     double t, tolerance;
+    char when[160];
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!instance_allowed(inst, "fmi2DoStep", PHASE_STEP_COMPLETE)) return fmi2Error;
+    t = current_time(inst);
     if (!isfinite(communicationStepSize) || communicationStepSize <= 0.0) {
-        log_error(&inst->log, "fmi2DoStep: communicationStepSize = %g must be positive and finite",
-                  communicationStepSize);
+        log_error(&inst->log, "fmi2DoStep: communicationStepSize = %g at t = %.10g s must be positive and finite",
+                  communicationStepSize, t);
+        return fail(inst);
+    }
+    /* a step that does not move the time (below its resolution) or moves it past the largest double */
+    if (!(t + communicationStepSize > t) || !isfinite(t + communicationStepSize)) {
+        log_error(&inst->log, "fmi2DoStep: communicationStepSize = %g at t = %.10g s %s", communicationStepSize, t,
+                  isfinite(t + communicationStepSize) ? "does not advance the time (below its resolution)"
+                                                      : "takes the time past the largest number");
         return fail(inst);
     }
     /* Masters accumulate time in floating point: accept round-off up to a thousandth of a step. */
-    t = current_time(inst);
     tolerance = 1e-3 * (inst->now.step_size > 0.0 ? inst->now.step_size : communicationStepSize);
     if (!isfinite(currentCommunicationPoint) || fabs(currentCommunicationPoint - t) > tolerance) {
         log_error(&inst->log, "fmi2DoStep: currentCommunicationPoint = %.17g but the unit is at t = %.17g",
@@ -439,9 +509,11 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
                   t + communicationStepSize, inst->stop_time);
         return fail(inst);
     }
-    if (ensure_outputs(inst) != 0) return fail(inst);
+    if (ensure_outputs(inst, "fmi2DoStep") != 0) return fail(inst);
     s = unit_state(inst);
     if (unit_api.do_step(inst->unit, &s, communicationStepSize, &inst->log) != 0) return fail(inst);
+    snprintf(when, sizeof when, "after the step from t = %.10g s by %.10g s", t, communicationStepSize);
+    if (check_internal(inst, "fmi2DoStep", when) != 0) return fail(inst);
     /* Keep time as a step count; a new step size starts a new count at the current time. A step
        within 1e-9 relative of the current one is the same step (masters that keep time in integer
        nanoseconds send step sizes that jitter by ~1e-13). */

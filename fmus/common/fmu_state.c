@@ -2,8 +2,30 @@
  *
  * An FMU state is a Snapshot (instance.h): the instance's two flat arrays (variable values by value
  * reference, the unit's internal state) and its time keeping and call-sequence state, copied by
- * value. A serialized state holds no pointers, so it restores into a fresh instance or process; it
- * is untrusted input when it comes back, and every field is checked.
+ * value, inside a StoredState that names the unit and the build it belongs to (identifier, GUID), so
+ * that a state of another unit or case is refused, never copied. A serialized state holds no
+ * pointers, so it restores into a fresh instance or process; it is untrusted input when it comes
+ * back: it carries the GUID and a checksum over all its bytes, and every field is checked.
+ *
+ * Serialized layout (format 2; native byte order, little-endian on the platforms built):
+ *
+ *     offset  size  field
+ *          0     4  magic "SAEA" (0x41454153)
+ *          4     4  format version, 2
+ *          8    16  unit identifier, NUL-padded
+ *         24     8  n_values (uint64), the unit's variables
+ *         32     8  n_internal (uint64), its internal state
+ *         40     8  step_count (int64)
+ *         48     8  start_time (double)
+ *         56     8  step_size (double)
+ *         64     4  outputs_valid (int32)
+ *         68     4  needs_initialize (int32)
+ *         72     4  phase (int32, one bit of Phase)
+ *         76     4  reserved, 0
+ *         80  8 nv  values, by value reference (double)
+ *          .  8 ni  internal state (double)
+ *          .   128  the unit's GUID, NUL-padded (the GUID of modelDescription.xml)
+ *   size - 8     8  checksum: 64-bit FNV-1a of every byte before it
  */
 #include <math.h>
 #include <stdint.h>
@@ -14,20 +36,54 @@
 #include "fmi2Functions.h"
 #include "instance.h"
 
-/* ---- FMU state: a deep copy by value -------------------------------------------------------------------- */
+uint64_t fnv1a64(uint64_t hash, const void *bytes, size_t size) {
+    const unsigned char *p = (const unsigned char *)bytes;
+    size_t i;
+    for (i = 0; i < size; i++) {
+        hash ^= p[i];
+        hash *= 0x100000001b3ull;
+    }
+    return hash;
+}
 
-static Snapshot *new_snapshot(Instance *inst) {
-    Snapshot *s = (Snapshot *)calloc(1, sizeof *s);
+/* ---- FMU state: a deep copy by value, marked with its owner ------------------------------------------- */
+
+#define STORED_MAGIC 0x6574617473616561ull /* "aeastate" */
+
+typedef struct {
+    uint64_t magic; /* STORED_MAGIC while the state lives, 0 once freed */
+    uint64_t owner; /* Instance.owner of the unit that made it */
+    char identifier[16];
+    char guid[GUID_SIZE];
+    size_t n_values, n_internal;
+    Snapshot snapshot;
+} StoredState;
+
+static StoredState *new_state(Instance *inst) {
+    StoredState *s = (StoredState *)calloc(1, sizeof *s);
     if (!s) return NULL;
-    s->values = (double *)calloc(inst->builder.n_variables + 1, sizeof(double));
-    s->internal = (double *)calloc(inst->builder.n_internal + 1, sizeof(double));
-    if (!s->values || !s->internal) {
-        free(s->values);
-        free(s->internal);
+    s->snapshot.values = (double *)calloc(inst->builder.n_variables + 1, sizeof(double));
+    s->snapshot.internal = (double *)calloc(inst->builder.n_internal + 1, sizeof(double));
+    if (!s->snapshot.values || !s->snapshot.internal) {
+        free(s->snapshot.values);
+        free(s->snapshot.internal);
         free(s);
         return NULL;
     }
+    s->magic = STORED_MAGIC;
+    s->owner = inst->owner;
+    snprintf(s->identifier, sizeof s->identifier, "%s", unit_api.identifier);
+    snprintf(s->guid, sizeof s->guid, "%s", inst->guid);
+    s->n_values = inst->builder.n_variables;
+    s->n_internal = inst->builder.n_internal;
     return s;
+}
+
+static void free_state(StoredState *s) {
+    s->magic = 0;
+    free(s->snapshot.values);
+    free(s->snapshot.internal);
+    free(s);
 }
 
 static void copy_snapshot(Instance *inst, Snapshot *to, const Snapshot *from) {
@@ -39,47 +95,70 @@ static void copy_snapshot(Instance *inst, Snapshot *to, const Snapshot *from) {
     to->internal = internal;
 }
 
+/* The state if it is one of this unit's (same identifier, GUID and sizes), else NULL (logged). */
+static StoredState *owned(Instance *inst, const char *function, fmi2FMUstate state) {
+    StoredState *s = (StoredState *)state;
+    if (s->magic != STORED_MAGIC) {
+        log_error(&inst->log, "%s: %p is not a live FMU state of an aeroarma unit (freed, or of another FMU)",
+                  function, state);
+        return NULL;
+    }
+    if (s->owner != inst->owner || s->n_values != inst->builder.n_variables ||
+        s->n_internal != inst->builder.n_internal) {
+        char identifier[sizeof s->identifier], guid[sizeof s->guid];
+        snprintf(identifier, sizeof identifier, "%s", s->identifier);
+        snprintf(guid, sizeof guid, "%s", s->guid);
+        log_error(&inst->log, "%s: the FMU state is from unit '%s' %s, not from this unit '%s' %s", function,
+                  identifier, guid, unit_api.identifier, inst->guid);
+        return NULL;
+    }
+    return s;
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
-    Snapshot *s;
+    StoredState *s;
     if (!instance_allowed(inst, "fmi2GetFMUstate", PHASES_STATE)) return fmi2Error;
     if (!FMUstate) {
         log_error(&inst->log, "fmi2GetFMUstate: FMUstate is NULL");
         return fmi2Error;
     }
-    s = (Snapshot *)*FMUstate;
-    if (!s && !(s = new_snapshot(inst))) {
+    if (*FMUstate) { /* a state this instance returned before, to be overwritten */
+        if (!(s = owned(inst, "fmi2GetFMUstate", *FMUstate))) return fmi2Error;
+    } else if (!(s = new_state(inst))) {
         log_error(&inst->log, "fmi2GetFMUstate: out of memory");
         return fmi2Error;
     }
-    copy_snapshot(inst, s, &inst->now);
+    copy_snapshot(inst, &s->snapshot, &inst->now);
     *FMUstate = s;
     return fmi2OK;
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     Instance *inst = (Instance *)c;
+    StoredState *s;
     if (!instance_allowed(inst, "fmi2SetFMUstate", PHASES_STATE)) return fmi2Error;
     if (!FMUstate) {
         log_error(&inst->log, "fmi2SetFMUstate: FMUstate is NULL");
         return fmi2Error;
     }
-    copy_snapshot(inst, &inst->now, (const Snapshot *)FMUstate);
+    if (!(s = owned(inst, "fmi2SetFMUstate", FMUstate))) return fmi2Error;
+    copy_snapshot(inst, &inst->now, &s->snapshot);
     return fmi2OK;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
-    Snapshot *s;
+    StoredState *s;
     if (!instance_allowed(inst, "fmi2FreeFMUstate", ANY_PHASE)) return fmi2Error;
     if (!FMUstate) {
         log_error(&inst->log, "fmi2FreeFMUstate: FMUstate is NULL");
         return fmi2Error;
     }
-    if ((s = (Snapshot *)*FMUstate) != NULL) {
-        free(s->values);
-        free(s->internal);
-        free(s);
+    if (*FMUstate) {
+        /* another unit's state is freed by an instance of that unit, never here */
+        if (!(s = owned(inst, "fmi2FreeFMUstate", *FMUstate))) return fmi2Error;
+        free_state(s);
     }
     *FMUstate = NULL;
     return fmi2OK;
@@ -87,11 +166,9 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 
 /* ---- serialization -------------------------------------------------------------------------------------- */
 
-static const uint32_t STATE_MAGIC = 0x41454153u; /* "AEAS" */
-static const uint32_t STATE_VERSION = 1;
+static const uint32_t STATE_MAGIC = 0x41454153u; /* "SAEA" in memory order */
+static const uint32_t STATE_VERSION = 2;
 
-/* Serialized layout: magic, version, identifier[16], n_values, n_internal (uint64), step_count (int64),
-   start_time, step_size (double), outputs_valid, needs_initialize, phase (int32), then values and internal. */
 typedef struct {
     uint32_t magic, version;
     char identifier[16];
@@ -99,39 +176,52 @@ typedef struct {
     int64_t step_count;
     double start_time, step_size;
     int32_t outputs_valid, needs_initialize, phase;
+    uint32_t reserved;
 } StateHeader;
 
-/* A deserialized state is untrusted input: every field and value must be one this unit can be in. */
-static int valid_snapshot(Instance *inst, const Snapshot *s) {
+typedef struct {
+    char guid[GUID_SIZE];
+    uint64_t checksum;
+} StateTrailer;
+
+/* the layout above, fixed: a compile error if the compiler pads differently */
+typedef char state_header_is_80_bytes[sizeof(StateHeader) == 80 ? 1 : -1];
+typedef char state_trailer_is_136_bytes[sizeof(StateTrailer) == GUID_SIZE + 8 ? 1 : -1];
+
+/* What is wrong with a state's values (the text in `problem`), or 0 if nothing: every field and
+   value must be one this unit can be in. */
+static int snapshot_problem(Instance *inst, const Snapshot *s, char *problem, size_t size) {
     const int phases = PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_STEP_FAILED |
                        PHASE_TERMINATED | PHASE_ERROR;
     size_t i;
     if (!(s->phase & phases) || (s->phase & (s->phase - 1)) || (s->outputs_valid & ~1) ||
         (s->needs_initialize & ~1) || s->step_count < 0 || !isfinite(s->start_time) || !isfinite(s->step_size) ||
         s->step_size < 0.0) {
-        log_error(&inst->log, "fmi2DeSerializeFMUstate: corrupt state header (phase %d, step count %lld, step %g)",
-                  s->phase, (long long)s->step_count, s->step_size);
-        return 0;
+        snprintf(problem, size, "corrupt state header (phase %d, step count %lld, step %g)", s->phase,
+                 (long long)s->step_count, s->step_size);
+        return 1;
     }
     for (i = 0; i < inst->builder.n_variables; i++) {
         const Variable *v = &inst->builder.variables[i];
         double x = s->values[i];
         if (!isfinite(x) || (v->causality != CAUSALITY_OUTPUT && (x < v->min || x > v->max))) {
-            log_error(&inst->log, "fmi2DeSerializeFMUstate: corrupt state: '%s' = %g", v->name, x);
-            return 0;
+            snprintf(problem, size, "corrupt state: '%s' = %g", v->name, x);
+            return 1;
         }
     }
     for (i = 0; i < inst->builder.n_internal; i++)
         if (!isfinite(s->internal[i])) {
-            log_error(&inst->log, "fmi2DeSerializeFMUstate: corrupt state: internal value %zu = %g", i,
-                      s->internal[i]);
-            return 0;
+            char name[96];
+            internal_value_name(&inst->builder, i, name, sizeof name);
+            snprintf(problem, size, "corrupt state: %s = %g", name, s->internal[i]);
+            return 1;
         }
-    return 1;
+    return 0;
 }
 
 static size_t serialized_size(const Instance *inst) {
-    return sizeof(StateHeader) + (inst->builder.n_variables + inst->builder.n_internal) * sizeof(double);
+    return sizeof(StateHeader) + (inst->builder.n_variables + inst->builder.n_internal) * sizeof(double) +
+           sizeof(StateTrailer);
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
@@ -141,20 +231,26 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
         log_error(&inst->log, "fmi2SerializedFMUstateSize: %s is NULL", !FMUstate ? "FMUstate" : "size");
         return fmi2Error;
     }
+    if (!owned(inst, "fmi2SerializedFMUstateSize", FMUstate)) return fmi2Error;
     *size = serialized_size(inst);
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
     Instance *inst = (Instance *)c;
-    const Snapshot *s = (const Snapshot *)FMUstate;
+    const StoredState *stored;
+    const Snapshot *s;
     StateHeader h;
+    StateTrailer t;
     char *out = (char *)serializedState;
+    size_t offset;
     if (!instance_allowed(inst, "fmi2SerializeFMUstate", ANY_PHASE)) return fmi2Error;
-    if (!s || !serializedState) {
-        log_error(&inst->log, "fmi2SerializeFMUstate: %s is NULL", !s ? "FMUstate" : "serializedState");
+    if (!FMUstate || !serializedState) {
+        log_error(&inst->log, "fmi2SerializeFMUstate: %s is NULL", !FMUstate ? "FMUstate" : "serializedState");
         return fmi2Error;
     }
+    if (!(stored = owned(inst, "fmi2SerializeFMUstate", FMUstate))) return fmi2Error;
+    s = &stored->snapshot;
     if (size < serialized_size(inst)) {
         log_error(&inst->log, "fmi2SerializeFMUstate: buffer of %zu bytes, %zu needed", size, serialized_size(inst));
         return fmi2Error;
@@ -171,59 +267,124 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     h.outputs_valid = s->outputs_valid;
     h.needs_initialize = s->needs_initialize;
     h.phase = s->phase;
+    memset(&t, 0, sizeof t);
+    snprintf(t.guid, sizeof t.guid, "%s", inst->guid);
     memcpy(out, &h, sizeof h);
-    memcpy(out + sizeof h, s->values, h.n_values * sizeof(double));
-    memcpy(out + sizeof h + h.n_values * sizeof(double), s->internal, h.n_internal * sizeof(double));
+    offset = sizeof h;
+    memcpy(out + offset, s->values, h.n_values * sizeof(double));
+    offset += h.n_values * sizeof(double);
+    memcpy(out + offset, s->internal, h.n_internal * sizeof(double));
+    offset += h.n_internal * sizeof(double);
+    memcpy(out + offset, t.guid, sizeof t.guid);
+    offset += sizeof t.guid;
+    t.checksum = fnv1a64(FNV_OFFSET, out, offset);
+    memcpy(out + offset, &t.checksum, sizeof t.checksum);
     return fmi2OK;
+}
+
+/* The values of a serialized state whose header matches this instance's sizes into `s`. */
+static void read_snapshot(Instance *inst, const char *in, const StateHeader *h, Snapshot *s) {
+    memcpy(s->values, in + sizeof *h, inst->builder.n_variables * sizeof(double));
+    memcpy(s->internal, in + sizeof *h + inst->builder.n_variables * sizeof(double),
+           inst->builder.n_internal * sizeof(double));
+    s->step_count = h->step_count;
+    s->start_time = h->start_time;
+    s->step_size = h->step_size;
+    s->outputs_valid = h->outputs_valid;
+    s->needs_initialize = h->needs_initialize;
+    s->phase = h->phase;
+}
+
+static int sizes_match(const Instance *inst, const StateHeader *h, size_t size) {
+    return h->n_values == inst->builder.n_variables && h->n_internal == inst->builder.n_internal &&
+           size == serialized_size(inst);
+}
+
+/* For a state whose checksum failed: the first thing visibly wrong in it, as " (...)", or "". */
+static void describe_damage(Instance *inst, const char *in, size_t size, const StateHeader *h, const StateTrailer *t,
+                            char *text, size_t text_size) {
+    char problem[384];
+    StoredState *s;
+    text[0] = '\0';
+    if (h->magic != STATE_MAGIC || h->version != STATE_VERSION) {
+        snprintf(text, text_size, " (its header is not that of an aeroarma state of format %u)", STATE_VERSION);
+    } else if (strcmp(h->identifier, unit_api.identifier) != 0) {
+        snprintf(text, text_size, " (it names unit '%s')", h->identifier);
+    } else if (!sizes_match(inst, h, size)) {
+        snprintf(text, text_size, " (it declares %llu variables and %llu internal values in %zu bytes; this unit has "
+                 "%zu and %zu in %zu)", (unsigned long long)h->n_values, (unsigned long long)h->n_internal, size,
+                 inst->builder.n_variables, inst->builder.n_internal, serialized_size(inst));
+    } else if ((s = new_state(inst)) != NULL) {
+        read_snapshot(inst, in, h, &s->snapshot);
+        if (snapshot_problem(inst, &s->snapshot, problem, sizeof problem))
+            snprintf(text, text_size, " (%s)", problem);
+        else if (strcmp(t->guid, inst->guid) != 0)
+            snprintf(text, text_size, " (it names GUID %s)", t->guid);
+        free_state(s);
+    }
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     const char *in = (const char *)serializedState;
+    const char *function = "fmi2DeSerializeFMUstate";
     StateHeader h;
-    Snapshot *s;
-    if (!instance_allowed(inst, "fmi2DeSerializeFMUstate", ANY_PHASE)) return fmi2Error;
+    StateTrailer t;
+    StoredState *s;
+    char problem[512];
+    if (!instance_allowed(inst, function, ANY_PHASE)) return fmi2Error;
     if (!serializedState || !FMUstate) {
-        log_error(&inst->log, "fmi2DeSerializeFMUstate: %s is NULL", !serializedState ? "serializedState" : "FMUstate");
+        log_error(&inst->log, "%s: %s is NULL", function, !serializedState ? "serializedState" : "FMUstate");
         return fmi2Error;
     }
-    if (size < sizeof h) {
-        log_error(&inst->log, "fmi2DeSerializeFMUstate: %zu bytes is too short for a state header", size);
+    if (size < sizeof h + sizeof t) {
+        log_error(&inst->log, "%s: %zu bytes is too short for a serialized state (header and trailer: %zu bytes)",
+                  function, size, sizeof h + sizeof t);
         return fmi2Error;
     }
     memcpy(&h, in, sizeof h);
+    memcpy(&t, in + size - sizeof t, sizeof t);
     h.identifier[sizeof h.identifier - 1] = '\0';
-    if (h.magic != STATE_MAGIC || h.version != STATE_VERSION || strcmp(h.identifier, unit_api.identifier) != 0) {
-        log_error(&inst->log, "fmi2DeSerializeFMUstate: not a serialized state of unit '%s' (format %u)",
-                  unit_api.identifier, STATE_VERSION);
+    t.guid[sizeof t.guid - 1] = '\0';
+    /* the checksum first: any byte altered (or the blob cut or extended) is refused whatever it hit */
+    if (fnv1a64(FNV_OFFSET, in, size - sizeof t.checksum) != t.checksum) {
+        describe_damage(inst, in, size, &h, &t, problem, sizeof problem);
+        log_error(&inst->log, "%s: checksum mismatch: the state was altered or truncated%s", function, problem);
         return fmi2Error;
     }
-    if (h.n_values != inst->builder.n_variables || h.n_internal != inst->builder.n_internal ||
-        size != serialized_size(inst)) {
+    if (h.magic != STATE_MAGIC || h.version != STATE_VERSION) {
+        log_error(&inst->log, "%s: not a serialized state of unit '%s' %s: not an aeroarma state of format %u "
+                  "(magic 0x%08x, format %u)", function, unit_api.identifier, inst->guid, STATE_VERSION, h.magic,
+                  h.version);
+        return fmi2Error;
+    }
+    if (strcmp(h.identifier, unit_api.identifier) != 0) {
+        log_error(&inst->log, "%s: not a serialized state of unit '%s' %s: the serialized state is from unit '%s' %s",
+                  function, unit_api.identifier, inst->guid, h.identifier, t.guid);
+        return fmi2Error;
+    }
+    if (strcmp(t.guid, inst->guid) != 0) {
+        log_error(&inst->log, "%s: the serialized state is from unit '%s' %s, not from this build of it %s (another "
+                  "case, or another build of the unit)", function, h.identifier, t.guid, inst->guid);
+        return fmi2Error;
+    }
+    if (!sizes_match(inst, &h, size)) {
         log_error(&inst->log,
-                  "fmi2DeSerializeFMUstate: the state has %llu variables and %llu internal values in %zu bytes; "
+                  "%s: the state has %llu variables and %llu internal values in %zu bytes; "
                   "this instance has %zu and %zu (a state of another case?)",
-                  (unsigned long long)h.n_values, (unsigned long long)h.n_internal, size, inst->builder.n_variables,
-                  inst->builder.n_internal);
+                  function, (unsigned long long)h.n_values, (unsigned long long)h.n_internal, size,
+                  inst->builder.n_variables, inst->builder.n_internal);
         return fmi2Error;
     }
-    if (!(s = new_snapshot(inst))) {
-        log_error(&inst->log, "fmi2DeSerializeFMUstate: out of memory");
+    if (!(s = new_state(inst))) {
+        log_error(&inst->log, "%s: out of memory", function);
         return fmi2Error;
     }
-    memcpy(s->values, in + sizeof h, h.n_values * sizeof(double));
-    memcpy(s->internal, in + sizeof h + h.n_values * sizeof(double), h.n_internal * sizeof(double));
-    s->step_count = h.step_count;
-    s->start_time = h.start_time;
-    s->step_size = h.step_size;
-    s->outputs_valid = h.outputs_valid;
-    s->needs_initialize = h.needs_initialize;
-    s->phase = h.phase;
-    if (!valid_snapshot(inst, s)) {
-        free(s->values);
-        free(s->internal);
-        free(s);
+    read_snapshot(inst, in, &h, &s->snapshot);
+    if (snapshot_problem(inst, &s->snapshot, problem, sizeof problem)) {
+        log_error(&inst->log, "%s: %s", function, problem);
+        free_state(s);
         return fmi2Error;
     }
     *FMUstate = s; /* an output argument: whatever it held on entry is the caller's */

@@ -30,11 +30,19 @@ typedef enum {
 #define PHASES_STATE (PHASE_INSTANTIATED | PHASE_INITIALIZATION | PHASE_STEP_COMPLETE | PHASE_STEP_FAILED | \
                       PHASE_TERMINATED | PHASE_ERROR)
 
+/* A named range of the unit's internal state (unit_name_internal), for the messages of the checks. */
+typedef struct {
+    size_t first, count;
+    char name[48];
+} InternalName;
+
 /* The variable table a unit declares into while it loads (unit.h keeps it opaque). */
 struct UnitBuilder {
     Variable *variables;
     size_t n_variables, capacity;
     size_t n_internal;
+    InternalName *internal_names;
+    size_t n_internal_names, internal_names_capacity;
     const Logger *log;
 };
 
@@ -49,12 +57,19 @@ typedef struct {
     int phase;
 } Snapshot;
 
+/* The longest GUID kept (data_file.c reads at most 127 characters). */
+#define GUID_SIZE 128
+
 typedef struct {
     Logger log;
     char instance_name[256];
     char last_error[1024];
-    UnitBuilder builder; /* the variable table */
-    void *unit;          /* the unit's loaded data */
+    char guid[GUID_SIZE]; /* of the unit's build for its case (checked against resources/<identifier>.dat) */
+    uint64_t owner;       /* FNV-1a of the identifier and the GUID: marks this unit's FMU states */
+    UnitBuilder builder;  /* the variable table */
+    size_t *real_outputs; /* value references of the Real outputs, checked finite after each computation */
+    size_t n_real_outputs;
+    void *unit;           /* the unit's loaded data */
     Snapshot now;
     double stop_time;
     int stop_time_defined;
@@ -63,6 +78,14 @@ typedef struct {
 /* fmi2_cosim.c: the call-sequence check every entry point starts with. Logs the call (logCalls);
    0, with the function and the current state logged as an error, if it may not be called now. */
 int instance_allowed(Instance *inst, const char *function, int phases);
+
+/* fmu_state.c: the 64-bit FNV-1a hash of `size` bytes, continuing from `hash` (start: FNV_OFFSET). */
+#define FNV_OFFSET 0xcbf29ce484222325ull
+uint64_t fnv1a64(uint64_t hash, const void *bytes, size_t size);
+
+/* variables.c: "q[1]" for internal value `index` from the names the unit gave its internal state
+   (unit_name_internal), or "internal state value <index>" if it gave none. */
+void internal_value_name(const UnitBuilder *builder, size_t index, char *name, size_t size);
 
 /* variables.c: read resources/<identifier>.dat under `resource_dir`, check its identifier and (unless
    NULL) its GUID, and have the unit load it, declaring its variables into `builder`. Returns the

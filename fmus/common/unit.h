@@ -49,6 +49,11 @@ int unit_add_real_array(UnitBuilder *b, const char *name, size_t count, Causalit
                         Variability variability, double start, double min, double max);
 /* Number of doubles of the unit's internal state (zero-initialized at instantiate and reset). */
 void unit_set_internal_size(UnitBuilder *b, size_t count);
+/* Name internal values first..first+count-1 (name[1]..name[count], or name alone if count is 1) for
+   the generic layer's messages: after each step the whole internal state must be finite, and a value
+   that is not is named by this (optional; unnamed values are "internal state value <index>").
+   0, or -1 (logged) on failure. */
+int unit_name_internal(UnitBuilder *b, size_t first, size_t count, const char *name);
 
 typedef struct {
     double *values;   /* one per variable, by value reference */
@@ -65,7 +70,9 @@ typedef struct {
        initial internal state. 0 on success; on failure log and return -1. */
     int (*initialize)(void *self, UnitState *s, const Logger *log);
     /* Outputs at the current communication point from the internal state and the inputs
-       (direct feedthrough). Called lazily, only when an input or parameter changed. */
+       (direct feedthrough). Called lazily, only when an input or parameter changed. The generic
+       layer checks every Real output finite after it (and the internal state after initialize and
+       do_step): a unit need not check its own arithmetic for overflow. */
     int (*compute_outputs)(void *self, UnitState *s, const Logger *log);
     /* Advance the internal state from t to t + h (the outputs at t are already computed). */
     int (*do_step)(void *self, UnitState *s, double h, const Logger *log);

@@ -71,6 +71,41 @@ int unit_add_real_array(UnitBuilder *b, const char *name, size_t count, Causalit
 
 void unit_set_internal_size(UnitBuilder *b, size_t count) { b->n_internal = count; }
 
+int unit_name_internal(UnitBuilder *b, size_t first, size_t count, const char *name) {
+    InternalName *entry;
+    if (count == 0) return 0;
+    if (b->n_internal_names == b->internal_names_capacity) {
+        size_t capacity = b->internal_names_capacity ? 2 * b->internal_names_capacity : 8;
+        InternalName *grown = (InternalName *)realloc(b->internal_names, capacity * sizeof(InternalName));
+        if (!grown) {
+            log_error(b->log, "out of memory naming internal state '%s'", name);
+            return -1;
+        }
+        b->internal_names = grown;
+        b->internal_names_capacity = capacity;
+    }
+    entry = &b->internal_names[b->n_internal_names++];
+    entry->first = first;
+    entry->count = count;
+    snprintf(entry->name, sizeof entry->name, "%s", name);
+    return 0;
+}
+
+void internal_value_name(const UnitBuilder *b, size_t index, char *name, size_t size) {
+    size_t i;
+    for (i = 0; i < b->n_internal_names; i++) {
+        const InternalName *entry = &b->internal_names[i];
+        if (index >= entry->first && index - entry->first < entry->count) {
+            if (entry->count == 1)
+                snprintf(name, size, "%s", entry->name);
+            else
+                snprintf(name, size, "%s[%zu]", entry->name, index - entry->first + 1);
+            return;
+        }
+    }
+    snprintf(name, size, "internal state value %zu", index);
+}
+
 /* ---- loading a unit ------------------------------------------------------------------------------------- */
 
 void *unit_load(UnitBuilder *builder, const char *resource_dir, const char *guid, const Logger *log) {
@@ -99,8 +134,11 @@ void *unit_load(UnitBuilder *builder, const char *resource_dir, const char *guid
 
 void unit_builder_free(UnitBuilder *b) {
     free(b->variables);
+    free(b->internal_names);
     b->variables = NULL;
+    b->internal_names = NULL;
     b->n_variables = b->capacity = 0;
+    b->n_internal_names = b->internal_names_capacity = 0;
 }
 
 /* ---- describe: the variable table for the master that writes modelDescription.xml ----------------------- */

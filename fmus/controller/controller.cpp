@@ -58,6 +58,7 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
         self->vr_switch_on = unit_add_real(b, "switch_on_time", CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -inf, inf);
         if (self->vr_y < 0 || self->vr_u < 0 || self->vr_enable < 0 || self->vr_switch_on < 0) return nullptr;
         unit_set_internal_size(b, (size_t)self->nx);
+        if (unit_name_internal(b, 0, (size_t)self->nx, "state x") != 0) return nullptr;
         self->next.resize(self->nx);
         return self.release();
     });

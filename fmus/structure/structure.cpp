@@ -12,6 +12,7 @@
 // output of a digital controller). Each actuator has a stroke limit (the command is clipped to it, and
 // so is the position, at a hard stop) and a rate limit (the rate is clipped at communication points);
 // a hit is logged the first time and counted in the outputs stroke_limit_steps and rate_limit_steps.
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -133,6 +134,11 @@ void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
             if (self->vr_command < 0 || self->vr_stroke_steps < 0 || self->vr_rate_steps < 0) return nullptr;
         }
         unit_set_internal_size(b, 3 * (size_t)n + 5);
+        const size_t m = (size_t)n;  // the internal layout above, named for the generic layer's checks
+        if (unit_name_internal(b, 0, m, "state q") != 0 || unit_name_internal(b, m, m, "state qdot") != 0 ||
+            unit_name_internal(b, 2 * m, m, "previous f") != 0 || unit_name_internal(b, 3 * m, 1, "previous step") != 0 ||
+            unit_name_internal(b, 3 * m + 1, 4, "history and limit counters") != 0)
+            return nullptr;
         self->next.resize(2 * n);
         self->slope.resize(n);
         self->command.resize(self->nc);
@@ -219,9 +225,27 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
     // the same step within 1e-9 relative: no re-discretization for a master's round-off
     if (!(std::fabs(self->discrete.dt - h) <= 1e-9 * h)) {
         try {
+            // a step over which the fastest mode turns by more than 1/eps (|A|_1 h) has no digit of its
+            // phase left: a step of 1e300 s is refused, not discretized into noise
+            MatrixXd A, B;
+            aeroarma::modal_state_space(self->M, self->C, self->K, A, B);
+            const double turn = h * A.cwiseAbs().colwise().sum().maxCoeff();
+            if (!(turn <= 1.0 / DBL_EPSILON)) {
+                log_error(log, "structure: fmi2DoStep at t = %.10g s: communicationStepSize = %g is too long: the "
+                          "modes turn by |A| h = %.3g over it, past the precision of a double (%.3g)", s->time, h,
+                          turn, 1.0 / DBL_EPSILON);
+                return -1;
+            }
             self->discrete = aeroarma::discretize(self->M, self->C, self->K, self->P, self->Bc, h);
         } catch (const std::exception& e) {
             log_error(log, "structure: cannot discretize with step %g: %s", h, e.what());
+            return -1;
+        }
+        const auto& d = self->discrete;
+        if (!d.G.allFinite() || !d.H.allFinite() || !d.R.allFinite() || !d.Hu.allFinite()) {
+            self->discrete = aeroarma::ModalDiscretization();  // not kept for the next step
+            log_error(log, "structure: fmi2DoStep at t = %.10g s: communicationStepSize = %g is too long: the discrete "
+                      "state space (the exponential of the modes over the step) is not finite", s->time, h);
             return -1;
         }
         log_event(log, "structure: discretized for step size %.17g", h);

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "aero_interface.h"
+#include "instance.h"
 #include "unit.h"
 
 long aeroarma_describe(const char *resource_dir, char *buffer, size_t size); /* variables.c */
@@ -115,9 +116,28 @@ static void test_indices(void) {
     CHECK(!aero_depends_pattern(&a, 6, 0, NULL, NULL), "no pattern, no dependency");
 }
 
+/* The names a unit gives its internal state, for the messages of the finite-state check. */
+static void test_internal_names(void) {
+    UnitBuilder b;
+    char name[96];
+    memset(&b, 0, sizeof b);
+    CHECK(unit_name_internal(&b, 0, 3, "state q") == 0 && unit_name_internal(&b, 3, 1, "previous step") == 0 &&
+              unit_name_internal(&b, 4, 0, "nothing") == 0 && b.n_internal_names == 2,
+          "naming");
+    internal_value_name(&b, 2, name, sizeof name);
+    CHECK(strcmp(name, "state q[3]") == 0, "%s", name);
+    internal_value_name(&b, 3, name, sizeof name);
+    CHECK(strcmp(name, "previous step") == 0, "%s", name);
+    internal_value_name(&b, 7, name, sizeof name);
+    CHECK(strcmp(name, "internal state value 7") == 0, "%s", name);
+    unit_builder_free(&b);
+    CHECK(b.internal_names == NULL && b.n_internal_names == 0, "freed");
+}
+
 int main(int argc, char **argv) {
     test_describe(argc > 1 ? argv[1] : ".");
     test_indices();
+    test_internal_names();
     printf("%d passed, %d failed\n", checks - failures, failures);
     return failures != 0;
 }

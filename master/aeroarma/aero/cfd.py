@@ -88,7 +88,8 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
     n = phi.shape[1]
     names = sorted(mesh.tags, key=mesh.tags.get)
     units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s")
+    units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s", inner_cfl="1", inner_tolerance="1",
+                 inner_residual_drop="1")
     text.update(rho="free-stream density (the forces scale with it)", a_inf="free-stream speed of sound",
                 length_scale="metres of one mesh length", step_size="the physical time step (the only one accepted)",
                 inner_cfl="pseudo-time CFL of the inner iterations",

@@ -18,7 +18,7 @@ __all__ = ["piston_fmu", "PISTON"]
 def piston_fmu(surface: dict, n: int, mach: float, speed_of_sound: float, rho: float, dt: float,
                coordinates, out_dir: Path, model_name: str) -> Path:
     units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units.update(rho="kg/m3", a_inf="m/s")
+    units.update(rho="kg/m3", a_inf="m/s", mach="1")
     text.update(rho="free-stream density", mach="free-stream Mach number", a_inf="free-stream speed of sound")
     records = dict(N=n, points=len(surface["area"]), area=surface["area"], normal=surface["normal"],
                    phi=surface["phi"], dnormal=surface["dnormal"], flow_direction=[1.0, 0.0, 0.0], mach=mach,

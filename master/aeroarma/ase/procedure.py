@@ -175,6 +175,11 @@ def prepare(case: Case, out_dir: Path) -> Design:
 
     # step 6: design on the ARMA G_sa
     law, plant = design(model, structure, plants["arma"], config, open_loop["arma"].density)
+    coordinates = model.coordinates  # y = [q; qdot] (or q) of every coordinate, u = each flap's delta_cmd
+    measured = [(c[0], c[1]) for c in coordinates] + (
+        [(f"rate of {c[0]}", c[2]) for c in coordinates] if config["measurements"] == "q_qdot" else [])
+    commanded = None if model.actuators is None else [(f"commanded {coordinates[j][0]}", coordinates[j][1])
+                                                        for j in model.actuators.commanded]
     model.fmus["controller"] = controller_fmu(law.A, law.B, law.C, law.D, model.dt, out_dir / "fmus", case.name,
-                                                    E=law.E)
+                                                    E=law.E, measured=measured, commanded=commanded)
     return Design(model, structure, plants, open_loop, law, plant)

@@ -225,22 +225,28 @@ def model_description(spec: FmuSpec, guid: str, variables: list[Variable]) -> ET
 def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
     """Write ``out_dir/<identifier>.fmu`` for one case and return its path.
 
-    The GUID is a hash of the data and of the unit's library (which fixes the variable table), so
-    the same case and build give the same GUID and any change to either gives another.
+    The GUID is a hash of the data, of the unit's library (which fixes the variable table) and of the
+    modelDescription.xml but for its GUID and date (the model name, descriptions, units, step), so
+    the same case and build give the same GUID and any change to any of them gives another.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     library = unit_library(spec.identifier)
     digest = hashlib.sha256(format_data_file(spec.identifier, "{}", spec.records).encode())
     digest.update(library.read_bytes())
-    guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         resources = root / "resources"
         resources.mkdir()
-        (resources / f"{spec.identifier}.dat").write_text(
-            format_data_file(spec.identifier, guid, spec.records))
-        variables = describe(spec.identifier, resources)
+        data_file = resources / f"{spec.identifier}.dat"
+        data_file.write_text(format_data_file(spec.identifier, "{}", spec.records))
+        variables = describe(spec.identifier, resources)  # the unit reads no GUID here
+        unnamed = model_description(spec, "", variables)
+        for attribute in ("guid", "generationDateAndTime"):
+            del unnamed.attrib[attribute]
+        digest.update(ET.tostring(unnamed))
+        guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
+        data_file.write_text(format_data_file(spec.identifier, guid, spec.records))
         xml = ET.tostring(model_description(spec, guid, variables), encoding="unicode")
         (root / "modelDescription.xml").write_text('<?xml version="1.0" encoding="UTF-8"?>\n' + xml + "\n")
         binaries = root / "binaries" / PLATFORM

@@ -4,13 +4,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .build import FmuSpec, build_fmu
+from ..structure.base import modal_coordinates
+from .build import FmuSpec, build_fmu, coordinate_labels
 
 __all__ = ["null_fmu"]
 
 
 def null_fmu(n: int, role: str, out_dir: Path) -> Path:
     """A unit that does no work with the structure's ("structure") or an aero unit's ("aero") variables."""
+    # no case: the units of the modal coordinates of structure.base.modal_coordinates, and rho's
+    fields = ("f", "q", "qdot") if role == "structure" else ("q", "qdot", "fa")
+    units, text = coordinate_labels(modal_coordinates(n), fields)
+    units["rho"], text["rho"] = "kg/m3", "free-stream density"
     spec = FmuSpec("null", dict(N=n, role={"structure": 0, "aero": 1}[role]), 1e-3, f"null {role}",
-                   "does no work: the floor of the master-overhead benchmark")
+                   "does no work: the floor of the master-overhead benchmark", units, text)
     return build_fmu(spec, out_dir)
