@@ -9,8 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 sequences=${1:-2000}
 seed=${2:-1}
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
+if [ -n "${LEAK_WORK:-}" ]; then work=$LEAK_WORK; mkdir -p "$work"  # kept, to look into
+else work=$(mktemp -d); trap 'rm -rf "$work"' EXIT; fi
 .venv/bin/python - "$work" <<'PY'
 import sys, zipfile
 import numpy as np

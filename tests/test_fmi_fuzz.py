@@ -80,6 +80,7 @@ def test_random_call_sequences(targets, name):
 def test_the_fuzzer_finds_what_it_checks(targets):
     """The harness is not vacuous: it sees the refusals of the reported cases."""
     target = targets["piston"]
-    stats = target.run([("setup", 0.0, False), ("set", 0, 1e308), ("set", 2, 1e308), ("enter",), ("exit",), ("get",),
-                        ("roundtrip", 0, 5, 1), ("foreign",)])
-    assert stats.refused >= 4 and stats.flipped_states == 1 and stats.failures == 0
+    stats = target.run([("setup", 0.0, False), ("enter",), ("exit",), ("roundtrip", 0, 5, 1), ("roundtrip", 1, 0, 0),
+                        ("foreign",), ("steps", 3), ("set", 0, 1e308), ("set", 2, 1e308), ("get",)])
+    # the flipped state, the foreign states (in memory, serialized), fa[1] and fa[2] of q = qdot = 1e308
+    assert stats.refused >= 5 and stats.flipped_states == 1 and stats.steps == 3 and stats.failures == 0

@@ -1,6 +1,7 @@
 """FMU state (rollback, serialization into a fresh instance), many instances, validation by fmpy."""
 
 import ctypes
+import re
 
 import numpy as np
 import pytest
@@ -265,3 +266,24 @@ def test_every_real_variable_has_a_unit(build, tmp_path):
     assert (variables["u[1]"].unit, variables["u[1]"].description) == ("rad", "command 1: commanded beta")
     plain = {v.name: v for v in read_model_description(str(fmus["controller"])).modelVariables}
     assert plain["y[1]"].unit == "1" and "the unit the law was designed for" in plain["y[1]"].description
+
+
+def test_a_state_holding_a_failure_is_not_serialized(build, tmp_path):
+    """A state taken in the error state may hold the non-finite values that failed: it can be set back in
+    memory (a faithful copy: its values are still refused by fmi2GetReal) but not serialized, since a
+    serialized state must restore."""
+    with CoSimUnit(_units(build, tmp_path)["arma"]) as u:
+        u.initialize()
+        u.set(q=[1e308] * N)
+        vr, value = (ctypes.c_uint32 * 1)(u.vr("fa[1]")), (ctypes.c_double * 1)()
+        assert u.dll.fmi2GetReal(u.component, vr, 1, value) == 3
+        state = get_state(u)
+        size = ctypes.c_size_t()
+        u.check(u.dll.fmi2SerializedFMUstateSize(u.component, state, ctypes.byref(size)), "size")
+        buffer = (ctypes.c_char * size.value)()
+        assert u.dll.fmi2SerializeFMUstate(u.component, state, buffer, size) == 3
+        assert re.search(r"^fmi2SerializeFMUstate: not serialized, it could not be restored: corrupt state: "
+                         r"'fa\[\d\]' = -?(nan|inf) \(the state was taken in state 'error'\)$", u.messages[-1][2])
+        u.check(u.dll.fmi2SetFMUstate(u.component, state), "fmi2SetFMUstate")
+        assert u.dll.fmi2GetReal(u.component, vr, 1, value) == 3
+        u.check(u.dll.fmi2FreeFMUstate(u.component, ctypes.byref(state)), "free")

@@ -17,7 +17,7 @@
 
 /* ---- helpers -------------------------------------------------------------------------------------------- */
 
-static const char *phase_name(int phase) {
+const char *phase_name(int phase) {
     switch (phase) {
     case PHASE_INSTANTIATED: return "instantiated";
     case PHASE_INITIALIZATION: return "initialization mode";
@@ -88,15 +88,20 @@ static int check_outputs(Instance *inst, const char *function) {
 }
 
 /* 0 if the unit's internal state (what its next step and outputs use) is finite; else -1, naming the
-   first value that is not. `when` says what made it (a step, an initialization). */
-static int check_internal(Instance *inst, const char *function, const char *when) {
+   first value that is not and what made it: the step from t by h, or (h = 0) the initialization at t. */
+static int check_internal(Instance *inst, const char *function, double t, double h) {
     size_t i;
     for (i = 0; i < inst->builder.n_internal; i++) {
         const double x = inst->now.internal[i];
         if (!isfinite(x)) {
             char name[96];
             internal_value_name(&inst->builder, i, name, sizeof name);
-            log_error(&inst->log, "%s: %s = %g %s: the unit's state is not finite", function, name, x, when);
+            if (h > 0.0)
+                log_error(&inst->log, "%s: %s = %g after the step from t = %.10g s by %.10g s: the unit's state is "
+                          "not finite", function, name, x, t, h);
+            else
+                log_error(&inst->log, "%s: %s = %g at t = %.10g s after initialization: the unit's state is not "
+                          "finite", function, name, x, t);
             return -1;
         }
     }
@@ -310,11 +315,9 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 
 static int initialize_unit(Instance *inst, const char *function) {
     UnitState s = unit_state(inst);
-    char when[96];
     inst->now.outputs_valid = 0;
     if (unit_api.initialize(inst->unit, &s, &inst->log) != 0) return -1;
-    snprintf(when, sizeof when, "at t = %.10g s after initialization", current_time(inst));
-    return check_internal(inst, function, when);
+    return check_internal(inst, function, current_time(inst), 0.0);
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
@@ -481,7 +484,6 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     Instance *inst = (Instance *)c;
     UnitState s;
     double t, tolerance;
-    char when[160];
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!instance_allowed(inst, "fmi2DoStep", PHASE_STEP_COMPLETE)) return fmi2Error;
     t = current_time(inst);
@@ -512,8 +514,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (ensure_outputs(inst, "fmi2DoStep") != 0) return fail(inst);
     s = unit_state(inst);
     if (unit_api.do_step(inst->unit, &s, communicationStepSize, &inst->log) != 0) return fail(inst);
-    snprintf(when, sizeof when, "after the step from t = %.10g s by %.10g s", t, communicationStepSize);
-    if (check_internal(inst, "fmi2DoStep", when) != 0) return fail(inst);
+    if (check_internal(inst, "fmi2DoStep", t, communicationStepSize) != 0) return fail(inst);
     /* Keep time as a step count; a new step size starts a new count at the current time. A step
        within 1e-9 relative of the current one is the same step (masters that keep time in integer
        nanoseconds send step sizes that jitter by ~1e-13). */

@@ -242,7 +242,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     const Snapshot *s;
     StateHeader h;
     StateTrailer t;
-    char *out = (char *)serializedState;
+    char *out = (char *)serializedState, problem[384];
     size_t offset;
     if (!instance_allowed(inst, "fmi2SerializeFMUstate", ANY_PHASE)) return fmi2Error;
     if (!FMUstate || !serializedState) {
@@ -251,6 +251,12 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
     }
     if (!(stored = owned(inst, "fmi2SerializeFMUstate", FMUstate))) return fmi2Error;
     s = &stored->snapshot;
+    /* a state taken after a failure may hold what failed: it could not be restored, so it is not written */
+    if (snapshot_problem(inst, s, problem, sizeof problem)) {
+        log_error(&inst->log, "fmi2SerializeFMUstate: not serialized, it could not be restored: %s (the state was "
+                  "taken in state '%s')", problem, phase_name(s->phase));
+        return fmi2Error;
+    }
     if (size < serialized_size(inst)) {
         log_error(&inst->log, "fmi2SerializeFMUstate: buffer of %zu bytes, %zu needed", size, serialized_size(inst));
         return fmi2Error;

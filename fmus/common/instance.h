@@ -75,6 +75,9 @@ typedef struct {
     int stop_time_defined;
 } Instance;
 
+/* fmi2_cosim.c: "step complete", "error", ... */
+const char *phase_name(int phase);
+
 /* fmi2_cosim.c: the call-sequence check every entry point starts with. Logs the call (logCalls);
    0, with the function and the current state logged as an error, if it may not be called now. */
 int instance_allowed(Instance *inst, const char *function, int phases);
