@@ -136,8 +136,9 @@ def test_the_rate_limit_clips_the_rate(tmp_path):
 
 
 def test_a_failing_controller_is_named(flap_model, tmp_path):
-    """A command that overflows to inf is refused by the structure, and that (not a later call) is
-    the error reported."""
+    """A command that overflows to inf is refused by the controller itself (a unit never returns a
+    non-finite output with fmi2OK; before issue 14 it did and the structure refused it), and that
+    (not a later call) is the error reported."""
     model = flap_model["model"]
     huge = controller_fmu(np.zeros((1, 1)), np.zeros((1, 6)), np.zeros((1, 1)), np.full((1, 6), 1e308),
                                 model.dt, tmp_path, "test")
@@ -145,7 +146,8 @@ def test_a_failing_controller_is_named(flap_model, tmp_path):
         s.initialize(q0=[1.0, 1.0, 0.0])
         a.initialize(rho=0.5)
         c.initialize()
-        with pytest.raises(FmuError, match=r"fmi2SetReal\(delta_cmd\) at t = 0 s.*not finite"):
+        with pytest.raises(FmuError, match=r"controller: fmi2GetReal\(u\) at t = 0 s returned fmi2Error: "
+                                           r"fmi2GetReal: u\[1\] = inf at t = 0 s: the output is not finite"):
             run_coupled(s, a, 5, model.dt, controller=c)
 
 
