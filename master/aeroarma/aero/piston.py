@@ -20,7 +20,7 @@ def piston_fmu(surface: dict, n: int, mach: float, speed_of_sound: float, rho: f
     """piston.fmu for a wetted surface (area, normal, phi, dnormal per point, DESIGN.md's normal
     velocity) at a free stream (Mach, a_inf [m/s]) and density rho [kg/m^3], with step dt [s], in out_dir."""
     units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units.update(rho="kg/m3", a_inf="m/s")
+    units.update(rho="kg/m3", a_inf="m/s", mach="1")
     text.update(rho="free-stream density", mach="free-stream Mach number", a_inf="free-stream speed of sound")
     records = dict(N=n, points=len(surface["area"]), area=surface["area"], normal=surface["normal"],
                    phi=surface["phi"], dnormal=surface["dnormal"], flow_direction=[1.0, 0.0, 0.0], mach=mach,
