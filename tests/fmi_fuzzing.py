@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import ctypes
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from hypothesis import strategies as st
@@ -49,27 +48,38 @@ class FuzzFailure(AssertionError):
     """An invariant broken by a call sequence."""
 
 
-@dataclass
-class Stats:
-    """What a campaign did: sequences, FMI calls, steps taken (fmi2DoStep returning fmi2OK), values set (non-finite or huge among them), calls
-    refused with fmi2Error, byte-flipped states refused, and failures (invariant violations)."""
+# what a campaign counts: sequences, FMI calls, steps taken (fmi2DoStep returning fmi2OK), values set
+# (non-finite or huge among them), calls refused with fmi2Error, byte-flipped and foreign states
+# refused, and failures (invariant violations)
+COUNTS = ("sequences", "calls", "steps", "values_set", "odd_values_set", "refused", "flipped_states",
+          "foreign_states", "failures")
 
-    sequences: int = 0
-    calls: int = 0
-    steps: int = 0
-    values_set: int = 0
-    odd_values_set: int = 0
-    refused: int = 0
-    flipped_states: int = 0
-    foreign_states: int = 0
-    failures: int = 0
-    examples: list = field(default_factory=list)
+
+class Stats:
+    """The counts of a campaign (COUNTS, read and incremented as attributes) and its failing examples."""
+
+    def __init__(self):
+        object.__setattr__(self, "counts", dict.fromkeys(COUNTS, 0))
+        object.__setattr__(self, "examples", [])
+
+    def __getattr__(self, name):
+        try:
+            return self.__dict__["counts"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        if name not in self.counts:
+            raise AttributeError(f"Stats counts {', '.join(COUNTS)}, not {name!r}")
+        self.counts[name] = value
 
     def add(self, other: "Stats") -> None:
-        for name in ("sequences", "calls", "steps", "values_set", "odd_values_set", "refused", "flipped_states",
-                     "foreign_states", "failures"):
-            setattr(self, name, getattr(self, name) + getattr(other, name))
-        self.examples += other.examples
+        for name in COUNTS:
+            self.counts[name] += other.counts[name]
+        self.examples.extend(other.examples)
+
+    def __repr__(self) -> str:
+        return "Stats(" + ", ".join(f"{name}={value}" for name, value in self.counts.items()) + ")"
 
 
 def _values():

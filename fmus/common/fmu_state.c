@@ -115,14 +115,20 @@ static StoredState *owned(Instance *inst, const char *function, fmi2FMUstate sta
     return s;
 }
 
+/* The call is allowed in the instance's phase and its FMUstate argument is not NULL (else logged). */
+static int state_call(Instance *inst, const char *function, int phases, const void *FMUstate) {
+    if (!instance_allowed(inst, function, phases)) return 0;
+    if (!FMUstate) {
+        log_error(&inst->log, "%s: FMUstate is NULL", function);
+        return 0;
+    }
+    return 1;
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StoredState *s;
-    if (!instance_allowed(inst, "fmi2GetFMUstate", PHASES_STATE)) return fmi2Error;
-    if (!FMUstate) {
-        log_error(&inst->log, "fmi2GetFMUstate: FMUstate is NULL");
-        return fmi2Error;
-    }
+    if (!state_call(inst, "fmi2GetFMUstate", PHASES_STATE, FMUstate)) return fmi2Error;
     if (*FMUstate) { /* a state this instance returned before, to be overwritten */
         if (!(s = owned(inst, "fmi2GetFMUstate", *FMUstate))) return fmi2Error;
     } else if (!(s = new_state(inst))) {
@@ -137,11 +143,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     Instance *inst = (Instance *)c;
     StoredState *s;
-    if (!instance_allowed(inst, "fmi2SetFMUstate", PHASES_STATE)) return fmi2Error;
-    if (!FMUstate) {
-        log_error(&inst->log, "fmi2SetFMUstate: FMUstate is NULL");
-        return fmi2Error;
-    }
+    if (!state_call(inst, "fmi2SetFMUstate", PHASES_STATE, FMUstate)) return fmi2Error;
     if (!(s = owned(inst, "fmi2SetFMUstate", FMUstate))) return fmi2Error;
     copy_snapshot(inst, &inst->now, &s->snapshot);
     return fmi2OK;
@@ -150,11 +152,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StoredState *s;
-    if (!instance_allowed(inst, "fmi2FreeFMUstate", ANY_PHASE)) return fmi2Error;
-    if (!FMUstate) {
-        log_error(&inst->log, "fmi2FreeFMUstate: FMUstate is NULL");
-        return fmi2Error;
-    }
+    if (!state_call(inst, "fmi2FreeFMUstate", ANY_PHASE, FMUstate)) return fmi2Error;
     if (*FMUstate) {
         /* another unit's state is freed by an instance of that unit, never here */
         if (!(s = owned(inst, "fmi2FreeFMUstate", *FMUstate))) return fmi2Error;

@@ -14,19 +14,29 @@
 
 /* ---- the variable table --------------------------------------------------------------------------------- */
 
+/* Room for one more item in a growing array (doubling from `initial`); 0, or -1 logged. */
+static int reserve(const Logger *log, void **items, size_t *capacity, size_t count, size_t item_size,
+                   size_t initial, const char *what, const char *name) {
+    size_t grown_capacity;
+    void *grown;
+    if (count < *capacity) return 0;
+    grown_capacity = *capacity ? 2 * *capacity : initial;
+    grown = realloc(*items, grown_capacity * item_size);
+    if (!grown) {
+        log_error(log, "out of memory declaring %s '%s'", what, name);
+        return -1;
+    }
+    *items = grown;
+    *capacity = grown_capacity;
+    return 0;
+}
+
 static int add_variable(UnitBuilder *b, const char *name, VarType type, Causality causality,
                         Variability variability, double start, double min, double max, const char *enumeration) {
     Variable *v;
-    if (b->n_variables == b->capacity) {
-        size_t capacity = b->capacity ? 2 * b->capacity : 32;
-        Variable *grown = (Variable *)realloc(b->variables, capacity * sizeof(Variable));
-        if (!grown) {
-            log_error(b->log, "out of memory declaring variable '%s'", name);
-            return -1;
-        }
-        b->variables = grown;
-        b->capacity = capacity;
-    }
+    if (reserve(b->log, (void **)&b->variables, &b->capacity, b->n_variables, sizeof(Variable), 32, "variable",
+                name) != 0)
+        return -1;
     if (strlen(name) >= sizeof v->name) {
         log_error(b->log, "variable name '%s' is too long", name);
         return -1;
@@ -74,16 +84,9 @@ void unit_set_internal_size(UnitBuilder *b, size_t count) { b->n_internal = coun
 int unit_name_internal(UnitBuilder *b, size_t first, size_t count, const char *name) {
     InternalName *entry;
     if (count == 0) return 0;
-    if (b->n_internal_names == b->internal_names_capacity) {
-        size_t capacity = b->internal_names_capacity ? 2 * b->internal_names_capacity : 8;
-        InternalName *grown = (InternalName *)realloc(b->internal_names, capacity * sizeof(InternalName));
-        if (!grown) {
-            log_error(b->log, "out of memory naming internal state '%s'", name);
-            return -1;
-        }
-        b->internal_names = grown;
-        b->internal_names_capacity = capacity;
-    }
+    if (reserve(b->log, (void **)&b->internal_names, &b->internal_names_capacity, b->n_internal_names,
+                sizeof(InternalName), 8, "internal state name", name) != 0)
+        return -1;
     entry = &b->internal_names[b->n_internal_names++];
     entry->first = first;
     entry->count = count;

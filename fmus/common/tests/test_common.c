@@ -5,20 +5,10 @@
 
 #include "data_file.h"
 #include "resource_uri.h"
+#include "check.h"
 
-static int failures = 0, checks = 0;
 static char last_error[1024];
 
-#define CHECK(condition, ...)                        \
-    do {                                             \
-        checks++;                                    \
-        if (!(condition)) {                          \
-            failures++;                              \
-            printf("FAILED %s:%d: ", __FILE__, __LINE__); \
-            printf(__VA_ARGS__);                     \
-            printf("\n");                            \
-        }                                            \
-    } while (0)
 
 static Logger quiet_logger(void) {
     Logger log;
@@ -101,6 +91,5 @@ static void test_data_file(const char *dir) {
 int main(int argc, char **argv) {
     test_uris();
     test_data_file(argc > 1 ? argv[1] : ".");
-    printf("%d passed, %d failed\n", checks - failures, failures);
-    return failures != 0;
+    return check_summary();
 }

@@ -8,21 +8,11 @@
 #include "aero_interface.h"
 #include "instance.h"
 #include "unit.h"
+#include "check.h"
 
 long aeroarma_describe(const char *resource_dir, char *buffer, size_t size); /* variables.c */
 
-static int failures = 0, checks = 0;
 
-#define CHECK(condition, ...)                             \
-    do {                                                  \
-        checks++;                                         \
-        if (!(condition)) {                               \
-            failures++;                                   \
-            printf("FAILED %s:%d: ", __FILE__, __LINE__); \
-            printf(__VA_ARGS__);                          \
-            printf("\n");                                 \
-        }                                                 \
-    } while (0)
 
 /* The toy unit: the aerodynamic interface for N = 2 with rho from its data, the dependencies of
    fa on q and qdot from the patterns of two Jacobians (column-major), then one Integer output of its
@@ -138,6 +128,5 @@ int main(int argc, char **argv) {
     test_describe(argc > 1 ? argv[1] : ".");
     test_indices();
     test_internal_names();
-    printf("%d passed, %d failed\n", checks - failures, failures);
-    return failures != 0;
+    return check_summary();
 }
