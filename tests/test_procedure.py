@@ -121,7 +121,6 @@ def test_plate_wing_runs_end_to_end_and_arma_matches_tm(tmp_path):
 
 def test_without_tm_the_surrogate_s_results_are_those_of_the_full_run(default_result, tmp_path):
     result = run_flutter(load_case(CASE), tmp_path, tm=False)
-    assert result["time_marched"] is False and default_result["time_marched"] is True
     assert result["reference"] == "exact"  # piston theory's closed form needs no time marching
     assert result["flutter_density"]["tm"] is None and "not run" in result["notes"]["tm"]
     assert "tm" not in result["damping"] and "tm" in default_result["damping"]

@@ -186,7 +186,7 @@ def test_a_structural_model_and_an_open_unit_registered_here_run_from_the_comman
     result = json.loads((tmp_path / "out" / "flutter.json").read_text())
     builtin = run_flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
     # without a closed form TM is the reference, and the comparisons that need one say why they are missing
-    assert result["reference"] == "tm" and result["time_marched"] is True
+    assert result["reference"] == "tm" and "tm" in result["damping"]
     assert result["flutter_density"]["piston_theory"] is None and "no closed-form aerodynamics" in result["notes"]["exact"]
     # the same structure and forces by other paths: TM and ARMA equal the built-in run's
     for method in ("tm", "arma", "arma_response"):

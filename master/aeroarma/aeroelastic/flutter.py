@@ -160,7 +160,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
             values["piston_theory"], values["piston_tm_matrix"] = values.pop("exact"), values.pop("tm_matrix")
     base = flutter_density.get(reference)
     result = {
-        "case": case.name, "aerodynamics": model.aero_unit, "reference": reference, "time_marched": tm,
+        "case": case.name, "aerodynamics": model.aero_unit, "reference": reference,
         "dt": model.dt,
         "hold": model.hold, "training_density": flow["training_density"],
         "flutter_density": flutter_density,

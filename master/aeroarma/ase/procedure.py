@@ -280,6 +280,8 @@ def ase_study(case: Case, out_dir: Path, tm: bool | None = None) -> AseStudy:
     # step 8: Fig. 7 (structure + the aerodynamic unit, or arma.fmu without TM, + controller)
     rho_response = config["response_density_factor"] * open_arma.density
     fig7, fig7_label = (model.fmus[model.aero_unit], "tm") if tm else (model.fmus["arma"], "arma")
+    if not tm:
+        notes["response"] = "the Fig. 7 runs are structure + arma.fmu + controller (--no-tm)"
     uncontrolled, _ = time_history(model, fig7, rho_response, config, False, f"{fig7_label}-open")
     controlled, limits = time_history(model, fig7, rho_response, config, True, f"{fig7_label}-closed")
     envelope = envelope_report(controlled, config["switch_on_time"], model.free)
@@ -304,8 +306,7 @@ def ase_study(case: Case, out_dir: Path, tm: bool | None = None) -> AseStudy:
                     "crossover_hz": margins.crossover_hz, "phase_crossover_hz": margins.phase_crossover_hz,
                     "gain_limits_by_eigenvalues": [finite_or_none(lower), finite_or_none(upper)],
                     "phase_limit_by_eigenvalues_deg": finite_or_none(phase_limit)},
-        "response": {"density": rho_response, "aerodynamics": fig7_label, **envelope, **limits},
-        "time_marched": tm,
+        "response": {"density": rho_response, **envelope, **limits},
         "law": {"states": law.A.shape[0], "measurements": config["measurements"], "method": "LQG (dlqr + dlqe)"},
         "notes": notes,
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},

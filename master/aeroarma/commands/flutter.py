@@ -79,16 +79,17 @@ def main(args) -> int:
     with run_folder(args, 'flutter', case.path) as run:
         result = run_flutter(case, run.path, dt=args.dt, hold=args.hold, tm=args.tm)
     rho, error = result["flutter_density"], result["relative_error"]
+    time_marched = "tm" in result["damping"]
 
     def shown(method):
-        if method == "tm" and not result["time_marched"]:
+        if method == "tm" and not time_marched:
             return "not run"
         if rho[method] is None:
             return "none in range"
         return f"{rho[method]:.6g}" + (f" ({100 * error[method]:+.3f}%)" if method in error else "")
 
     if "piston_theory" in rho:  # a unit without a closed form: TM through it is the reference, if run
-        tm = f"TM ({result['aerodynamics']}) {shown('tm')} | " if result["time_marched"] else ""
+        tm = f"TM ({result['aerodynamics']}) {shown('tm')} | " if time_marched else ""
         print(f"\nflutter density [kg/m^3]: {tm}ARMA {shown('arma')} | piston theory {shown('piston_theory')}")
     else:
         print(f"\nflutter density [kg/m^3]: exact {shown('exact')} | TM {shown('tm')} | ARMA {shown('arma')}")

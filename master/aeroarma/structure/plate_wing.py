@@ -122,6 +122,13 @@ def kept_deflections(modes: Modes, selection: np.ndarray) -> np.ndarray:
     return modes.shapes[0::DOFS_PER_NODE][:, selection]
 
 
+def ELEMENTS(x):
+    """Elements along a side: at least 2 (the coarsest mesh), at most 1000 (a million-DOF plate)."""
+    if x < 2:
+        return False, "must be >= 2 (too coarse a mesh)"
+    return x <= 1000, "must be <= 1000 (a plate of over a million DOFs)"
+
+
 SECTIONS = {
     "wing": {
         "root_chord": (Number, REQUIRED, positive),
@@ -129,8 +136,8 @@ SECTIONS = {
         "semispan": (Number, REQUIRED, positive),
         "quarter_chord_sweep_deg": (Number, 0.0, in_range(-80.0, 80.0)),
         "airfoil": (str, REQUIRED, None),
-        "chordwise_elements": (int, 16, in_range(2, 1000)),  # 2: the coarsest mesh
-        "spanwise_elements": (int, 32, in_range(2, 1000)),
+        "chordwise_elements": (int, 16, ELEMENTS),
+        "spanwise_elements": (int, 32, ELEMENTS),
         "lumped_masses": (list, [], lambda x: (all(isinstance(m, list) and len(m) == 3 and
                                                    all(is_number(v) and math.isfinite(v) for v in m)
                                                    and m[2] > 0 for m in x),
