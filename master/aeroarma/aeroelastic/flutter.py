@@ -18,7 +18,7 @@ from .model import build_model
 from .sweep import damping_crossing, model_sweep
 from .training import identify
 
-__all__ = ["FlutterStudy", "flutter_study", "SWEEP_HEADER"]
+__all__ = ["FlutterStudy", "flutter_study", "SWEEP_HEADER", "ResponseSweep", "response_sweep", "matrix_modes", "attempt"]
 
 log = logging.getLogger(__name__)
 
@@ -46,7 +46,7 @@ class FlutterStudy:
         return f"FlutterStudy({self.result['case']}, flutter density {self.result['flutter_density']})"
 
 
-def _attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]:
+def attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]:
     """(density, frequency) of a flutter search, or (None, None) with the reason kept in notes: no
     flutter inside the densities is a result, not a failure."""
     try:
@@ -56,6 +56,47 @@ def _attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]
         log.warning("%s: %s", key, reason)
         return None, None
     return point.density, point.frequency_hz
+
+
+@dataclass
+class ResponseSweep:
+    """One method's impulse responses over the densities: damping and frequency rows (one list of
+    the modes' per density), the zero-damping crossing (density, frequency) or (None, None), the
+    first and last densities' responses, its wall time and its co-simulation steps."""
+
+    damping: list
+    frequency: list
+    crossing: tuple
+    histories: dict
+    seconds: float
+    steps: int
+
+
+def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine: bool, notes: dict, note_key: str,
+                   on_row: Callable[[list], None] | None = None, duration: float | None = None) -> ResponseSweep:
+    """Step 5 (arma.fmu) or TM (the aerodynamic unit): the impulse responses of structure.fmu + `fmu`
+    at each density ([sweep] duration unless given), their modes, and the zero-damping crossing (a
+    missing one noted under note_key)."""
+    t0 = time.perf_counter()
+    sweep = model_sweep(model, fmu, label, steady_force=steady_force, duration=duration)
+    rows_f, rows_d = [], []
+    for i, point in enumerate(sweep.run(densities)):
+        rho, modes = point.density, point.modes
+        rows_f.append(modes.frequency_hz.tolist())
+        rows_d.append(modes.damping_ratio.tolist())
+        if on_row is not None:  # the caller keeps what is done if a later density fails
+            on_row([label, rho] + rows_f[-1] + rows_d[-1])
+        log.info("%s %d/%d: rho = %.4g, damping %s", label, i + 1, len(densities), rho,
+                 np.round(modes.damping_ratio, 5).tolist())
+    crossing = attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d), refine), notes, note_key)
+    histories = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
+    return ResponseSweep(rows_d, rows_f, crossing, histories, time.perf_counter() - t0, sweep.steps_run)
+
+
+def matrix_modes(G_sa, densities, dt: float, free: int) -> tuple[list, list]:
+    """Frequency and damping rows of the `free` least-damped oscillatory roots of G_sa per density."""
+    rows = [coupled.structural_roots(np.linalg.eigvals(G_sa(r)), dt, free) for r in densities]
+    return [f.tolist() for f, _ in rows], [d.tolist() for _, d in rows]
 
 
 def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None,
@@ -105,12 +146,12 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
     else:
         E, D = model.exact_aero
         quasi_steady = coupled.AeroStateSpace.quasi_steady(E, D)  # TM's aerodynamics as matrices
-        exact = _attempt(lambda: coupled.continuous_flutter(
+        exact = attempt(lambda: coupled.continuous_flutter(
             lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
             notes, "exact")
-        tm_matrix = _attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, quasi_steady, r),
+        tm_matrix = attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, quasi_steady, r),
                                                               piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
-    arma_roots = _attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
+    arma_roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 
@@ -123,28 +164,11 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
         notes["tm"] = f"not run: no time marching through {model.aero_unit}.fmu (--no-tm, or the unit's default)"
         log.info("TM: %s", notes["tm"])
     for label, fmu in sweeps:
-        t0 = time.perf_counter()
-        sweep = model_sweep(model, fmu, label, steady_force=np.asarray(ident["f0"]) / flow["training_density"])
-        rows_f, rows_d = [], []
-        for i, point in enumerate(sweep.run(densities)):
-            rho, modes = point.density, point.modes
-            rows_f.append(modes.frequency_hz.tolist())
-            rows_d.append(modes.damping_ratio.tolist())
-            if on_row is not None:  # the caller keeps what is done if a later density fails
-                on_row([label, rho] + rows_f[-1] + rows_d[-1])
-            log.info("%s %d/%d: rho = %.4g, damping %s", label, i + 1, len(densities), rho,
-                     np.round(modes.damping_ratio, 5).tolist())
-        damping[label], frequency[label] = rows_d, rows_f
-        crossings[label] = _attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d),
-                                                             sweep_config["refine"]),
-                                    notes, "tm" if label == "tm" else "arma_response")
-        histories[label] = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
-        timing[label] = time.perf_counter() - t0
-        steps[label] = sweep.steps_run
-    matrix_rows = [coupled.structural_roots(np.linalg.eigvals(G_sa(r)), model.dt, model.free) for r in densities]
-    frequency["arma_matrix"] = [f.tolist() for f, _ in matrix_rows]
-    damping["arma_matrix"] = [d.tolist() for _, d in matrix_rows]
-
+        swept = response_sweep(model, fmu, label, densities, np.asarray(ident["f0"]) / flow["training_density"],
+                               sweep_config["refine"], notes, "tm" if label == "tm" else "arma_response", on_row)
+        damping[label], frequency[label], crossings[label] = swept.damping, swept.frequency, swept.crossing
+        histories[label], timing[label], steps[label] = swept.histories, swept.seconds, swept.steps
+    frequency["arma_matrix"], damping["arma_matrix"] = matrix_modes(G_sa, densities, model.dt, model.free)
     locus_densities = np.linspace(0.0, densities[-1], sweep_config["locus_points"])
     locus = coupled.root_locus(G_sa, locus_densities)
 

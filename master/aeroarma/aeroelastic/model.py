@@ -16,7 +16,7 @@ from ..structure.actuators import Actuators
 from ..structure.base import ModalStructure, structural_model
 from ..structure.fmu import structure_fmu
 
-__all__ = ["Model", "build_model"]
+__all__ = ["Model", "make_model", "build_model"]
 
 log = logging.getLogger(__name__)
 
@@ -64,14 +64,12 @@ class Model:
         return None if self.actuators is None else self.actuators.command_input
 
 
-def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None) -> Model:
-    """Step 0 (and step 1 for a unit that needs a steady flow): the structure, structure.fmu,
-    piston.fmu (the comparison every run has) and the case's aerodynamic unit's FMU, in out_dir/fmus.
+def make_model(case: Case, dt: float | None = None, hold: str | None = None) -> Model:
+    """Step 0 without the FMUs: the structure, its actuators, the step and the hold, checked.
 
     Parameters
     ----------
     case : a validated case (case.load_case).
-    out_dir : the run's folder.
     dt, hold : override the case's [time] dt and hold.
     """
     kind = structural_model(case["structure"]["model"])
@@ -100,7 +98,23 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
         warnings += check_time_step(frequencies, model.dt, source, "[time] dt" if dt is None else "--dt")
     for warning in warnings:
         log.warning("%s", warning)
-    model.fmus["structure"] = structure_fmu(M, C, K, model.dt, model.hold, model.coordinates, out_dir / "fmus",
+    return model
+
+
+def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None) -> Model:
+    """Step 0 (and step 1 for a unit that needs a steady flow): the model (`make_model`),
+    structure.fmu, piston.fmu (the comparison every run has) and the case's aerodynamic unit's FMU,
+    in out_dir/fmus.
+
+    Parameters
+    ----------
+    case : a validated case (case.load_case).
+    out_dir : the run's folder.
+    dt, hold : override the case's [time] dt and hold.
+    """
+    model = make_model(case, dt, hold)
+    M, C, K, actuators = model.M, model.C, model.K, model.actuators
+    model.fmus["structure"] = structure_fmu(M, C, K, model.dt, model.hold, model.coordinates, Path(out_dir) / "fmus",
                                             case.name, actuators)
     # piston theory, the comparison every run has, then the case's unit (once if they are the same)
     for name in dict.fromkeys((defaults.COMPARISON_UNIT, model.aero_unit)):

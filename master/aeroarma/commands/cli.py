@@ -40,7 +40,7 @@ def _case_command(commands, name: str, summary: str, description: str, example: 
 
 
 def main(argv=None) -> int:
-    from . import ase, check, flutter, modes, steady
+    from . import ase, check, flutter, modes, steady, sweep
     parser = argparse.ArgumentParser(prog="aeroarma", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -53,6 +53,17 @@ def main(argv=None) -> int:
     ase_command = _case_command(commands, "ase", "flutter suppression: control law on G_sa, closed loop through FMI",
                                 ase.HELP, "models/typical_section_flap (it needs a [flap] section)", ase.main)
     ase_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None, help=TM_HELP)
+    sweep_command = commands.add_parser("sweep", help="sweep a finished run's surrogate again, no CFD",
+                                        description=sweep.HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sweep_command.add_argument("run_dir", metavar="RUN", help="a finished `aeroarma flutter` output folder")
+    sweep_command.add_argument("--densities", required=True, help="LO:HI:N (N densities, ends included) or r1,r2,...")
+    sweep_command.add_argument("--hold", choices=tuple(HOLDS), help="the structure's hold (default: the run's)")
+    sweep_command.add_argument("--duration", type=float, help="[s] of impulse response per density (default: the case's)")
+    sweep_command.add_argument("--refine", action=argparse.BooleanOptionalAction, default=None,
+                               help="refine the zero-damping crossing by Brent's method (default: the case's)")
+    sweep_command.add_argument("--out", help="output folder (default RUN/sweeps/LO-HI-N-HOLD)")
+    sweep_command.add_argument("-v", "--verbose", action="store_true", help="debug messages, the FMUs' included")
+    sweep_command.set_defaults(run=sweep.main)
     steady_command = _case_command(commands, "steady", "steady Euler solution of a [geometry] case", steady.HELP,
                                    "models/naca0012_transonic", steady.main)
     steady_command.add_argument("--alpha", type=float, help="override [flow] alpha_deg, in degrees")

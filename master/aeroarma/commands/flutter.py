@@ -17,7 +17,7 @@ from ..case import Case, load_case
 from ..plots import flutter as plots
 from .logs import run_folder
 
-__all__ = ["HELP", "run_flutter", "main"]
+__all__ = ["HELP", "run_flutter", "write_locus", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +52,7 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
 
     study = flutter_study(case, out_dir, dt, hold, tm, on_row)
     result = study.result
-    _write_locus(out_dir / "root_locus.csv", study.locus_densities, study.locus)
+    write_locus(out_dir / "root_locus.csv", study.locus_densities, study.locus)
     write_json(out_dir / "flutter.json", result)
     plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
     plots.root_locus(study.locus_densities, study.locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
@@ -64,7 +64,8 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     return result
 
 
-def _write_locus(path: Path, densities, roots) -> None:
+def write_locus(path: Path, densities, roots) -> None:
+    """root_locus.csv: each root (real, imaginary) of G_sa at each density, atomically."""
     with atomic_open(path, newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["density", "root", "real", "imag"])

@@ -25,7 +25,7 @@ from ..enums import HOLD_DESCRIPTIONS, HOLDS
 from ..atomic import atomic_path
 from .native import PLATFORM, library, unit_library
 
-__all__ = ["SI_UNITS", "Variable", "FmuSpec", "build_fmu", "describe", "coordinate_labels", "format_data_file"]
+__all__ = ["SI_UNITS", "Variable", "FmuSpec", "build_fmu", "describe", "coordinate_labels", "format_data_file", "read_data_file"]
 
 # The SI units used at FMU boundaries, with their base-unit exponents (FMI 2.0 BaseUnit).
 SI_UNITS = {
@@ -98,6 +98,37 @@ def format_data_file(identifier: str, guid: str, records: dict) -> str:
         for start in range(0, values.size, 6):
             lines.append(" ".join(f"{v:.17g}" for v in values[start:start + 6]))
     return "\n".join(lines) + "\n"
+
+
+def read_data_file(fmu: str | Path) -> tuple[str, str, dict[str, np.ndarray]]:
+    """The identifier, GUID and records of a unit's data file inside an FMU built here.
+
+    Raises
+    ------
+    ValueError
+        Naming the FMU, if it holds no aeroarma data file or one that does not parse.
+    """
+    fmu = Path(fmu)
+    try:
+        with zipfile.ZipFile(fmu) as archive:
+            names = [n for n in archive.namelist() if n.startswith("resources/") and n.endswith(".dat")]
+            if len(names) != 1:
+                raise ValueError(f"{fmu}: not an aeroarma FMU (resources/ holds {len(names)} data files)")
+            lines = archive.read(names[0]).decode().splitlines()
+    except (OSError, zipfile.BadZipFile) as error:
+        raise ValueError(f"{fmu}: cannot be read as an FMU: {error}") from None
+    header = lines[0].split()
+    if len(header) != 4 or header[0] != "aeroarma-data":
+        raise ValueError(f"{fmu}: its data file has no aeroarma header")
+    records, k = {}, 1
+    while k < len(lines):
+        name, count = lines[k].split()
+        values, k = [], k + 1
+        while len(values) < int(count):
+            values += [float(v) for v in lines[k].split()]
+            k += 1
+        records[name] = np.array(values)
+    return header[2], header[3], records
 
 
 def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, str]]:

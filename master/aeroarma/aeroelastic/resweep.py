@@ -1,0 +1,150 @@
+"""Identify once, sweep many (`aeroarma sweep`): the surrogate of a finished flutter run swept again
+over other densities, another hold or another response length, with no CFD and no training.
+
+What it needs of the run is in its folder: run.json (the case file and its hash), flutter.json (the
+step and hold) and fmus/arma.fmu (the identified ARX model, f0 and rho_hat in its data file). The
+structure is rebuilt from the case, which must be unchanged since the run.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .. import defaults
+from ..case import MAX_DENSITY, load_case
+from ..errors import CaseError
+from ..fmi.build import read_data_file
+from ..identification.arx import ArxModel
+from ..runs import case_hash
+from ..structure.fmu import structure_fmu
+from . import coupled
+from .flutter import attempt, matrix_modes, response_sweep
+from .model import make_model
+
+__all__ = ["parse_densities", "finished_run", "surrogate_of", "Resweep", "resweep"]
+
+MAX_POINTS = 1000
+
+
+def parse_densities(text: str) -> np.ndarray:
+    """Densities from "LO:HI:N" (N evenly spaced, ends included) or "r1,r2,...", checked.
+
+    Raises
+    ------
+    CaseError
+        Naming the text and what is wrong with it.
+    """
+    try:
+        if ":" in text:
+            lo, hi, n = text.split(":")
+            lo, hi, n = float(lo), float(hi), int(n)
+        else:
+            values = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        raise CaseError(f"--densities {text!r}: give LO:HI:N (for example 0.3:0.6:13) or a list r1,r2,...") from None
+    if ":" in text:
+        if not 2 <= n <= MAX_POINTS:
+            raise CaseError(f"--densities {text}: N = {n} must be in [2, {MAX_POINTS}]")
+        values = np.linspace(lo, hi, n)
+    if not (np.all(np.isfinite(values)) and np.all(values > 0) and np.all(values <= MAX_DENSITY)):
+        raise CaseError(f"--densities {text}: every density must be finite and in (0, {MAX_DENSITY:g}] kg/m^3")
+    if len(values) < 2 or np.any(np.diff(values) <= 0):
+        raise CaseError(f"--densities {text}: at least two, strictly increasing")
+    return values
+
+
+def finished_run(run_dir: Path):
+    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise."""
+    run_dir = Path(run_dir)
+    try:
+        manifest = json.loads((run_dir / "run.json").read_text())
+        result = json.loads((run_dir / "flutter.json").read_text())
+    except (OSError, ValueError) as error:
+        raise CaseError(f"{run_dir}: not a finished `aeroarma flutter` run folder ({error})") from None
+    if manifest.get("command") != "flutter" or manifest.get("status") != "finished":
+        raise CaseError(f"{run_dir}: its run.json says `aeroarma {manifest.get('command')}`, status "
+                        f"{manifest.get('status')}: a sweep needs a finished flutter run")
+    case_path = Path(manifest["case"])
+    if not case_path.is_absolute():  # relative to where the run was started, which may not be here
+        candidates = [Path.cwd() / case_path, run_dir.parent / case_path]
+        case_path = next((c for c in candidates if c.exists()), case_path)
+    if not case_path.exists() or case_hash(case_path) != manifest.get("case_sha256"):
+        raise CaseError(f"{run_dir}: the run's case file {manifest['case']} is missing or has changed since the run "
+                        "(its sha256 differs): the FMUs were built from the old one; rerun `aeroarma flutter`")
+    return load_case(case_path), result
+
+
+def surrogate_of(arma_fmu: Path) -> tuple[ArxModel, np.ndarray, float, float]:
+    """The ARX model, f0, rho_hat and dt of an arma.fmu built here (from its data file)."""
+    identifier, _, records = read_data_file(arma_fmu)
+    if identifier != "arma":
+        raise CaseError(f"{arma_fmu}: a '{identifier}' unit, not arma")
+    n, na, nb = (int(records[k][0]) for k in ("N", "na", "nb"))
+    A, B = records["A"].reshape(na, n, n), records["B"].reshape(nb, n, n)
+    return ArxModel(A, B), records["f0"], float(records["rho_hat"][0]), float(records["dt"][0])
+
+
+@dataclass
+class Resweep:
+    """sweep.json's content (`result`) and the root locus of G_sa it shows."""
+
+    result: dict
+    locus_densities: np.ndarray
+    locus: np.ndarray
+
+
+def resweep(run_dir: Path, out_dir: Path, densities, hold: str | None = None, duration: float | None = None,
+            refine: bool | None = None, on_row: Callable[[list], None] | None = None) -> Resweep:
+    """The surrogate of a finished run swept again (structure.fmu + the run's arma.fmu).
+
+    Parameters
+    ----------
+    run_dir : the finished flutter run; out_dir : this sweep's folder (fmus/ is written there).
+    densities : the new densities [kg/m^3]; hold, duration, refine : override the run's hold and the
+        case's [sweep] duration and refine.
+    on_row : called with each sweep row as it finishes.
+    """
+    start = time.perf_counter()
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    case, earlier = finished_run(run_dir)
+    arx, f0, rho_hat, dt = surrogate_of(run_dir / "fmus" / "arma.fmu")
+    if not math.isclose(dt, earlier["dt"], rel_tol=1e-12):
+        raise CaseError(f"{run_dir}: arma.fmu was identified with dt = {dt:g} s but flutter.json says {earlier['dt']:g} s")
+    model = make_model(case, dt=dt, hold=hold or earlier["hold"])
+    model.fmus["structure"] = structure_fmu(model.M, model.C, model.K, model.dt, model.hold, model.coordinates,
+                                            out_dir / "fmus", case.name, model.actuators)
+    (out_dir / "fmus").mkdir(parents=True, exist_ok=True)
+    model.fmus["arma"] = Path(shutil.copy2(run_dir / "fmus" / "arma.fmu", out_dir / "fmus" / "arma.fmu"))
+    sweep_config = case["sweep"]
+    densities = np.asarray(densities, float)
+    refine = sweep_config["refine"] if refine is None else refine
+    notes: dict[str, str] = {}
+    swept = response_sweep(model, model.fmus["arma"], "arma", densities, np.asarray(f0) / rho_hat, refine, notes,
+                           "arma_response", on_row, duration)
+    structure = coupled.discretize_structure(model.M, model.C, model.K, model.dt, model.hold, model.force_input)
+    G_sa = lambda rho: coupled.coupled_matrix(structure, coupled.AeroStateSpace.from_arx(*arx.state_space()), rho)  # noqa: E731
+    grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
+    roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
+    frequency_matrix, damping_matrix = matrix_modes(G_sa, densities, model.dt, model.free)
+    locus_densities = np.linspace(0.0, densities[-1], sweep_config["locus_points"])
+    result = {
+        "case": case.name, "run": str(run_dir), "aerodynamics": "arma", "dt": model.dt, "hold": model.hold,
+        "duration": duration or sweep_config["duration"], "refine": refine, "training_density": rho_hat,
+        "flutter_density": {"arma": roots[0], "arma_response": swept.crossing[0]},
+        "flutter_frequency_hz": {"arma": roots[1], "arma_response": swept.crossing[1]},
+        "run_flutter_density": earlier["flutter_density"],
+        "notes": notes, "densities": densities.tolist(),
+        "damping": {"arma": swept.damping, "arma_matrix": damping_matrix},
+        "frequency_hz": {"arma": swept.frequency, "arma_matrix": frequency_matrix},
+        "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
+        "steps": {"arma": swept.steps}, "timing_s": {"sweep": time.perf_counter() - start},
+    }
+    return Resweep(result, locus_densities, coupled.root_locus(G_sa, locus_densities))

@@ -1,0 +1,78 @@
+"""`aeroarma sweep RUN`: identify once, sweep many: the surrogate of a finished flutter run swept
+again (other densities, another hold, another response length) with no CFD.
+
+Results in RUN/sweeps/<densities>-<hold>/ unless --out says (docs/results.md): sweep.json,
+sweep.csv, root_locus.csv, damping_vs_density.png, root_locus.png, fmus/, run.json, run.log.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+
+from ..aeroelastic.flutter import SWEEP_HEADER
+from ..aeroelastic.resweep import finished_run, parse_densities, resweep
+from ..atomic import write_csv, write_json
+from ..errors import CaseError
+from ..plots import flutter as plots
+from .flutter import write_locus
+from .logs import run_folder
+
+__all__ = ["HELP", "run_sweep", "main"]
+
+log = logging.getLogger(__name__)
+
+HELP = """\
+Sweep the ARMA surrogate of a finished `aeroarma flutter` run again, with no CFD and no training:
+structure.fmu (rebuilt from the run's case, which must be unchanged) + the run's arma.fmu over new
+densities (--densities LO:HI:N or r1,r2,...), optionally with another hold or response length;
+damping by the matrix pencil, the flutter density from the responses and from the roots of G_sa,
+and the root locus. Writes to OUT (default RUN/sweeps/<LO>-<HI>-<N>-<hold>): sweep.json,
+sweep.csv, root_locus.csv, damping_vs_density.png, root_locus.png, fmus/, run.json, run.log."""
+
+
+def run_sweep(run_dir: Path, out_dir: Path, densities, hold=None, duration=None, refine=None) -> dict:
+    """Sweep a finished run's surrogate again and write the results; return sweep.json's content."""
+    start = time.perf_counter()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows: list = []
+
+    def on_row(row):
+        rows.append(row)
+        write_csv(out_dir / "sweep.csv", SWEEP_HEADER((len(row) - 2) // 2), rows)
+
+    swept = resweep(run_dir, out_dir, densities, hold, duration, refine, on_row)
+    result = swept.result
+    write_locus(out_dir / "root_locus.csv", swept.locus_densities, swept.locus)
+    write_json(out_dir / "sweep.json", result)
+    plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
+    plots.root_locus(swept.locus_densities, swept.locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
+    result["timing_s"]["total"] = time.perf_counter() - start
+    write_json(out_dir / "sweep.json", result)
+    return result
+
+
+def main(args) -> int:
+    """`aeroarma sweep RUN --densities SPEC [--hold H] [--duration S] [--refine | --no-refine] [--out DIR]`."""
+    densities = parse_densities(args.densities)
+    case, earlier = finished_run(Path(args.run_dir))  # refused before any folder is touched
+    if args.duration is not None and not (args.duration > 0 and args.duration < 1e6):
+        raise CaseError(f"--duration {args.duration} must be in (0, 1e6) s")
+    hold = args.hold or earlier["hold"]
+    if args.out is None:
+        args.out = str(Path(args.run_dir) / "sweeps" / f"{densities[0]:g}-{densities[-1]:g}-{len(densities)}-{hold}")
+    with run_folder(args, "sweep", case.path) as run:
+        result = run_sweep(Path(args.run_dir), run.path, densities, hold, args.duration, args.refine)
+
+    def shown(value):
+        return "none in range" if value is None else f"{value:.6g}"
+    rho = result["flutter_density"]
+    print(f"\nflutter density [kg/m^3], {len(densities)} densities {densities[0]:g}..{densities[-1]:g}, hold "
+          f"{result['hold']}: ARMA (roots of G_sa) {shown(rho['arma'])} | ARMA responses {shown(rho['arma_response'])}"
+          f" | the run's ARMA {shown(result['run_flutter_density'].get('arma'))}")
+    for method, reason in result["notes"].items():
+        print(f"  {method}: {reason}")
+    print(f"results in {args.out}/sweep.json; total {result['timing_s']['total']:.1f} s")
+    return 0
