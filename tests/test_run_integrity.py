@@ -280,3 +280,14 @@ def test_the_section_frequencies_known_up_front_are_the_structure_s():
     expected = np.sqrt(eigh(K, M, eigvals_only=True)) / (2 * np.pi)  # the symmetric generalized problem
     frequencies = np.sort(structural_model("typical_section").natural_frequencies_hz(case.sections))
     np.testing.assert_allclose(frequencies, expected, rtol=1e-10)
+
+
+def test_a_relative_out_folder_works_as_the_readme_uses_it(tmp_path):
+    """`make flutter` passes --out results/typical_section: a path relative to the working folder."""
+    run = aeroarma("flutter", DEFAULT, "--out", "results/typical_section", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    out = tmp_path / "results" / "typical_section"
+    assert json.loads((out / "run.json").read_text())["status"] == "finished"
+    assert (out / "flutter.json").exists() and not (out / ".work").exists()
+    again = aeroarma("sweep", "results/typical_section", "--densities", "0.7:0.9:3", cwd=tmp_path)
+    assert again.returncode == 0, again.stderr

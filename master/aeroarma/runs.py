@@ -206,9 +206,9 @@ class RunFolder:
             self._set_aside_earlier_run()
             self.work.mkdir(exist_ok=True)
             from .fmi import cosim
-            cosim.EXTRACTION_ROOT = self.work
+            cosim.EXTRACTION_ROOT = self.work.resolve()  # absolute: fmpy makes file URIs of it
             self.manifest = {"command": self.command, "argv": self.argv,
-                             "case": None if self.case_path is None else str(self.case_path),
+                             "case": None if self.case_path is None else str(Path(self.case_path).resolve()),
                              "case_sha256": digest, "versions": _versions(), "pid": os.getpid(),
                              "start": _now(), "end": None, "status": "running"}
             write_json(self.path / "run.json", self.manifest)

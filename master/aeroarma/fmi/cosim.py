@@ -94,7 +94,7 @@ class CoSimUnit:
         self._extracted = not self.path.is_dir()
         if self._extracted:
             root = None if EXTRACTION_ROOT is None else tempfile.mkdtemp(prefix=f"{self.path.stem}-", dir=EXTRACTION_ROOT)
-            self.directory = extract(str(self.path), unzipdir=root)
+            self.directory = str(Path(extract(str(self.path), unzipdir=root)).resolve())  # fmpy needs it absolute
         else:
             self.directory = str(self.path)
         self.messages: list[tuple[int, str, str]] = []
@@ -114,7 +114,8 @@ class CoSimUnit:
         except Exception as error:
             if self._extracted:
                 shutil.rmtree(self.directory, ignore_errors=True)
-            raise FmuError(f"{self.name}: fmi2Instantiate failed: {self.last_message()}") from error
+            reason = self.last_message() if self.messages else f"{type(error).__name__}: {error}"
+            raise FmuError(f"{self.name}: fmi2Instantiate failed: {reason}") from error
         self.dll = self.slave.dll
         self.component = self.slave.component
         self._get_real = self.dll.fmi2GetReal
