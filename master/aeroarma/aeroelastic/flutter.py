@@ -18,7 +18,8 @@ from .model import build_model
 from .sweep import damping_crossing, model_sweep
 from .training import identify
 
-__all__ = ["FlutterStudy", "flutter_study", "SWEEP_HEADER", "ResponseSweep", "response_sweep", "matrix_modes", "attempt"]
+__all__ = ["FlutterStudy", "flutter_study", "SWEEP_HEADER", "ResponseSweep", "response_sweep", "SurrogateMatrices", "surrogate_matrices",
+           "matrix_modes", "attempt"]
 
 log = logging.getLogger(__name__)
 
@@ -93,6 +94,32 @@ def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine
     return ResponseSweep(rows_d, rows_f, crossing, histories, time.perf_counter() - t0, sweep.steps_run)
 
 
+@dataclass
+class SurrogateMatrices:
+    """The ARMA model's coupled matrix G_sa(rho), its first root leaving the unit circle (density,
+    frequency) or (None, None), the frequency and damping rows of its roots at the sweep's
+    densities, and its root locus from 0 to the last density."""
+
+    G_sa: Callable[[float], np.ndarray]
+    flutter: tuple
+    frequency: list
+    damping: list
+    locus_densities: np.ndarray
+    locus: np.ndarray
+
+
+def surrogate_matrices(model, structure, arx_model, densities, locus_points: int, notes: dict) -> SurrogateMatrices:
+    """Step 5 by the matrices: G_sa of the discrete structure and the ARX model, searched over the
+    densities' range for flutter (a missing crossing noted under "arma"), its roots and root locus."""
+    arma = coupled.AeroStateSpace.from_arx(*arx_model.state_space())
+    G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
+    grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
+    roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
+    frequency, damping = matrix_modes(G_sa, densities, model.dt, model.free)
+    locus_densities = np.linspace(0.0, densities[-1], locus_points)
+    return SurrogateMatrices(G_sa, roots, frequency, damping, locus_densities, coupled.root_locus(G_sa, locus_densities))
+
+
 def matrix_modes(G_sa, densities, dt: float, free: int) -> tuple[list, list]:
     """Frequency and damping rows of the `free` least-damped oscillatory roots of G_sa per density."""
     rows = [coupled.structural_roots(np.linalg.eigvals(G_sa(r)), dt, free) for r in densities]
@@ -132,8 +159,6 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
     sweep_config, flow = case["sweep"], case["flow"]
     densities = np.asarray(sweep_config["densities"])
     structure = coupled.discretize_structure(model.M, model.C, model.K, model.dt, model.hold, model.force_input)
-    arma = coupled.AeroStateSpace.from_arx(*ident["model"].state_space())
-    G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
     grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
     # without a closed-form unit (CFD), piston theory is a comparison whose flutter may lie well
     # outside the unit's densities
@@ -151,7 +176,8 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
             notes, "exact")
         tm_matrix = attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, quasi_steady, r),
                                                               piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
-    arma_roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
+    matrices = surrogate_matrices(model, structure, ident["model"], densities, sweep_config["locus_points"], notes)
+    arma_roots = matrices.flutter
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 
@@ -168,9 +194,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
                                sweep_config["refine"], notes, "tm" if label == "tm" else "arma_response", on_row)
         damping[label], frequency[label], crossings[label] = swept.damping, swept.frequency, swept.crossing
         histories[label], timing[label], steps[label] = swept.histories, swept.seconds, swept.steps
-    frequency["arma_matrix"], damping["arma_matrix"] = matrix_modes(G_sa, densities, model.dt, model.free)
-    locus_densities = np.linspace(0.0, densities[-1], sweep_config["locus_points"])
-    locus = coupled.root_locus(G_sa, locus_densities)
+    frequency["arma_matrix"], damping["arma_matrix"] = matrices.frequency, matrices.damping
 
     flutter_density = {"exact": exact[0], "tm": crossings["tm"][0], "arma": arma_roots[0],
                        "arma_response": crossings["arma"][0], "tm_matrix": tm_matrix[0]}
@@ -198,4 +222,4 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
         "timing_s": timing,
         "steps": steps,
     }
-    return FlutterStudy(result, locus_densities, locus, histories, ident["evaluation"], model.coordinates, model.dt)
+    return FlutterStudy(result, matrices.locus_densities, matrices.locus, histories, ident["evaluation"], model.coordinates, model.dt)

@@ -18,7 +18,6 @@ from typing import Callable
 
 import numpy as np
 
-from .. import defaults
 from ..case import MAX_DENSITY, load_case
 from ..errors import CaseError
 from ..fmi.build import read_data_file
@@ -26,7 +25,7 @@ from ..identification.arx import ArxModel
 from ..runs import case_hash
 from ..structure.fmu import structure_fmu
 from . import coupled
-from .flutter import attempt, matrix_modes, response_sweep
+from .flutter import response_sweep, surrogate_matrices
 from .model import make_model
 
 __all__ = ["parse_densities", "finished_run", "surrogate_of", "Resweep", "resweep"]
@@ -121,7 +120,6 @@ def resweep(run_dir: Path, out_dir: Path, densities, hold: str | None = None, du
     model = make_model(case, dt=dt, hold=hold or earlier["hold"])
     model.fmus["structure"] = structure_fmu(model.M, model.C, model.K, model.dt, model.hold, model.coordinates,
                                             out_dir / "fmus", case.name, model.actuators)
-    (out_dir / "fmus").mkdir(parents=True, exist_ok=True)
     model.fmus["arma"] = Path(shutil.copy2(run_dir / "fmus" / "arma.fmu", out_dir / "fmus" / "arma.fmu"))
     sweep_config = case["sweep"]
     densities = np.asarray(densities, float)
@@ -130,21 +128,17 @@ def resweep(run_dir: Path, out_dir: Path, densities, hold: str | None = None, du
     swept = response_sweep(model, model.fmus["arma"], "arma", densities, np.asarray(f0) / rho_hat, refine, notes,
                            "arma_response", on_row, duration)
     structure = coupled.discretize_structure(model.M, model.C, model.K, model.dt, model.hold, model.force_input)
-    G_sa = lambda rho: coupled.coupled_matrix(structure, coupled.AeroStateSpace.from_arx(*arx.state_space()), rho)  # noqa: E731
-    grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
-    roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
-    frequency_matrix, damping_matrix = matrix_modes(G_sa, densities, model.dt, model.free)
-    locus_densities = np.linspace(0.0, densities[-1], sweep_config["locus_points"])
+    matrices = surrogate_matrices(model, structure, arx, densities, sweep_config["locus_points"], notes)
     result = {
         "case": case.name, "run": str(run_dir), "aerodynamics": "arma", "dt": model.dt, "hold": model.hold,
         "duration": duration or sweep_config["duration"], "refine": refine, "training_density": rho_hat,
-        "flutter_density": {"arma": roots[0], "arma_response": swept.crossing[0]},
-        "flutter_frequency_hz": {"arma": roots[1], "arma_response": swept.crossing[1]},
+        "flutter_density": {"arma": matrices.flutter[0], "arma_response": swept.crossing[0]},
+        "flutter_frequency_hz": {"arma": matrices.flutter[1], "arma_response": swept.crossing[1]},
         "run_flutter_density": earlier["flutter_density"],
         "notes": notes, "densities": densities.tolist(),
-        "damping": {"arma": swept.damping, "arma_matrix": damping_matrix},
-        "frequency_hz": {"arma": swept.frequency, "arma_matrix": frequency_matrix},
+        "damping": {"arma": swept.damping, "arma_matrix": matrices.damping},
+        "frequency_hz": {"arma": swept.frequency, "arma_matrix": matrices.frequency},
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
         "steps": {"arma": swept.steps}, "timing_s": {"sweep": time.perf_counter() - start},
     }
-    return Resweep(result, locus_densities, coupled.root_locus(G_sa, locus_densities))
+    return Resweep(result, matrices.locus_densities, matrices.locus)

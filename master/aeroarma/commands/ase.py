@@ -24,7 +24,7 @@ from ..ase.procedure import ase_study, check_windows, require_flap
 from ..atomic import write_csv, write_json
 from ..case import Case, load_case
 from ..plots import ase as ase_plots
-from .logs import run_folder
+from .logs import density_text, print_closing, run_folder
 
 __all__ = ["HELP", "run_ase", "main"]
 
@@ -86,12 +86,9 @@ def main(args) -> int:
         result = run_ase(case, run.path, tm=args.tm)
     closed = result["closed_loop"]
 
-    def shown(value):
-        return "none in range" if value is None else f"{value:.6g}"
-
     print(f"\nflutter density [kg/m^3]: open loop {result['open_loop_flutter_density']:.6g} | closed loop "
-          f"ARMA {shown(closed['arma'])}, TM matrix {shown(closed['tm_matrix'])}, TM through the FMUs "
-          f"{shown(closed.get('tm'))}")
+          f"ARMA {density_text(closed['arma'])}, TM matrix {density_text(closed['tm_matrix'])}, TM through the FMUs "
+          f"{density_text(closed.get('tm'))}")
     print(f"margins at rho = {result['design_density']:.4g}: gain {result['gain_margin_db']:.2f} dB, "
           f"phase {result['phase_margin_deg']:.1f} deg")
     response = result["response"]
@@ -99,7 +96,5 @@ def main(args) -> int:
           f"switch-on at {result['switch_on_time']:g} s, x{response['decay_after_switch_on']:.3g} after; flap "
           f"{response['max_deflection']:.4g} of {response['stroke']:.4g} rad, rate {response['max_rate']:.4g} of "
           f"{response['rate_limit']:.4g} rad/s")
-    for method, reason in result["notes"].items():
-        print(f"  {method}: {reason}")
-    print(f"results in {args.out}/ase.json; total {result['timing_s']['total']:.1f} s")
+    print_closing(result, args.out, "ase.json")
     return 0

@@ -15,9 +15,9 @@ from ..aeroelastic.flutter import SWEEP_HEADER, flutter_study
 from ..atomic import atomic_open, write_csv, write_json
 from ..case import Case, load_case
 from ..plots import flutter as plots
-from .logs import run_folder
+from .logs import print_closing, run_folder
 
-__all__ = ["HELP", "run_flutter", "write_locus", "main"]
+__all__ = ["HELP", "run_flutter", "sweep_csv_writer", "write_sweep_results", "write_locus", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -44,24 +44,33 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     start = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows: list = []
-
-    def on_row(row):
-        rows.append(row)
-        write_csv(out_dir / "sweep.csv", SWEEP_HEADER((len(row) - 2) // 2), rows)
-
-    study = flutter_study(case, out_dir, dt, hold, tm, on_row)
+    study = flutter_study(case, out_dir, dt, hold, tm, sweep_csv_writer(out_dir))
     result = study.result
-    write_locus(out_dir / "root_locus.csv", study.locus_densities, study.locus)
-    write_json(out_dir / "flutter.json", result)
-    plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
-    plots.root_locus(study.locus_densities, study.locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
+    write_sweep_results(out_dir, "flutter.json", result, study.locus_densities, study.locus)
     plots.time_histories(study.histories, out_dir / "time_histories.png",
                          [f"{c[0]} [{c[1]}]" for c in study.coordinates])
     plots.identification(*study.evaluation, study.dt, out_dir / "identification.png")
     result["timing_s"]["total"] = time.perf_counter() - start
     write_json(out_dir / "flutter.json", result)
     return result
+
+
+def sweep_csv_writer(out_dir: Path):
+    """A callback that adds a row to out_dir/sweep.csv and rewrites it (atomically) as each density finishes."""
+    rows: list = []
+
+    def on_row(row):
+        rows.append(row)
+        write_csv(out_dir / "sweep.csv", SWEEP_HEADER((len(row) - 2) // 2), rows)
+    return on_row
+
+
+def write_sweep_results(out_dir: Path, name: str, result: dict, locus_densities, locus) -> None:
+    """What `flutter` and `sweep` both write: root_locus.csv, the result JSON, the damping and root-locus plots."""
+    write_locus(out_dir / "root_locus.csv", locus_densities, locus)
+    write_json(out_dir / name, result)
+    plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
+    plots.root_locus(locus_densities, locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
 
 
 def write_locus(path: Path, densities, roots) -> None:
@@ -94,7 +103,5 @@ def main(args) -> int:
         print(f"\nflutter density [kg/m^3]: {tm}ARMA {shown('arma')} | piston theory {shown('piston_theory')}")
     else:
         print(f"\nflutter density [kg/m^3]: exact {shown('exact')} | TM {shown('tm')} | ARMA {shown('arma')}")
-    for method, reason in result["notes"].items():
-        print(f"  {method}: {reason}")
-    print(f"results in {args.out}/flutter.json; total {result['timing_s']['total']:.1f} s")
+    print_closing(result, args.out, "flutter.json")
     return 0

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..runs import RunFolder
 
-__all__ = ["configure_logging", "run_folder"]
+__all__ = ["configure_logging", "run_folder", "density_text", "print_closing"]
 
 
 def configure_logging(out: Path | None, verbose: bool) -> None:
@@ -32,3 +32,15 @@ def run_folder(args, command: str, case_path: Path | None):
         for note in run.notes:
             logging.getLogger("aeroarma").info("%s", note)
         yield run
+
+
+def density_text(value) -> str:
+    """A flutter density as the commands print it ("none in range" where a search found none)."""
+    return "none in range" if value is None else f"{value:.6g}"
+
+
+def print_closing(result: dict, out, name: str) -> None:
+    """The notes of a run (why a method has no result), then where the results are and the total time."""
+    for method, reason in result["notes"].items():
+        print(f"  {method}: {reason}")
+    print(f"results in {out}/{name}; total {result['timing_s']['total']:.1f} s")

@@ -11,13 +11,11 @@ import logging
 import time
 from pathlib import Path
 
-from ..aeroelastic.flutter import SWEEP_HEADER
 from ..aeroelastic.resweep import finished_run, parse_densities, resweep
-from ..atomic import write_csv, write_json
+from ..atomic import write_json
 from ..errors import CaseError
-from ..plots import flutter as plots
-from .flutter import write_locus
-from .logs import run_folder
+from .flutter import sweep_csv_writer, write_sweep_results
+from .logs import density_text, print_closing, run_folder
 
 __all__ = ["HELP", "run_sweep", "main"]
 
@@ -37,18 +35,9 @@ def run_sweep(run_dir: Path, out_dir: Path, densities, hold=None, duration=None,
     start = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows: list = []
-
-    def on_row(row):
-        rows.append(row)
-        write_csv(out_dir / "sweep.csv", SWEEP_HEADER((len(row) - 2) // 2), rows)
-
-    swept = resweep(run_dir, out_dir, densities, hold, duration, refine, on_row)
+    swept = resweep(run_dir, out_dir, densities, hold, duration, refine, sweep_csv_writer(out_dir))
     result = swept.result
-    write_locus(out_dir / "root_locus.csv", swept.locus_densities, swept.locus)
-    write_json(out_dir / "sweep.json", result)
-    plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
-    plots.root_locus(swept.locus_densities, swept.locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
+    write_sweep_results(out_dir, "sweep.json", result, swept.locus_densities, swept.locus)
     result["timing_s"]["total"] = time.perf_counter() - start
     write_json(out_dir / "sweep.json", result)
     return result
@@ -65,14 +54,9 @@ def main(args) -> int:
         args.out = str(Path(args.run_dir) / "sweeps" / f"{densities[0]:g}-{densities[-1]:g}-{len(densities)}-{hold}")
     with run_folder(args, "sweep", case.path) as run:
         result = run_sweep(Path(args.run_dir), run.path, densities, hold, args.duration, args.refine)
-
-    def shown(value):
-        return "none in range" if value is None else f"{value:.6g}"
     rho = result["flutter_density"]
     print(f"\nflutter density [kg/m^3], {len(densities)} densities {densities[0]:g}..{densities[-1]:g}, hold "
-          f"{result['hold']}: ARMA (roots of G_sa) {shown(rho['arma'])} | ARMA responses {shown(rho['arma_response'])}"
-          f" | the run's ARMA {shown(result['run_flutter_density'].get('arma'))}")
-    for method, reason in result["notes"].items():
-        print(f"  {method}: {reason}")
-    print(f"results in {args.out}/sweep.json; total {result['timing_s']['total']:.1f} s")
+          f"{result['hold']}: ARMA (roots of G_sa) {density_text(rho['arma'])} | ARMA responses "
+          f"{density_text(rho['arma_response'])} | the run's ARMA {density_text(result['run_flutter_density'].get('arma'))}")
+    print_closing(result, args.out, "sweep.json")
     return 0
