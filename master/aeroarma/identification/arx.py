@@ -6,6 +6,10 @@ The model, with A_i (n_out x n_out) and B_i (n_out x n_in), na >= 0 and nb >= 1:
 
 Every run starts from rest (y = u = 0 before sample 0), so every sample is a regression row and
 the fitted model, simulated from rest, reproduces a noise-free run exactly.
+
+An order is judged by the free-run error on data the fit did not see: a separate run
+(`search_orders`), or segments of the training runs themselves (`cross_validated_orders`), each
+left out of the fit in turn and predicted from the run's measured history before it.
 """
 
 import itertools
@@ -17,7 +21,7 @@ import numpy as np
 from ..errors import RankDeficientWarning
 
 __all__ = ["ArxModel", "ArxFit", "OrderCandidate", "RankDeficientWarning", "fit_arx", "nrmse",
-           "search_orders"]
+           "search_orders", "contiguous_folds", "excitation_outside", "fewest_folds", "held_out_prediction", "cross_validated_orders"]
 
 #: Evaluation NRMSEs closer than this count as equal in `search_orders`; the smaller model wins.
 NRMSE_TIE = 1e-9
@@ -38,6 +42,19 @@ def _order(name, value, minimum):
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
         raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
     return int(value)
+
+
+def _history(name, x, length, channels):
+    """The last `length` samples of a history (zeros before a shorter or missing one), (length, channels)."""
+    out = np.zeros((length, channels))
+    if x is None or length == 0:
+        return out
+    x = np.asarray(x, dtype=float).reshape(-1, channels) if np.size(x) else np.zeros((0, channels))
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} contains NaN or inf")
+    kept = x[len(x) - min(length, len(x)):]
+    out[length - len(kept):] = kept
+    return out
 
 
 def _delayed(x, lag):
@@ -101,17 +118,23 @@ class ArxModel:
         G = self.state_space()[0]
         return float(np.max(np.abs(np.linalg.eigvals(G)))) if G.size else 0.0
 
-    def simulate(self, u):
-        """Free-run response from rest, shape (n, n_out), to `u` of shape (n, n_in)."""
+    def simulate(self, u, u_past=None, y_past=None):
+        """Free-run response to `u` of shape (n, n_in), shape (n, n_out).
+
+        From rest by default; `u_past` (m, n_in) and `y_past` (m', n_out) are the samples just before
+        u[0] (a measured history: the last nb - 1 and na of them are used, zeros before a shorter one),
+        so the response of a segment inside a run continues from the run's own state.
+        """
         u = _as_signal("u", u)
         if u.shape[1] != self.n_in:
             raise ValueError(f"u has {u.shape[1]} channels, the model has n_in={self.n_in}")
-        n, na = len(u), self.na
-        forced = sum(_delayed(u, i) @ Bi.T for i, Bi in enumerate(self.B))
+        n, na, lag = len(u), self.na, self.nb - 1
+        u_full = np.concatenate([_history("u_past", u_past, lag, self.n_in), u])
+        forced = sum(_delayed(u_full, i) @ Bi.T for i, Bi in enumerate(self.B))[lag:]
         if na == 0:
             return forced
         A_row = np.hstack(list(self.A))  # [A_1 ... A_na]
-        y = np.zeros((na + n, self.n_out))  # na rows of rest before sample 0
+        y = np.concatenate([_history("y_past", y_past, na, self.n_out), np.zeros((n, self.n_out))])
         for k in range(n):
             y[na + k] = forced[k] + A_row @ y[k:na + k][::-1].ravel()
         return y[na:]
@@ -162,7 +185,7 @@ def _checked_runs(runs, name="runs"):
     return checked
 
 
-def fit_arx(runs, na, nb, rcond=None):
+def fit_arx(runs, na, nb, rcond=None, rows=None):
     """Least-squares ARX coefficients from one or more training runs.
 
     Parameters
@@ -174,6 +197,10 @@ def fit_arx(runs, na, nb, rcond=None):
         Output lags (>= 0) and input terms (>= 1).
     rcond : float, optional
         Relative singular-value cutoff for the rank, as in `numpy.linalg.lstsq`.
+    rows : list of boolean arrays, optional
+        One per run: the regression rows (samples) used. Every row's regressors are the run's own
+        past samples, so any subset is a valid regression (`held_out_nrmse` leaves segments out).
+        Default: all.
 
     Returns
     -------
@@ -185,14 +212,19 @@ def fit_arx(runs, na, nb, rcond=None):
     runs = _checked_runs(runs)
     n_in, n_out = runs[0][0].shape[1], runs[0][1].shape[1]
     n_params = n_out * na + n_in * nb
-    n_rows = sum(len(y) for _, y in runs)
+    if rows is None:
+        rows = [np.ones(len(y), dtype=bool) for _, y in runs]
+    rows = [np.asarray(r, dtype=bool) for r in rows]
+    if len(rows) != len(runs) or any(r.shape != (len(y),) for r, (_, y) in zip(rows, runs)):
+        raise ValueError("rows must hold one boolean array per run, of the run's length")
+    n_rows = int(sum(r.sum() for r in rows))
     if n_rows < n_params:
         raise ValueError(f"too few samples: {n_rows} rows for {n_params} unknowns per output "
                          f"(na={na}, nb={nb}, n_in={n_in}, n_out={n_out})")
     # Row k: [y(k-1) ... y(k-na)  u(k) ... u(k-nb+1)]
     Phi = np.vstack([np.hstack([_delayed(y, i) for i in range(1, na + 1)]
-                               + [_delayed(u, i) for i in range(nb)]) for u, y in runs])
-    Y = np.vstack([y for _, y in runs])
+                               + [_delayed(u, i) for i in range(nb)])[r] for (u, y), r in zip(runs, rows)])
+    Y = np.vstack([y[r] for (_, y), r in zip(runs, rows)])
     # Normalize columns: forces and displacements differ by orders of magnitude in SI units.
     scale = np.linalg.norm(Phi, axis=0)
     scale[scale == 0] = 1.0
@@ -265,6 +297,20 @@ def _ranked(candidates):
     return ranked
 
 
+def _search(training_runs, na_values, nb_values, score):
+    """Every (na, nb) fitted on all the training runs and scored by ``score(na, nb, fit)``, ranked."""
+    na_values, nb_values = list(na_values), list(nb_values)
+    if not na_values or not nb_values:
+        raise ValueError(f"na_values and nb_values must be non-empty, got {na_values}, {nb_values}")
+    candidates = []
+    for na, nb in itertools.product(na_values, nb_values):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RankDeficientWarning)
+            fit = fit_arx(training_runs, na, nb)
+        candidates.append(OrderCandidate(na, nb, fit, score(na, nb, fit), fit.model.spectral_radius < 1.0))
+    return _ranked(candidates)
+
+
 def search_orders(training_runs, evaluation_runs, na_values, nb_values):
     """Fit every (na, nb) on the training runs; rank by free-run NRMSE on the evaluation runs.
 
@@ -277,14 +323,129 @@ def search_orders(training_runs, evaluation_runs, na_values, nb_values):
     channels = [(u.shape[1], y.shape[1]) for u, y in (training_runs[0], evaluation_runs[0])]
     if channels[0] != channels[1]:
         raise ValueError(f"evaluation_runs have (n_in, n_out) = {channels[1]}, not {channels[0]}")
-    na_values, nb_values = list(na_values), list(nb_values)
-    if not na_values or not nb_values:
-        raise ValueError(f"na_values and nb_values must be non-empty, got {na_values}, {nb_values}")
-    candidates = []
-    for na, nb in itertools.product(na_values, nb_values):
+    return _search(training_runs, na_values, nb_values, lambda na, nb, fit: _evaluate(fit.model, evaluation_runs))
+
+
+def contiguous_folds(lengths, k):
+    """k folds of contiguous samples over runs of the given lengths, taken end to end.
+
+    Parameters
+    ----------
+    lengths : sequence of int
+        Samples of each run.
+    k : int
+        Folds, >= 2 and at most the total number of samples.
+
+    Returns
+    -------
+    list of folds, each a list of ``(run, start, stop)`` segments
+        The samples of all runs, in order, cut into k blocks of lengths differing by at most one;
+        a block that spans the end of a run is two segments.
+    """
+    lengths = [_order("a run's length", n, 1) for n in lengths]
+    total = sum(lengths)
+    k = _order("k", k, 2)
+    if k > total:
+        raise ValueError(f"k = {k} folds of {total} samples")
+    edges = [round(j * total / k) for j in range(k + 1)]
+    offsets = np.concatenate([[0], np.cumsum(lengths)])
+    folds = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        folds.append([(r, max(lo, offsets[r]) - offsets[r], min(hi, offsets[r + 1]) - offsets[r])
+                      for r in range(len(lengths)) if max(lo, offsets[r]) < min(hi, offsets[r + 1])])
+    return [[(int(r), int(a), int(b)) for r, a, b in fold] for fold in folds]
+
+
+def excitation_outside(inputs, folds):
+    """The fraction of each input channel's energy (sum of u^2 over all runs) outside each fold.
+
+    Parameters
+    ----------
+    inputs : list of arrays (n_r, n_in), the runs' inputs.
+    folds : as from `contiguous_folds`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (len(folds), n_in)
+        1 where a fold holds none of a channel's excitation, 0 where it holds all (a channel never
+        excited counts as 1).
+    """
+    inputs = [_as_signal(f"inputs[{r}]", u) for r, u in enumerate(inputs)]
+    total = sum((u**2).sum(axis=0) for u in inputs)
+    inside = np.array([sum((inputs[r][a:b]**2).sum(axis=0) for r, a, b in fold) for fold in folds])
+    return np.where(total > 0, 1.0 - inside / np.where(total > 0, total, 1.0), 1.0)
+
+
+def fewest_folds(inputs, minimum, k_min=2, k_max=1000):
+    """The fewest contiguous folds (at least k_min) that leave every fold's fit `minimum` of each
+    input channel's excitation (`excitation_outside`); None if no k up to k_max (or half the
+    samples) does."""
+    lengths = [len(u) for u in inputs]
+    for k in range(k_min, min(k_max, sum(lengths) // 2) + 1):
+        if excitation_outside(inputs, contiguous_folds(lengths, k)).min() >= minimum:
+            return k
+    return None
+
+
+def held_out_prediction(runs, na, nb, folds):
+    """Each fold's samples predicted by a fit that did not see them.
+
+    For each fold, the ARX model of order (na, nb) is fitted on the rows of `runs` outside the
+    fold's segments and outside the max(na, nb - 1) rows after each (whose regressors reach into
+    it), then simulated free over each segment from the run's measured samples before it.
+
+    Parameters
+    ----------
+    runs : list of (u, y) pairs, as for `fit_arx`.
+    na, nb : int
+    folds : list of folds, each a list of ``(run, start, stop)`` segments (`contiguous_folds`,
+        `tail_fold`); the folds must not overlap.
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Per run, shaped like its y: the prediction in the held-out segments, NaN elsewhere (and
+        inf where a fold's model diverged).
+    """
+    runs = _checked_runs(runs)
+    na, nb = _order("na", na, 0), _order("nb", nb, 1)
+    guard = max(na, nb - 1)
+    predicted = [np.full(y.shape, np.nan) for _, y in runs]
+    for fold in folds:
+        rows = [np.ones(len(y), dtype=bool) for _, y in runs]
+        for r, start, stop in fold:
+            if not (0 <= r < len(runs) and 0 <= start < stop <= len(runs[r][1])):
+                raise ValueError(f"segment {(r, start, stop)} is outside the runs")
+            if not np.all(np.isnan(predicted[r][start:stop])):
+                raise ValueError(f"segment {(r, start, stop)} overlaps another fold")
+            rows[r][start:stop + guard] = False
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RankDeficientWarning)
-            fit = fit_arx(training_runs, na, nb)
-        candidates.append(OrderCandidate(na, nb, fit, _evaluate(fit.model, evaluation_runs),
-                                         fit.model.spectral_radius < 1.0))
-    return _ranked(candidates)
+            model = fit_arx(runs, na, nb, rows=rows).model
+        for r, start, stop in fold:
+            u, y = runs[r]
+            with np.errstate(over="ignore", invalid="ignore"):  # an unstable fit may overflow
+                segment = model.simulate(u[start:stop], u[:start], y[:start])
+            predicted[r][start:stop] = np.where(np.isfinite(segment), segment, np.inf)
+    return predicted
+
+
+def _held_out_nrmse(runs, predicted):
+    """NRMSE over the held-out samples of every run, pooled (inf if a prediction diverged)."""
+    held = [~np.isnan(p[:, 0]) for p in predicted]
+    prediction = np.vstack([p[h] for p, h in zip(predicted, held)])
+    if not np.all(np.isfinite(prediction)):
+        return float("inf")
+    return nrmse(prediction, np.vstack([y[h] for (_, y), h in zip(runs, held)]))
+
+
+def cross_validated_orders(training_runs, folds, na_values, nb_values):
+    """Fit every (na, nb) on all the training runs; rank by the held-out NRMSE of the folds.
+
+    The NRMSE of a candidate pools, over every fold, the free-run error of the fold's samples
+    predicted by a fit without them (`held_out_prediction`); its ``fit`` is the fit on all the
+    samples. Ranked as by `search_orders`.
+    """
+    training_runs = _checked_runs(training_runs, "training_runs")
+    return _search(training_runs, na_values, nb_values, lambda na, nb, fit: _held_out_nrmse(
+        training_runs, held_out_prediction(training_runs, na, nb, folds)))
