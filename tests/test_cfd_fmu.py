@@ -75,6 +75,19 @@ def test_clamped_run_is_flat(model):
     assert variation < 1e-8, f"fa varied by {variation:.2e} of its size over 200 clamped steps"
 
 
+def test_the_output_after_initialization_is_the_clamped_run_s_first_force(model):
+    """f0 = "steady" reads fa after fmi2ExitInitializationMode: the step from the steady flow to the
+    wall at rest that the clamped run's first step repeats, so no clamped run is needed."""
+    from aeroarma.aeroelastic.training import steady_force
+    with CoSimUnit(model.fmus["cfd"]) as unit:
+        unit.initialize(rho=0.915)
+        f0, variation, steps = steady_force(model, unit, "steady")
+        clamped = run_driven(unit, np.zeros((50, 2)), np.zeros((50, 2)), model.dt)
+    assert variation is None and steps == 0
+    np.testing.assert_array_equal(f0, clamped[0])
+    assert np.abs(f0 - clamped[-1]).max() < 1e-8 * np.abs(f0).max()
+
+
 def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitwise(model):
     q, qdot = pitch_signal(20, model.dt)
     with CoSimUnit(model.fmus["cfd"], "first") as unit, CoSimUnit(model.fmus["cfd"], "second") as fresh:

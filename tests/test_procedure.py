@@ -128,3 +128,32 @@ def test_without_tm_the_surrogate_s_results_are_those_of_the_full_run(default_re
         assert result["flutter_density"][method] == default_result["flutter_density"][method], method
     assert result["damping"]["arma"] == default_result["damping"]["arma"]
     assert result["steps"].get("tm") is None and result["steps"]["arma"] == default_result["steps"]["arma"]
+
+
+def test_default_identification_is_steady_f0_and_kfold_at_one_run(default_result):
+    import json
+    ident = json.loads((default_result["out"] / "identification.json").read_text())
+    assert ident["f0_source"] == "steady" and ident["clamped_variation"] is None
+    assert ident["evaluation_method"] == "kfold" and ident["folds"] == 10
+    assert ident["aero_steps"] == 310 and ident["aero_initializations"] == 1  # the training run alone
+    assert ident["chosen"]["evaluation_nrmse"] < 1e-10  # piston theory: exact, as on a separate run
+    assert ident["f0"] == [0.0, 0.0]
+
+
+def test_clamped_f0_and_a_separate_run_give_the_piston_case_the_same_surrogate(default_result, tmp_path):
+    """Piston theory at rest gives f0 = 0 either way, and both evaluations choose the same order:
+    the default case's numbers do not depend on the [identification] f0 and evaluation keys."""
+    import json
+    text = (CASE / "case.toml").read_text().replace("max_nrmse = 0.01\n", 'max_nrmse = 0.01\nf0 = "clamped"\n'
+                                                     'evaluation = "separate"\n')
+    text += ('\n[evaluation]\npattern = "753211"\nbase_duration = 0.006\namplitude = [0.004, 0.004]\n'
+             'arrangement = "uncorrelated"\ntail_duration = 0.1\nseed = 1\n')
+    (tmp_path / "case").mkdir()
+    (tmp_path / "case" / "case.toml").write_text(text)
+    result = run_flutter(load_case(tmp_path / "case"), tmp_path / "out", tm=False)
+    ident = json.loads((tmp_path / "out" / "identification.json").read_text())
+    assert ident["f0_source"] == "clamped" and ident["clamped_variation"] == 0.0 and ident["evaluation_method"] == "separate"
+    assert ident["aero_steps"] == 50 + 310 + 442 and ident["aero_initializations"] == 3
+    assert ident["chosen"]["na"] == default_result["identification"]["chosen"]["na"]
+    assert ident["chosen"]["nb"] == default_result["identification"]["chosen"]["nb"]
+    assert result["flutter_density"]["arma"] == pytest.approx(default_result["flutter_density"]["arma"], rel=1e-12)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .enums import ARRANGEMENTS, HOLDS, MULTISTEP_PATTERNS
+from .enums import ARRANGEMENTS, EVALUATIONS, F0_SOURCES, HOLDS, MULTISTEP_PATTERNS
 from .errors import CaseError
 from .preflight import preflight
 from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
@@ -59,6 +59,9 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
         "na": (list, REQUIRED, each(non_negative_int)),
         "nb": (list, REQUIRED, each(positive_int)),
         "max_nrmse": (Number, 0.01, positive),
+        "f0": (str, "steady", one_of(*F0_SOURCES)),
+        "evaluation": (str, "kfold", one_of(*EVALUATIONS)),
+        "folds": (int, None, in_range(2, 1000)),  # None: the fewest from MIN_FOLDS that see every mode (preflight)
     },
     "sweep": {
         "densities": (list, REQUIRED, increasing(finite_number(
@@ -103,7 +106,14 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
     from .structure.base import structural_model, structural_models
     model_owners, unit_owners = _owners(structural_models()), _owners(aero_units())
     refuse_unknown(raw, [*GENERIC_SECTIONS, *model_owners, *unit_owners], source)
-    sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in GENERIC_SECTIONS.items()}
+    sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in GENERIC_SECTIONS.items()
+                if name != "evaluation"}
+    # the held-out run's signal: needed by evaluation = "separate" only (k-fold runs none)
+    if "evaluation" in raw or sections["identification"]["evaluation"] == "separate":
+        sections["evaluation"] = validate_section("evaluation", GENERIC_SECTIONS["evaluation"], raw.get("evaluation", {}),
+                                                  source)
+    else:
+        sections["evaluation"] = None
     kind = structural_model(sections["structure"]["model"], source)
     unit = aero_unit(sections["aerodynamics"]["unit"], source)
     for name in raw:
@@ -133,7 +143,9 @@ def check_sizes(sections: dict, source: str) -> None:
     """Per-mode lists have one entry per coordinate (the aerodynamic unit's inputs, a flap included)
     or per free coordinate (forces: a commanded flap takes none)."""
     n_modes, n_free = mode_count(sections), free_count(sections)
-    lists = [("training", "amplitude", n_modes), ("evaluation", "amplitude", n_modes), ("sweep", "impulse", n_free)]
+    lists = [("training", "amplitude", n_modes), ("sweep", "impulse", n_free)]
+    if sections["evaluation"] is not None:
+        lists.append(("evaluation", "amplitude", n_modes))
     if "control" in sections and sections["control"]["disturbance"] is not None:
         lists.append(("control", "disturbance", n_free))
     for section, key, count in lists:

@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-__all__ = ["CLAMPED_STEPS", "FREE_RESPONSE_START", "PENCIL_SAMPLES", "GROWTH_WINDOW", "MATRIX_GRID_POINTS",
+__all__ = ["CLAMPED_STEPS", "MIN_FOLDS", "MIN_FOLD_EXCITATION", "FREE_RESPONSE_START", "PENCIL_SAMPLES", "GROWTH_WINDOW", "MATRIX_GRID_POINTS",
            "COMPARISON_GRID_POINTS", "COMPARISON_GRID_FACTOR", "ENVELOPE_WINDOW",
            "MIN_STEPS_PER_CYCLE", "WARN_STEPS_PER_CYCLE", "MIN_SWEEP_SAMPLES_PER_MODE", "MIN_SWEEP_CYCLES",
            "MEMORY_LIMIT_GIB", "REFINE_EVALUATIONS", "COMPARISON_UNIT"]
 
 # step 1a: steps of the clamped run (q = 0) whose last force is f0
 CLAMPED_STEPS = 50
+# k-fold evaluation: every fold's fit must keep at least this fraction of each coordinate's training
+# excitation (sum of q^2), or that coordinate's coefficients are poorly determined in it (with a
+# staggered 3211 on the CFD typical section, a fold holding a whole mode's multistep gave a held-out
+# NRMSE of 0.67 against 7e-4 with 10 folds: docs/decisions.md)
+MIN_FOLD_EXCITATION = 0.5
+# k-fold evaluation without [identification] folds: the fewest folds from this many that pass
+# MIN_FOLD_EXCITATION (10 on the two-mode staggered 3211s of the typical sections)
+MIN_FOLDS = 10
 # the impulse (and the first-order hold's ramp) act on steps 0 and 1: the free response starts after
 FREE_RESPONSE_START = 2
 # longer responses are decimated for the matrix pencil (its cost grows as samples^3)

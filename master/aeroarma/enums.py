@@ -9,7 +9,7 @@ side alone.
 from __future__ import annotations
 
 __all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "BOUNDARY_KINDS", "GEOMETRY_KINDS",
-           "COUPLING_ORDERS", "MEASUREMENTS", "MULTISTEP_PATTERNS", "ARRANGEMENTS", "FIBRES"]
+           "COUPLING_ORDERS", "MEASUREMENTS", "MULTISTEP_PATTERNS", "ARRANGEMENTS", "F0_SOURCES", "EVALUATIONS", "FIBRES"]
 
 # how structure.fmu holds the force over a step (its `hold` parameter, an FMI Enumeration)
 HOLDS = {"zoh": 1, "foh": 2}
@@ -30,6 +30,12 @@ MEASUREMENTS = ("q_qdot", "q")
 MULTISTEP_PATTERNS = {"3211": (3, 2, 1, 1), "753211": (7, 5, 3, 2, 1, 1)}
 # how the multistep inputs of several modes are arranged
 ARRANGEMENTS = ("staggered", "uncorrelated", "per_mode")
+# where the identification's steady force f0 comes from: the aerodynamic unit's output after its
+# initialization (the steady flow, at rest), or the last force of a clamped run (step 1a)
+F0_SOURCES = ("steady", "clamped")
+# how an ARX order is judged: k-fold over contiguous segments of the training response, or a
+# separate evaluation run of the aerodynamic unit (the [evaluation] section)
+EVALUATIONS = ("kfold", "separate")
 # the fibre direction of an orthotropic plate wing
 FIBRES = ("spanwise", "streamwise", "quarter_chord", "mid_chord")
 

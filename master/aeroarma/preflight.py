@@ -14,8 +14,10 @@ import numpy as np
 from . import defaults
 from .enums import MULTISTEP_PATTERNS
 from .errors import CaseError
+from .identification.arx import contiguous_folds, excitation_outside, fewest_folds
+from .identification.signals import configured_signals
 
-__all__ = ["preflight", "training_steps", "memory_estimate", "check_time_step"]
+__all__ = ["preflight", "training_steps", "memory_estimate", "check_time_step", "fold_count"]
 
 GiB = 1024.0**3
 MAX_STEPS = 10**9  # of any one run: beyond, the arrays do not fit and the run would take weeks
@@ -47,7 +49,8 @@ def memory_estimate(sections: dict, n: int, dt: float, source: str = "", dt_key:
     [control], the closed-loop responses."""
     ident, sweep = sections["identification"], sections["sweep"]
     train = training_steps(sections["training"], n, dt, source, dt_key, "training")
-    evaluation = training_steps(sections["evaluation"], n, dt, source, dt_key, "evaluation")
+    evaluation = 0 if sections["evaluation"] is None else training_steps(sections["evaluation"], n, dt, source, dt_key,
+                                                                         "evaluation")
     unknowns = n * (max(ident["na"]) + max(ident["nb"]))
     steps = steps_of(sweep["duration"], dt, "[sweep] duration", source, dt_key)
     points = 2 * (len(sweep["densities"]) + (defaults.REFINE_EVALUATIONS if sweep["refine"] else 0))
@@ -58,6 +61,40 @@ def memory_estimate(sections: dict, n: int, dt: float, source: str = "", dt_key:
         control = steps_of(sections["control"]["response_duration"], dt, "[control] response_duration", source, dt_key)
         estimate["closed-loop responses"] = 8.0 * (2 + 3 * n) * (2 * control + steps * 12)
     return estimate
+
+
+def fold_count(training: dict, ident: dict, n: int, dt: float, source: str = "", dt_key: str = "[time] dt") -> int:
+    """The folds of evaluation = "kfold": [identification] folds, or the fewest from
+    defaults.MIN_FOLDS that pass the check below.
+
+    Every fold's fit must see each coordinate excited: at least defaults.MIN_FOLD_EXCITATION of each
+    input's energy (sum of q^2) outside every fold. A staggered multistep excites one mode at a
+    time, so too few folds would leave a mode's whole multistep out of a fit, whose coefficients
+    of that mode are then undetermined.
+    """
+    runs = configured_signals(training, n, dt)
+    samples = sum(len(q) for q in runs)
+    k = ident["folds"]
+    if k is None:
+        k = fewest_folds(runs, defaults.MIN_FOLD_EXCITATION, defaults.MIN_FOLDS)
+        if k is None:
+            raise CaseError(f"{source}: [identification] evaluation = \"kfold\": no number of folds from "
+                            f"{defaults.MIN_FOLDS} leaves every fold's fit {defaults.MIN_FOLD_EXCITATION:.0%} of each "
+                            f"coordinate's training excitation ({samples} samples); lengthen the training or use "
+                            f"evaluation = \"separate\"")
+        return k
+    if k > samples // 2:
+        raise CaseError(f"{source}: [identification] folds = {k} is more than half the {samples} training samples "
+                        f"at {dt_key} = {dt:g} s")
+    outside = excitation_outside(runs, contiguous_folds([len(q) for q in runs], k))
+    fold, coordinate = np.unravel_index(np.argmin(outside), outside.shape)
+    if outside[fold, coordinate] < defaults.MIN_FOLD_EXCITATION:
+        raise CaseError(f"{source}: [identification] folds = {k}: fold {fold + 1} holds "
+                        f"{1 - outside[fold, coordinate]:.0%} of coordinate {coordinate + 1}'s training excitation, "
+                        f"so the fit without it sees less than {defaults.MIN_FOLD_EXCITATION:.0%} of it; raise folds "
+                        f"(or leave it out: the fewest that pass are chosen), or use [training] arrangement = "
+                        f"\"uncorrelated\" (every mode excited throughout)")
+    return k
 
 
 def check_time_step(frequencies_hz, dt: float, source: str, key: str = "[time] dt") -> list[str]:
@@ -90,7 +127,7 @@ def preflight(sections: dict, source: str, kind, dt: float | None = None) -> lis
     n = kind.coordinate_count(sections)
     free = n - kind.commanded_count(sections)
     warnings: list[str] = []
-    sweep = sections["sweep"]
+    sweep, ident = sections["sweep"], sections["identification"]
     if not any(sweep["impulse"]):
         raise CaseError(f"{source}: [sweep] impulse = {sweep['impulse']} is all zero: the responses would be zero "
                         "and have no damping to measure")
@@ -110,18 +147,24 @@ def preflight(sections: dict, source: str, kind, dt: float | None = None) -> lis
             raise CaseError(f"{source}: [sweep] duration = {sweep['duration']:g} s is {cycles:.2f} cycles of the "
                             f"slowest mode ({slowest:.4g} Hz); the damping estimate needs at least "
                             f"{defaults.MIN_SWEEP_CYCLES}")
+    if ident["evaluation"] != "separate" and sections["evaluation"] is not None:
+        warnings.append(f"[evaluation] is not used: [identification] evaluation = {ident['evaluation']!r} needs no "
+                        "separate run (the section is the signal of evaluation = \"separate\")")
     for name in ("training", "evaluation"):
+        if sections[name] is None:
+            continue
         if sections[name]["base_duration"] < dt * (1 - 1e-9):
             raise CaseError(f"{source}: [{name}] base_duration = {sections[name]['base_duration']:g} s is shorter than "
                             f"the step {dt_key} = {dt:g} s: a multistep needs at least one step a unit")
     # least squares needs more training samples than unknowns
-    ident = sections["identification"]
     unknowns = n * (max(ident["na"]) + max(ident["nb"]))
     train = training_steps(sections["training"], n, dt, source, dt_key)
     if train < 2 * unknowns:
         raise CaseError(f"{source}: [training] gives {train} samples at {dt_key} = {dt:g} s, fewer than twice the "
                         f"{unknowns} unknowns of the largest ARX order (na = {max(ident['na'])}, nb = "
                         f"{max(ident['nb'])}, N = {n}): lengthen base_duration or tail_duration, or lower the orders")
+    if ident["evaluation"] == "kfold":
+        fold_count(sections["training"], ident, n, dt, source, dt_key)
     parts = memory_estimate(sections, n, dt, source, dt_key)
     total = sum(parts.values())
     if total > defaults.MEMORY_LIMIT_GIB * GiB or not math.isfinite(total):

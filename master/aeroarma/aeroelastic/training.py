@@ -1,5 +1,7 @@
-"""Steps 1a to 4 of the procedure: the clamped run (f0), training and evaluation runs of the
-aerodynamic unit, the least-squares ARX fits over (na, nb), and arma.fmu from the best order.
+"""Steps 1a to 4 of the procedure: f0 (the unit's steady output, or a clamped run), the training
+run(s) of the aerodynamic unit, the least-squares ARX fits over (na, nb), each judged on data the
+fit did not see (k-fold over the training response, or a separate evaluation run), and arma.fmu
+from the best order.
 
 Each stage writes what it has as soon as it has it (training.csv, identification.json), and long
 driven runs checkpoint (a unit that asks for it), so a failure later loses no finished work.
@@ -16,31 +18,20 @@ import numpy as np
 from .. import defaults
 from ..aero.arma import arma_fmu
 from ..fmi.cosim import Checkpoint, CoSimUnit, run_driven
-from ..identification.arx import search_orders
-from ..identification.signals import bdf2_velocity, per_mode_signals, training_signals
+from ..identification.arx import contiguous_folds, cross_validated_orders, held_out_prediction, search_orders
+from ..identification.signals import bdf2_velocity, configured_signals
+from ..preflight import fold_count
 from ..progress import progress_bar
 from .model import Model
 from ..atomic import atomic_open, write_json
 
-__all__ = ["identify", "drive_runs"]
+__all__ = ["identify", "drive_runs", "steady_force"]
 
 log = logging.getLogger(__name__)
 
 
-def _signals(config: dict, n: int, dt: float) -> list[np.ndarray]:
-    """The configured multistep runs, with durations in seconds, so that a change of dt keeps the
-    experiment (the same input in time) and only refines its sampling."""
-    base_steps, tail_steps = round(config["base_duration"] / dt), round(config["tail_duration"] / dt)
-    if base_steps < 1:
-        raise ValueError(f"base_duration = {config['base_duration']:g} s is shorter than the step dt = {dt:g} s")
-    if config["arrangement"] == "per_mode":
-        return per_mode_signals(n, config["pattern"], base_steps, config["amplitude"], tail_steps)
-    return [training_signals(n, config["pattern"], base_steps, config["amplitude"], config["arrangement"],
-                             tail_steps=tail_steps, seed=config["seed"])]
-
-
 def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: str,
-               checkpoints: Path | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+               checkpoints: Path | None = None, initialized: bool = False) -> list[tuple[np.ndarray, np.ndarray]]:
     """Run the aerodynamic unit on the configured multistep signals.
 
     Parameters
@@ -51,6 +42,9 @@ def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: s
     checkpoints : a folder; with one, and a unit that asks for it (AeroUnit.checkpoint_every), each
         run saves the unit's state every so many steps and resumes from the last one it finds (a
         killed run restarts where it was).
+    initialized : the unit was just initialized at `rho` and not stepped: the first run starts from
+        it (each other run resets and initializes the unit; an initialization of cfd.fmu computes one
+        step, to its outputs at t_0).
 
     Returns
     -------
@@ -59,15 +53,45 @@ def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: s
     """
     runs = []
     every = model.unit.checkpoint_every(model.case)
-    for r, q in enumerate(_signals(config, model.n, model.dt)):
-        aero.reset()
-        aero.initialize(rho=rho)
+    for r, q in enumerate(configured_signals(config, model.n, model.dt)):
+        if r > 0 or not initialized:
+            aero.reset()
+            aero.initialize(rho=rho)
         checkpoint = None
         if checkpoints is not None and every:
             checkpoint = Checkpoint(checkpoints / f"{label}_{r}.npz", every)
         runs.append((q, run_driven(aero, q, bdf2_velocity(q, model.dt), model.dt,
                                    progress=progress_bar(f"{label} {r + 1}", aero), checkpoint=checkpoint)))
     return runs
+
+
+def steady_force(model: Model, aero: CoSimUnit, source: str) -> tuple[np.ndarray, float | None, int]:
+    """f0, the steady generalized force the identification is about, from an initialized unit.
+
+    Parameters
+    ----------
+    source : "steady": the unit's output after its initialization, at rest (cfd.fmu: one step from
+        the converged steady flow to the wall at q = 0, which it computes at
+        fmi2ExitInitializationMode; piston theory: 0). "clamped": step 1a, the last force of a run
+        of defaults.CLAMPED_STEPS steps with q = 0 (the unit is stepped: reset it before driving it).
+
+    Returns
+    -------
+    (f0, variation, steps)
+        variation: the clamped run's largest change of a force relative to max |f0| (None for
+        "steady"), its flatness check; steps: the steps the unit was driven.
+    """
+    if source == "steady":
+        f0 = np.array([aero.get(f"fa[{i + 1}]") for i in range(model.n)])
+        log.info("f0 = %s: the unit's output after initialization (the steady flow)", f0)
+        return f0, None, 0
+    steps = defaults.CLAMPED_STEPS
+    clamped = run_driven(aero, np.zeros((steps, model.n)), np.zeros((steps, model.n)), model.dt,
+                         progress=progress_bar("step 1a", aero))
+    f0 = clamped[-1]
+    variation = float(np.abs(clamped - f0).max() / max(np.abs(f0).max(), 1e-300)) if np.any(f0) else 0.0
+    log.info("step 1a: clamped run of %d steps, f0 = %s, variation %.2e", steps, f0, variation)
+    return f0, variation, steps
 
 
 def identify(model: Model, out_dir: Path) -> dict:
@@ -82,7 +106,8 @@ def identify(model: Model, out_dir: Path) -> dict:
     -------
     dict
         identification.json's content, plus "model" (the chosen ArxModel) and "evaluation" (the
-        held-out response and the model's prediction of it).
+        held-out response and the model's prediction of it: the separate run, or with k-fold the
+        first training run, each fold's samples predicted by the fit without them).
 
     Raises
     ------
@@ -91,35 +116,44 @@ def identify(model: Model, out_dir: Path) -> dict:
     """
     flow, ident = model.case["flow"], model.case["identification"]
     rho_hat = flow["training_density"]
+    separate = ident["evaluation"] == "separate"
     checkpoints = out_dir / "checkpoints"
+    evaluation = []
     with CoSimUnit(model.fmus[model.aero_unit], "training") as aero:
         aero.initialize(rho=rho_hat)
-        clamped = run_driven(aero, np.zeros((defaults.CLAMPED_STEPS, model.n)), np.zeros((defaults.CLAMPED_STEPS, model.n)), model.dt,
-                             progress=progress_bar("step 1a", aero))
-        f0 = clamped[-1]
-        flatness = float(np.abs(clamped - f0).max() / max(np.abs(f0).max(), 1e-300)) if np.any(f0) else 0.0
-        log.info("step 1a: clamped run of %d steps, f0 = %s, variation %.2e", defaults.CLAMPED_STEPS, f0, flatness)
-        training = drive_runs(model, aero, model.case["training"], rho_hat, "training", checkpoints)
-        evaluation = drive_runs(model, aero, model.case["evaluation"], rho_hat, "evaluation", checkpoints)
+        f0, variation, clamped_steps = steady_force(model, aero, ident["f0"])
+        training = drive_runs(model, aero, model.case["training"], rho_hat, "training", checkpoints,
+                              initialized=not clamped_steps)
+        if separate:
+            evaluation = drive_runs(model, aero, model.case["evaluation"], rho_hat, "evaluation", checkpoints)
     training_scaled = [(q, (fa - f0) / rho_hat) for q, fa in training]
     held_out = [(q, (fa - f0) / rho_hat) for q, fa in evaluation]
     _write_runs(out_dir / "training.csv", training, model.dt)
-    log.info("step 2: training %s (%d steps), evaluation %s (%d steps)", model.case["training"]["pattern"],
-             sum(len(q) for q, _ in training), model.case["evaluation"]["pattern"], sum(len(q) for q, _ in evaluation))
+    log.info("step 2: training %s (%d steps)%s", model.case["training"]["pattern"], sum(len(q) for q, _ in training),
+             f", evaluation {model.case['evaluation']['pattern']} ({sum(len(q) for q, _ in evaluation)} steps)"
+             if separate else "")
 
-    candidates = search_orders(training_scaled, held_out, ident["na"], ident["nb"])
+    if separate:
+        candidates = search_orders(training_scaled, held_out, ident["na"], ident["nb"])
+    else:
+        k = fold_count(model.case["training"], ident, model.n, model.dt)
+        folds = contiguous_folds([len(q) for q, _ in training_scaled], k)
+        candidates = cross_validated_orders(training_scaled, folds, ident["na"], ident["nb"])
     best = candidates[0]
+    # each initialization computes the outputs at t_0 once (for cfd.fmu a step), which the first driven step redoes
+    initializations = 1 + len(training) - (0 if clamped_steps else 1) + len(evaluation)
     report = dict(
-        training_density=rho_hat, f0=f0.tolist(), clamped_variation=flatness, dt=model.dt,
-        aero_steps=defaults.CLAMPED_STEPS + sum(len(q) for q, _ in training + evaluation),
+        training_density=rho_hat, f0=f0.tolist(), f0_source=ident["f0"], clamped_variation=variation,
+        dt=model.dt, evaluation_method=ident["evaluation"], folds=None if separate else k,
+        aero_steps=clamped_steps + sum(len(q) for q, _ in training + evaluation), aero_initializations=initializations,
         chosen=dict(na=best.na, nb=best.nb, evaluation_nrmse=best.evaluation_nrmse,
                     condition_number=best.fit.condition_number, rank=best.fit.rank,
                     residual_rms=best.fit.residual_rms.tolist()),
         candidates=[dict(na=c.na, nb=c.nb, evaluation_nrmse=c.evaluation_nrmse, stable=c.stable,
                          condition_number=c.fit.condition_number, rank=c.fit.rank) for c in candidates])
     write_json(out_dir / "identification.json", report)
-    log.info("steps 3-4: best order na=%d nb=%d, held-out NRMSE %.3e (%d candidates)", best.na, best.nb,
-             best.evaluation_nrmse, len(candidates))
+    log.info("steps 3-4: best order na=%d nb=%d, held-out NRMSE %.3e (%s, %d candidates)", best.na, best.nb,
+             best.evaluation_nrmse, "separate run" if separate else f"{k}-fold", len(candidates))
     if not best.stable or best.evaluation_nrmse > ident["max_nrmse"]:
         raise RuntimeError(f"no ARX order reproduces the held-out response: best na={best.na}, nb={best.nb} has "
                            f"NRMSE {best.evaluation_nrmse:.3g} > max_nrmse {ident['max_nrmse']:g} "
@@ -127,7 +161,10 @@ def identify(model: Model, out_dir: Path) -> dict:
     model.fmus["arma"] = arma_fmu(best.fit.model, f0, rho_hat, model.dt, model.coordinates,
                                         out_dir / "fmus", model.case.name)
     report["model"] = best.fit.model
-    report["evaluation"] = (held_out[0][1], best.fit.model.simulate(held_out[0][0]))
+    if separate:
+        report["evaluation"] = (held_out[0][1], best.fit.model.simulate(held_out[0][0]))
+    else:
+        report["evaluation"] = (training_scaled[0][1], held_out_prediction(training_scaled, best.na, best.nb, folds)[0])
     return report
 
 

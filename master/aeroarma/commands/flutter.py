@@ -22,9 +22,9 @@ __all__ = ["HELP", "run_flutter", "sweep_csv_writer", "write_sweep_results", "wr
 log = logging.getLogger(__name__)
 
 HELP = """\
-Run the paper's procedure on a case: build structure.fmu and the aerodynamic unit, the clamped run
-(f0), training on a multistep input, least-squares ARX fits over (na, nb) ranked on a held-out
-response, arma.fmu, impulse responses over the densities with structure.fmu + arma.fmu (ARMA) and
+Run the paper's procedure on a case: build structure.fmu and the aerodynamic unit, f0 (its steady
+output, or a clamped run), training on a multistep input, least-squares ARX fits over (na, nb) ranked
+on held-out data (k-fold over the training response, or a separate run), arma.fmu, impulse responses over the densities with structure.fmu + arma.fmu (ARMA) and
 with structure.fmu + the aerodynamic unit (TM), damping by the matrix pencil, the flutter density
 (exact, TM, ARMA) and the root locus of G_sa. With [aerodynamics] unit = "cfd" the aerodynamic unit
 is cfd.fmu, the unsteady Euler solver on the case's [geometry] (steady flow first, progress bars on

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..enums import ARRANGEMENTS, MULTISTEP_PATTERNS
 
-__all__ = ["MULTISTEP_PATTERNS", "multistep", "training_signals", "per_mode_signals",
+__all__ = ["MULTISTEP_PATTERNS", "multistep", "training_signals", "per_mode_signals", "configured_signals",
            "bdf2_velocity", "pattern_durations"]
 
 def _int_at_least(name, value, minimum):
@@ -206,6 +206,34 @@ def per_mode_signals(n_modes, pattern, base_steps, amplitude, tail_steps=0):
         run[:signal.size, i] = signal
         runs.append(run)
     return runs
+
+
+def configured_signals(config, n_modes, dt):
+    """The runs of a [training] or [evaluation] section (docs/cases.md).
+
+    Durations are in seconds, so that a change of dt keeps the experiment (the same input in time)
+    and only refines its sampling.
+
+    Parameters
+    ----------
+    config : dict
+        The section: pattern, base_duration, amplitude, arrangement, tail_duration, seed.
+    n_modes : int
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (n_steps, n_modes)
+        One run, or one per mode for arrangement "per_mode".
+    """
+    base_steps, tail_steps = round(config["base_duration"] / dt), round(config["tail_duration"] / dt)
+    if base_steps < 1:
+        raise ValueError(f"base_duration = {config['base_duration']:g} s is shorter than the step dt = {dt:g} s")
+    if config["arrangement"] == "per_mode":
+        return per_mode_signals(n_modes, config["pattern"], base_steps, config["amplitude"], tail_steps)
+    return [training_signals(n_modes, config["pattern"], base_steps, config["amplitude"], config["arrangement"],
+                             tail_steps=tail_steps, seed=config["seed"])]
 
 
 def bdf2_velocity(q, dt):
