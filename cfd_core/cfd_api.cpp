@@ -32,14 +32,16 @@ int guarded(char* error, size_t size, Body&& body) {
 
 }  // namespace
 
-// kinds[tag] = 0 wall, 1 far field, 2 symmetry; config strings flux ("roe"/"hllc"), gradient.
+// kinds[tag] = 0 wall, 1 far field, 2 symmetry; config strings flux ("roe"/"hllc"), gradient, inner_solver.
 CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
                        const long* faces, const int* face_tags, int n_tags, const int* kinds, const char* flux,
                        const char* gradient, int order, double entropy_fix, double venkatakrishnan_k, double gamma,
-                       double mach, double alpha_deg, int sweeps, int sweep_blocks, void** solver, char* error, size_t error_size) {
+                       double mach, double alpha_deg, int sweeps, int sweep_blocks, const char* inner_solver,
+                       int krylov_dimension, double krylov_forcing, const char* krylov_preconditioner, void** solver,
+                       char* error, size_t error_size) {
     *solver = nullptr;
     return guarded(error, error_size, [&] {
-        if (!flux || !gradient || !x || !elements || !faces || !face_tags || !kinds)
+        if (!flux || !gradient || !inner_solver || !krylov_preconditioner || !x || !elements || !faces || !face_tags || !kinds)
             throw std::invalid_argument("a null pointer was passed to cfd_create");
         cfd::DualMesh mesh = cfd::build_dual_mesh(dim, n_nodes, x, n_elements, elements, n_faces, faces, face_tags);
         std::vector<cfd::BoundaryKind> tag_kinds;
@@ -58,18 +60,24 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
         config.alpha_deg = alpha_deg;
         config.sweeps = sweeps;
         config.sweep_blocks = sweep_blocks;
+        config.inner_solver = inner_solver;
+        config.krylov_dimension = krylov_dimension;
+        config.krylov_forcing = krylov_forcing;
+        config.krylov_preconditioner = krylov_preconditioner;
         *solver = cfd::make_solver(std::move(mesh), tag_kinds, config).release();
     });
 }
 
 CFD_API void cfd_free(void* solver) { delete static_cast<cfd::SteadySolver*>(solver); }
 
-// One implicit iteration; status 1 (and bad_node) if the update would be non-physical (the state is kept).
-CFD_API int cfd_iterate(void* solver, double cfl, double* residual, int* status, long* bad_node, char* error,
-                        size_t error_size) {
+// One implicit iteration; status 1 (and bad_node) if the update would be non-physical (the state is kept);
+// linear_iterations: FGMRES's (0 for the sweeps alone).
+CFD_API int cfd_iterate(void* solver, double cfl, double* residual, int* status, long* bad_node, int* linear_iterations,
+                        char* error, size_t error_size) {
     return guarded(error, error_size, [&] {
         const cfd::IterationReport r = static_cast<cfd::SteadySolver*>(solver)->iterate(cfl);
         *residual = r.residual;
+        *linear_iterations = r.linear_iterations;
         *status = r.status;
         *bad_node = r.bad_node;
     });
@@ -102,6 +110,10 @@ CFD_API void cfd_set_state(void* solver, const double* q) { static_cast<cfd::Ste
 
 CFD_API void cfd_set_wall_motion(void* solver, const double* normal, const double* velocity) {
     static_cast<cfd::SteadySolver*>(solver)->set_wall_motion(normal, velocity);
+}
+
+CFD_API long cfd_residual_evaluations(void* solver) {
+    return static_cast<cfd::SteadySolver*>(solver)->residual_evaluations();
 }
 
 CFD_API long cfd_memory_bytes(void* solver) {
@@ -138,7 +150,8 @@ CFD_API void cfd_get_limiter(void* solver, double* phi) {
 
 CFD_API void cfd_set_limiter(void* solver, const double* phi) { static_cast<cfd::SteadySolver*>(solver)->set_limiter(phi); }
 
-// One physical step (q_nm1 NULL: BDF1); report = iterations, first and last residual, converged, status, bad node.
+// One physical step (q_nm1 NULL: BDF1); report = iterations (inner, then FGMRES's), first and last residual,
+// converged, status, bad node.
 CFD_API int cfd_dual_time_step(void* solver, double dt, const double* q_n, const double* q_nm1, double cfl,
                                double tolerance, double floor, int max_iterations, int* iterations, double* residuals,
                                int* converged, int* status, long* bad_node, char* error, size_t error_size) {
@@ -147,7 +160,7 @@ CFD_API int cfd_dual_time_step(void* solver, double dt, const double* q_n, const
         controls.cfl = cfl, controls.tolerance = tolerance, controls.floor = floor;
         controls.max_iterations = max_iterations;
         const cfd::StepReport r = cfd::dual_time_step(*static_cast<cfd::SteadySolver*>(solver), dt, q_n, q_nm1, controls);
-        *iterations = r.iterations;
+        iterations[0] = r.iterations, iterations[1] = r.linear_iterations;
         residuals[0] = r.first_residual, residuals[1] = r.last_residual;
         *converged = r.converged, *status = r.status, *bad_node = r.bad_node;
     });

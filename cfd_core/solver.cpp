@@ -8,6 +8,8 @@
 
 #include <Eigen/Dense>
 
+#include "krylov.hpp"
+
 namespace cfd {
 
 namespace {
@@ -48,6 +50,15 @@ class Solver final : public SteadySolver {
         if (config.sweeps < 1) throw std::invalid_argument("sweeps = " + std::to_string(config.sweeps) + ": must be >= 1");
         if (config.sweep_blocks < 1)
             throw std::invalid_argument("sweep_blocks = " + std::to_string(config.sweep_blocks) + ": must be >= 1");
+        if (config.inner_solver != "gauss_seidel" && config.inner_solver != "newton_krylov")
+            throw std::invalid_argument("inner_solver = '" + config.inner_solver + "': must be 'gauss_seidel' or 'newton_krylov'");
+        if (config.krylov_preconditioner != "upwind" && config.krylov_preconditioner != "rusanov")
+            throw std::invalid_argument("krylov_preconditioner = '" + config.krylov_preconditioner +
+                                        "': must be 'upwind' or 'rusanov'");
+        if (config.krylov_dimension < 1 || config.krylov_dimension > 1000)
+            throw std::invalid_argument("krylov_dimension = " + std::to_string(config.krylov_dimension) + ": must be in [1, 1000]");
+        if (!(config.krylov_forcing > 0.0 && config.krylov_forcing < 1.0))
+            throw std::invalid_argument("krylov_forcing = " + std::to_string(config.krylov_forcing) + ": must be in (0, 1)");
         for (const BoundaryNode& b : mesh_.boundary)
             if (b.tag < 0 || b.tag >= (int)kinds_.size())
                 throw std::invalid_argument("boundary tag " + std::to_string(b.tag) + " has no kind");
@@ -82,10 +93,15 @@ class Solver final : public SteadySolver {
     }
 
     IterationReport iterate(double cfl) override {
+        // Newton needs a residual it can differentiate: while the limiter is live the iterations are
+        // the sweeps' (the steady start), from its freezing on (and at first order) Newton's
+        if (config_.inner_solver == "newton_krylov" && (limiter_frozen_ || config_.order == 1))
+            return newton_krylov_iterate(cfl);
         evaluate_residual();
         const double residual = density_norm();
+        upwind_jacobian_ = false;
         assemble_jacobian(cfl);
-        solve();
+        sweep_solve(residual_.data(), -1.0);
         return update(residual);
     }
 
@@ -96,6 +112,125 @@ class Solver final : public SteadySolver {
         for (long i = 0; i < n; i++)  // dq = -dt / V R, dt / V = CFL / (sum of spectral radii)
             for (int v = 0; v < V; v++) dq_[V * i + v] = -cfl / radius_[i] * residual_[V * i + v];
         return update(residual);
+    }
+
+    // One Newton-Krylov iteration on (V / dtau + dR/dq) dq = -R: the second-order residual's own
+    // Jacobian applied by one-sided differences of R, with the limiter held at the base state's values
+    // (the limiter is not differentiable; a live one is updated between iterations). FGMRES works in
+    // the per-volume scaling the convergence is measured in: the operator D^-1 A (D = diag V) and the
+    // preconditioner M^-1 D, so that D^-1 A M^-1 D is similar to A M^-1. The residual after the update
+    // is evaluated (the next iteration's base, and the convergence test of dual time stepping).
+    IterationReport newton_krylov_iterate(double cfl) {
+        if (!residual_current_) evaluate_residual();
+        const double residual = density_norm();
+        upwind_jacobian_ = config_.krylov_preconditioner == "upwind";
+        assemble_jacobian(cfl);
+        const long n = mesh_.n_nodes, size = V * n;
+        base_state_ = q_;
+        base_residual_ = residual_;
+        pseudo_time_.resize(n);
+        krylov_rhs_.resize(size);
+        newton_step_.resize(size);
+        precondition_rhs_.resize(size);
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < n; i++) {
+            pseudo_time_[i] = radius_[i] / cfl;
+            for (int v = 0; v < V; v++) krylov_rhs_[V * i + v] = -residual_[V * i + v] / mesh_.volume[i];
+        }
+        auto dot = [size](const double* a, const double* b) { return chunked_dot(size, a, b); };
+        const double forcing = forcing_term(std::sqrt(dot(krylov_rhs_.data(), krylov_rhs_.data())), residual);
+        const double state_norm = std::sqrt(dot(base_state_.data(), base_state_.data()));
+        const bool was_frozen = limiter_frozen_;
+        limiter_frozen_ = true;
+        auto apply = [&](const double* z, double* out) {
+            const double z_norm = std::sqrt(dot(z, z));
+            if (!(z_norm > 0.0)) {
+                std::fill(out, out + size, 0.0);
+                return;
+            }
+            // the difference step: sqrt(machine epsilon) relative to the state (Knoll & Keyes 2004)
+            const double h = 1.4901161193847656e-8 * (1.0 + state_norm) / z_norm;
+#pragma omp parallel for schedule(static)
+            for (long i = 0; i < size; i++) q_[i] = base_state_[i] + h * z[i];
+            evaluate_residual();
+#pragma omp parallel for schedule(static)
+            for (long i = 0; i < n; i++)
+                for (int v = 0; v < V; v++) {
+                    const long c = V * i + v;
+                    out[c] = ((residual_[c] - base_residual_[c]) / h + pseudo_time_[i] * z[c]) / mesh_.volume[i];
+                }
+        };
+        auto precondition = [&](const double* r, double* out) {
+#pragma omp parallel for schedule(static)
+            for (long i = 0; i < n; i++)
+                for (int v = 0; v < V; v++) precondition_rhs_[V * i + v] = mesh_.volume[i] * r[V * i + v];
+            sweep_solve(precondition_rhs_.data(), 1.0);
+            std::copy(dq_.begin(), dq_.end(), out);
+        };
+        const KrylovReport krylov = fgmres(size, krylov_rhs_.data(), newton_step_.data(), config_.krylov_dimension,
+                                           forcing, apply, precondition, dot, krylov_);
+        limiter_frozen_ = was_frozen;
+        q_ = base_state_;
+        residual_current_ = false;  // residual_ is the last product's
+        // a Newton step far from the solution (the steady start) may change the flow by more than
+        // it can be trusted for: it is shortened so that no density or pressure changes by more than
+        // a fifth, and halved while it is not physical
+        double relaxation = std::min(1.0, kLargestChange / largest_relative_change(newton_step_));
+        IterationReport report;
+        for (int halving = 0; halving <= kHalvings; halving++, relaxation *= 0.5) {
+#pragma omp parallel for schedule(static)
+            for (long i = 0; i < size; i++) dq_[i] = relaxation * newton_step_[i];
+            report = update(residual);
+            if (report.status == 0) break;
+        }
+        report.relaxation = relaxation;
+        report.linear_iterations = krylov.iterations;
+        report.forcing = forcing;
+        if (report.status == 0) {
+            evaluate_residual();
+            report.residual_after = density_norm();
+        }
+        return report;
+    }
+
+    static constexpr double kLargestChange = 0.2;
+    static constexpr int kHalvings = 4;
+
+    // max over nodes of |d rho| / rho and |d p| / p (p to first order in dq), for the step dq
+    double largest_relative_change(const std::vector<double>& dq) const {
+        const long n = mesh_.n_nodes;
+        double largest = 0.0;
+        const double g1 = gas_.gamma - 1.0;
+#pragma omp parallel for schedule(static) reduction(max : largest)
+        for (long i = 0; i < n; i++) {
+            const double* q = &q_[V * i];
+            const double* d = &dq[V * i];
+            const double rho = q[0];
+            double kinetic = 0.0, dkinetic = 0.0;  // |m|^2 / (2 rho) and its change
+            for (int a = 0; a < D; a++) kinetic += q[1 + a] * q[1 + a], dkinetic += q[1 + a] * d[1 + a] / rho;
+            kinetic *= 0.5 / rho;
+            dkinetic -= kinetic * d[0] / rho;
+            const double p = g1 * (q[V - 1] - kinetic), dp = g1 * (d[V - 1] - dkinetic);
+            largest = std::max(largest, std::max(std::fabs(d[0]) / rho, std::fabs(dp) / p));
+        }
+        return largest;
+    }
+
+    // Eisenstat and Walker's second choice (SIAM J. Sci. Comput. 17, 1996; gamma 0.9, alpha 2) with
+    // its safeguards, capped by krylov_forcing, which is also the first term of a new problem; never
+    // below half the reduction still wanted (norm: the scaled residual's; density: the reported one).
+    double forcing_term(double norm, double density) {
+        double forcing = config_.krylov_forcing;
+        if (previous_norm_ > 0.0) {
+            const double ratio = norm / previous_norm_;
+            forcing = 0.9 * ratio * ratio;
+            const double safeguard = 0.9 * previous_forcing_ * previous_forcing_;
+            if (safeguard > 0.1) forcing = std::max(forcing, safeguard);
+            forcing = std::min(forcing, config_.krylov_forcing);
+        }
+        if (newton_target_ > 0.0 && density > 0.0) forcing = std::min(config_.krylov_forcing, std::max(forcing, 0.5 * newton_target_ / density));
+        previous_norm_ = norm, previous_forcing_ = forcing;
+        return forcing;
     }
 
     // q += dq, unless that makes a state non-physical (then q is kept and the lowest such node reported)
@@ -120,6 +255,7 @@ class Solver final : public SteadySolver {
         }
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < V * n; i++) q_[i] += dq_[i];
+        residual_current_ = false;
         return report;
     }
 
@@ -136,20 +272,33 @@ class Solver final : public SteadySolver {
     }
 
     const std::vector<double>& state() const override { return q_; }
-    void set_state(const double* q) override { std::copy(q, q + q_.size(), q_.begin()); }
+    void set_state(const double* q) override {
+        std::copy(q, q + q_.size(), q_.begin());
+        residual_current_ = false;
+    }
     const std::vector<double>& residual() const override { return residual_; }
     const DualMesh& mesh() const override { return mesh_; }
-    void freeze_limiter(bool frozen) override { limiter_frozen_ = frozen; }
+    void freeze_limiter(bool frozen) override {
+        limiter_frozen_ = frozen;
+        residual_current_ = false;
+    }
+    long residual_evaluations() const override { return residual_evaluations_; }
+    void set_newton_target(double residual) override { newton_target_ = residual; }
 
     void set_wall_motion(const double* normal, const double* velocity) override {
         const size_t nb = mesh_.boundary.size();
         wall_normal_.assign(normal, normal + D * nb);
         wall_velocity_.assign(velocity, velocity + D * nb);
+        residual_current_ = false;
     }
 
     void set_time_derivative(double dt, const double* c, const double* q_n, const double* q_nm1) override {
         if (!(dt >= 0.0) || !std::isfinite(dt)) throw std::invalid_argument("physical time step " + std::to_string(dt));
         time_step_ = dt;
+        residual_current_ = false;
+        previous_norm_ = -1.0;  // a new nonlinear problem: Eisenstat-Walker starts again
+        newton_target_ = 0.0;
+        edges_current_ = false;
         if (dt == 0.0) {
             time_levels_.clear();
             return;
@@ -165,6 +314,7 @@ class Solver final : public SteadySolver {
     void set_limiter(const double* phi) override {
         std::copy(phi, phi + limiter_.size(), limiter_.begin());
         limiter_frozen_ = true;
+        residual_current_ = false;
     }
 
     size_t memory_bytes() const override {
@@ -214,6 +364,8 @@ class Solver final : public SteadySolver {
                     residual_[V * i + v] += scale * (time_coefficients_[0] * q_[V * i + v] + time_levels_[V * i + v]);
             }
         }
+        residual_evaluations_++;
+        residual_current_ = true;
     }
 
   private:
@@ -223,6 +375,16 @@ class Solver final : public SteadySolver {
     Gas gas_;
     FluxFunction<D> flux_ = nullptr;
     bool limiter_frozen_ = false;
+    bool residual_current_ = false;  // residual_ belongs to q_ (and the wall, limiter and time levels)
+    long residual_evaluations_ = 0;
+    // newton_krylov: the base state and residual of the products, the operator's pseudo-time
+    // diagonal, FGMRES's vectors and storage, and the last scaled residual norm (Eisenstat-Walker)
+    std::vector<double> base_state_, base_residual_, pseudo_time_, krylov_rhs_, newton_step_, precondition_rhs_;
+    KrylovWorkspace krylov_;
+    std::vector<Mat> edge_jacobian_;  // per edge: d F_e / d q of its first node, then of its second
+    bool upwind_jacobian_ = false;    // the operator assembled: the upwind first-order Jacobian (Newton-Krylov's)
+    bool edges_current_ = false;      // edge_jacobian_ belongs to this physical step
+    double previous_norm_ = -1.0, previous_forcing_ = 0.0, newton_target_ = 0.0;
     S w_inf_{};
     std::vector<double> q_, w_, residual_, gradient_, limiter_, edge_flux_, edge_radius_, radius_, dq_, dq_previous_;
     std::vector<double> epsilon2_, sound_;  // the limiter's epsilon^2 per node; the speed of sound per node
@@ -481,6 +643,9 @@ class Solver final : public SteadySolver {
     // the operator costs no memory per edge.
     void assemble_jacobian(double cfl) {
         const long n = mesh_.n_nodes;
+        if (upwind_jacobian_) {
+            assemble_upwind_jacobian(cfl);
+        } else {
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) {
             const S w = node_primitive(i);
@@ -497,6 +662,7 @@ class Solver final : public SteadySolver {
             // sum over edges of (sign A_i(n_e) + lambda_e I) / 2, A linear in n
             block += 0.5 * to_mat(flux_jacobian<D>(w, closure, gas_)) + 0.5 * lambda * Mat::Identity();
             diagonal_[i] = block;
+        }
         }
         // finite differences of the boundary functions, per entry in parallel, then added in the
         // boundary list's order (a node may have entries under several tags)
@@ -519,14 +685,68 @@ class Solver final : public SteadySolver {
         for (long i = 0; i < n; i++) diagonal_[i] = diagonal_[i].inverse().eval();
     }
 
+    // The Jacobian of the first-order scheme with the case's own flux (Roe or HLLC), by differences of
+    // the flux function per edge: d F_e / d q_first and d F_e / d q_second, stored (2 blocks per edge).
+    // Closer to the second-order residual's Jacobian than the Rusanov form, which over-damps the
+    // entropy and shear waves by the speed of sound; used to precondition Newton-Krylov.
+    // In dual time stepping the edge blocks are those of the step's first iterate (the flow moves
+    // little within a step; FGMRES takes a preconditioner that lags), the diagonal is rebuilt.
+    void assemble_upwind_jacobian(double cfl) {
+        const long n = mesh_.n_nodes, ne = mesh_.n_edges();
+        if (time_step_ == 0.0 || !edges_current_) assemble_edge_jacobians();
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < n; i++) {
+            const double physical = time_step_ > 0.0 ? time_coefficients_[0] * mesh_.volume[i] / time_step_ : 0.0;
+            Mat block = Mat::Identity() * (radius_[i] / cfl + physical);
+            for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
+                const long e = incidence_edge_[k];  // R_i = sum sign F_e: d/dq_i of its own side
+                block += incidence_sign_[k] > 0 ? edge_jacobian_[2 * e] : Mat(-edge_jacobian_[2 * e + 1]);
+            }
+            diagonal_[i] = block;
+        }
+        (void)ne;
+    }
+
+    void assemble_edge_jacobians() {
+        const long ne = mesh_.n_edges();
+        edge_jacobian_.resize(2 * ne);
+        edges_current_ = true;
+#pragma omp parallel for schedule(static)
+        for (long e = 0; e < ne; e++) {
+            const Vec<D> normal = edge_normal(e);
+            for (int side = 0; side < 2; side++) {
+                const long i = mesh_.edges[2 * e + side], j = mesh_.edges[2 * e + 1 - side];
+                const S q = node_state(i), wj = primitive<D>(node_state(j), gas_);
+                auto flux = [&](const S& w) { return side == 0 ? flux_(w, wj, normal, gas_, config_.entropy_fix)
+                                                                : flux_(wj, w, normal, gas_, config_.entropy_fix); };
+                const S f0 = flux(primitive<D>(q, gas_));
+                for (int c = 0; c < V; c++) {
+                    S qp = q;
+                    const double h = 1e-7 * std::max(std::fabs(q[c]), 1e-3);
+                    qp[c] += h;
+                    const S f = flux(primitive<D>(qp, gas_));
+                    for (int r = 0; r < V; r++) edge_jacobian_[2 * e + side](r, c) = (f[r] - f0[r]) / h;
+                }
+            }
+        }
+    }
+
     // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2;
     // dq_j is this sweep's value inside node i's block [lo, hi) and the previous sweep's outside it
-    void relax(long i, long lo, long hi) {
+    void relax(long i, long lo, long hi, const double* rhs_vector, double sign) {
         Eigen::Matrix<double, V, 1> rhs;
-        for (int v = 0; v < V; v++) rhs(v) = -residual_[V * i + v];
+        for (int v = 0; v < V; v++) rhs(v) = sign * rhs_vector[V * i + v];
         for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
             const long e = incidence_edge_[k], j = incidence_other_[k];
             const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
+            if (upwind_jacobian_) {  // O_ij = d F_e / d q_j with the sign of i's side
+                const Eigen::Map<const Eigen::Matrix<double, V, 1>> dqj(source);
+                if (incidence_sign_[k] > 0)
+                    rhs -= edge_jacobian_[2 * e + 1] * dqj;
+                else
+                    rhs += edge_jacobian_[2 * e] * dqj;
+                continue;
+            }
             S dqj;
             for (int v = 0; v < V; v++) dqj[v] = source[v];
             const S Adq = flux_jacobian_times<D>(node_primitive(j), edge_normal(e), dqj, gas_);
@@ -540,7 +760,8 @@ class Solver final : public SteadySolver {
     // Symmetric Gauss-Seidel within each block (forward, then backward, in node order) and Jacobi
     // between blocks: the blocks relax in parallel, each reading the others' values of the last
     // half-sweep, so there are no races and no colouring.
-    void solve() {
+    // The system's right-hand side is sign * rhs_vector (the implicit iteration's -R, or a Krylov vector).
+    void sweep_solve(const double* rhs_vector, double sign) {
         const long n = V * mesh_.n_nodes;
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) dq_[i] = dq_previous_[i] = 0.0;
@@ -551,9 +772,9 @@ class Solver final : public SteadySolver {
                 for (long b = 0; b < blocks; b++) {
                     const long lo = block_start_[b], hi = block_start_[b + 1];
                     if (direction == 0)
-                        for (long i = lo; i < hi; i++) relax(i, lo, hi);
+                        for (long i = lo; i < hi; i++) relax(i, lo, hi, rhs_vector, sign);
                     else
-                        for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi);
+                        for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi, rhs_vector, sign);
                 }
 #pragma omp parallel for schedule(static)
                 for (long i = 0; i < n; i++) dq_previous_[i] = dq_[i];

@@ -5,11 +5,15 @@
 //   implicit   (V_i / dt_i + dR/dq) dq = -R, the Jacobian of the first-order scheme (Rusanov form
 //              on edges, finite differences of the pure boundary functions), solved by symmetric
 //              block Gauss-Seidel sweeps; local time steps dt_i = CFL V_i / sum of spectral radii
+//   or Newton-Krylov (inner_solver "newton_krylov"): the same system with the second-order
+//              residual's own Jacobian, applied by differences of R (matrix-free), solved by FGMRES
+//              right-preconditioned by those sweeps, to Eisenstat-Walker's forcing terms
 //
 // Edge fluxes are computed in parallel into one array and gathered per node in a fixed order, so
 // results do not depend on the number of threads.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,12 +35,24 @@ struct Config {
     double mach = 0.5, alpha_deg = 0.0;   // free stream: rho = 1, p = 1 / gamma, |u| = mach
     int sweeps = 4;                       // symmetric Gauss-Seidel sweeps per implicit iteration
     int sweep_blocks = 8;                 // blocks of consecutive nodes relaxed in parallel (Jacobi between)
+    std::string inner_solver = "gauss_seidel";  // "gauss_seidel" (the sweeps alone) or "newton_krylov"
+    int krylov_dimension = 20;            // newton_krylov: FGMRES iterations (and basis vectors) at most
+    double krylov_forcing = 0.1;          // newton_krylov: the first and largest forcing term (linear tolerance)
+    // newton_krylov: the first-order Jacobian the sweeps invert, "upwind" (the case's flux, by
+    // differences, stored per edge) or "rusanov" (the sweeps' own, formed on the fly)
+    std::string krylov_preconditioner = "upwind";
 };
 
 struct IterationReport {
     double residual = 0.0;  // L2 norm of the density residual per unit volume
     int status = 0;         // 0 ok; 1 non-finite or non-physical state (the previous state is kept)
     long bad_node = -1;
+    // newton_krylov: the residual after the update (evaluated, and kept for the next iteration), the
+    // FGMRES iterations and the forcing term; NaN and 0 for gauss_seidel
+    double residual_after = std::numeric_limits<double>::quiet_NaN();
+    int linear_iterations = 0;
+    double forcing = 0.0;
+    double relaxation = 1.0;  // the fraction of the Newton step taken
 };
 
 class SteadySolver {
@@ -66,6 +82,13 @@ class SteadySolver {
     // Limiter values per node and variable (n_nodes x (dim + 2)): read, and set (then frozen).
     virtual const std::vector<double>& limiter() const = 0;
     virtual void set_limiter(const double* phi) = 0;
+    // Residual evaluations since the solver was made (every one: iterations, products, checks), the
+    // cost unit both inner solvers are measured in.
+    virtual long residual_evaluations() const = 0;
+    // newton_krylov: the density residual the iterations aim at (0: none), so that no linear solve is
+    // asked for more than the remaining reduction (Eisenstat-Walker's last safeguard); a new time
+    // derivative resets it.
+    virtual void set_newton_target(double residual) = 0;
 };
 
 // Throws std::invalid_argument naming the bad configuration value.

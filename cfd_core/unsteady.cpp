@@ -38,22 +38,32 @@ StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, co
         if (physical(solver.mesh().dim, guess)) solver.set_state(guess.data());
     }
     StepReport report;
+    const long evaluations = solver.residual_evaluations();
     for (int k = 0; k < controls.max_iterations; k++) {
         const IterationReport r = solver.iterate(controls.cfl);
-        if (k == 0) report.first_residual = r.residual;
-        report.last_residual = r.residual;
+        if (k == 0) {
+            report.first_residual = r.residual;
+            solver.set_newton_target(controls.tolerance * r.residual);
+        }
         report.iterations = k + 1;
+        report.linear_iterations += r.linear_iterations;
         if (r.status != 0 || !std::isfinite(r.residual)) {
+            report.last_residual = r.residual;
             report.status = 1;
             report.bad_node = r.bad_node;
             break;
         }
-        // the residual is that of the iterate before this iteration's update, which only improves it
-        if (r.residual <= controls.floor || (k > 0 && r.residual <= controls.tolerance * report.first_residual)) {
+        // Newton-Krylov evaluates the residual after its update; the sweeps report the one before,
+        // which their update only improves
+        const bool after = !std::isnan(r.residual_after);
+        report.last_residual = after ? r.residual_after : r.residual;
+        if (report.last_residual <= controls.floor ||
+            ((k > 0 || after) && report.last_residual <= controls.tolerance * report.first_residual)) {
             report.converged = true;
             break;
         }
     }
+    report.residual_evaluations = solver.residual_evaluations() - evaluations;
     solver.set_time_derivative(0.0, bdf1, nullptr, nullptr);
     return report;
 }

@@ -32,6 +32,8 @@ struct StepReport {
     int iterations = 0;
     double first_residual = 0.0, last_residual = 0.0;  // of R*, density, per unit volume (before each update)
     bool converged = false;
+    int linear_iterations = 0;      // FGMRES iterations (newton_krylov)
+    long residual_evaluations = 0;  // of R, all of them: the step's cost in one unit for both solvers
     int status = 0;  // 0 ok; 1 non-physical state (the solver keeps the last good iterate)
     long bad_node = -1;
 };

@@ -237,6 +237,8 @@ def test_cfl_ramp_refuses_what_cannot_ramp():
 class ScriptedSolver:
     """A stand-in for EulerSolver whose residuals follow a script: for run()'s freezing rules."""
 
+    config = SolverConfig(inner_solver="gauss_seidel")
+
     def __init__(self, residual):
         self.residual, self.k, self.frozen_at = residual, 0, None
 

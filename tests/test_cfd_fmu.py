@@ -2,6 +2,7 @@
 clamped run, bitwise rollback and restart after SIGKILL, fmpy's validation, bad input; and the
 typical section's flutter by ARMA against TM, both through cfd.fmu."""
 
+import logging
 import math
 import signal
 import subprocess
@@ -22,15 +23,23 @@ COARSE = dict(surface_points=121, wall_size=0.02, leading_edge_size=0.004, trail
               farfield_size=0.4, growth=1.2)  # 1.7k nodes
 
 
-def coarse_case():
+def coarse_case(inner_solver=None):
     case = load_case(CASE)
     case["geometry"].update(COARSE)
+    if inner_solver:
+        case["numerics"]["inner_solver"] = inner_solver
     return case
 
 
 @pytest.fixture(scope="module")
 def model(tmp_path_factory):
     return build_model(coarse_case(), tmp_path_factory.mktemp("cfd_fmu"))
+
+
+@pytest.fixture(scope="module", params=["gauss_seidel", "newton_krylov"])
+def model_by_solver(request, tmp_path_factory):
+    """The coarse case's cfd.fmu with each inner solver."""
+    return build_model(coarse_case(request.param), tmp_path_factory.mktemp(f"cfd_fmu_{request.param}"))
 
 
 def pitch_signal(steps, dt, amplitude=0.004, frequency=20.0):
@@ -44,9 +53,10 @@ def test_cfd_fmu_passes_fmpy_validation(model):
     assert validate_fmu(str(model.fmus["cfd"])) == []
 
 
-def test_forces_equal_the_solver_driven_directly(model):
+def test_forces_equal_the_solver_driven_directly(model_by_solver):
     """The unit's SI scaling and timing against the Python path: fa(k) is the flow stepped to q(k)."""
     from aeroarma.aero.cfd import steady_flow
+    model = model_by_solver
     case = model.case
     solver, _ = steady_flow(case)
     b, a_inf, rho = case["typical_section"]["semichord"], case["flow"]["speed_of_sound"], 0.7
@@ -88,7 +98,8 @@ def test_the_output_after_initialization_is_the_clamped_run_s_first_force(model)
     assert np.abs(f0 - clamped[-1]).max() < 1e-8 * np.abs(f0).max()
 
 
-def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitwise(model):
+def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitwise(model_by_solver):
+    model = model_by_solver
     q, qdot = pitch_signal(20, model.dt)
     with CoSimUnit(model.fmus["cfd"], "first") as unit, CoSimUnit(model.fmus["cfd"], "second") as fresh:
         unit.initialize(rho=0.915)
@@ -125,7 +136,8 @@ np.save(out, fa)
 """
 
 
-def test_a_training_run_killed_by_sigkill_restarts_from_its_checkpoint_bitwise(model, tmp_path):
+def test_a_training_run_killed_by_sigkill_restarts_from_its_checkpoint_bitwise(model_by_solver, tmp_path):
+    model = model_by_solver
     q, qdot = pitch_signal(45, model.dt)
     np.savez(tmp_path / "signals.npz", q=q, qdot=qdot, dt=model.dt)
     with CoSimUnit(model.fmus["cfd"]) as unit:
@@ -160,7 +172,7 @@ def test_a_checkpoint_of_another_input_is_not_resumed(model, tmp_path):
         assert checkpoint.resume(unit, np.ascontiguousarray(np.hstack([2 * q, qdot])), record) == 0
 
 
-def test_bad_input_is_refused_with_a_message(model, tmp_path):
+def test_bad_input_is_refused_with_a_message(model, tmp_path, caplog):
     with CoSimUnit(model.fmus["cfd"]) as unit:
         unit.initialize(rho=0.915)
         with pytest.raises(FmuError, match=r"the value of 'q\[2\]' is not finite \(nan\)"):
@@ -169,10 +181,19 @@ def test_bad_input_is_refused_with_a_message(model, tmp_path):
         unit.initialize(rho=0.915)
         with pytest.raises(FmuError, match="but the unit's step_size is 0.001"):
             run_driven(unit, np.zeros((2, 2)), np.zeros((2, 2)), 2 * model.dt)
-    with CoSimUnit(model.fmus["cfd"]) as unit:  # a wall moving at 30 times the speed of sound
+    # a wall moving at 30 times the speed of sound: the sweeps' update goes non-physical (an error);
+    # Newton-Krylov shortens its steps to stay physical and reaches the cap (a warning, not converged)
+    wild = np.array([[0.0, 0.0], [1e4, 0.0], [1e4, 0.0]])
+    sweeps = build_model(coarse_case("gauss_seidel"), tmp_path / "sweeps")
+    with CoSimUnit(sweeps.fmus["cfd"]) as unit:
         unit.initialize(rho=0.915)
         with pytest.raises(FmuError, match="the inner iterations diverged .* the flow of the last step is kept"):
-            run_driven(unit, np.zeros((3, 2)), np.array([[0.0, 0.0], [1e4, 0.0], [1e4, 0.0]]), model.dt)
+            run_driven(unit, np.zeros((3, 2)), wild, model.dt)
+    assert model.case["numerics"]["inner_solver"] == "auto"  # newton_krylov on this 2D mesh
+    with CoSimUnit(model.fmus["cfd"]) as unit, caplog.at_level(logging.WARNING):
+        unit.initialize(rho=0.915)
+        fa = run_driven(unit, np.zeros((3, 2)), wild, model.dt)
+    assert np.all(np.isfinite(fa)) and "the inner iterations reached the cap of 30" in caplog.text
     broken = tmp_path / "broken.fmu"
     with zipfile.ZipFile(model.fmus["cfd"]) as source, zipfile.ZipFile(broken, "w") as target:
         for item in source.infolist():
@@ -195,6 +216,8 @@ def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fm
 
 
 @pytest.mark.parametrize("edit, message", [
+    (("[cfd]", '[numerics]\ninner_solver = "jacobi"\n\n[cfd]'), r"\[numerics\] inner_solver = 'jacobi'"),
+    (("[cfd]", '[numerics]\nkrylov_preconditioner = "ilu"\n\n[cfd]'), r"\[numerics\] krylov_preconditioner = 'ilu'"),
     (('unit = "cfd"', 'unit = "piston"'), r'section \[geometry\] needs \[aerodynamics\] unit = "cfd"'),
     (('kind = "airfoil"', 'kind = "wedge"'), "kind = 'wedge': a typical section's CFD mesh is 'airfoil' or 'biconvex'"),
     (('airfoil = "NACA 0012"', 'airfoil = "NACA 2412"'), "airfoil = 'NACA 2412': unknown airfoil"),

@@ -1,6 +1,7 @@
 """Dual time stepping, the modal (transpiration) wall and the generalized forces, against a steady
 state that must stay put, the time step's order, and linear supersonic theory."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -15,13 +16,23 @@ MACH, PIVOT = 2.0, 0.25  # pitch about the quarter chord
 
 
 @pytest.fixture(scope="module")
-def thin_section():
-    """A 1% biconvex section at M 2 (3.4k nodes), converged to round-off, with its pitch-plunge wall."""
+def converged_section():
+    """A 1% biconvex section at M 2 (3.4k nodes), converged to round-off by the sweeps."""
     case = load_steady_case("models/biconvex_m2")
     geometry = dict(case["geometry"], thickness=0.01)
     solver = EulerSolver(build_mesh(geometry), SolverConfig(mach=MACH, alpha_deg=0.0))
     history = run(solver, 1500, CflRamp(2, 200, 1.15), orders=20, floor=1e-13)
     assert history.stopped == "converged", history.stopped
+    return solver
+
+
+@pytest.fixture(scope="module", params=["gauss_seidel", "newton_krylov"])
+def thin_section(request, converged_section):
+    """The converged section with its pitch-plunge wall, stepped by each inner solver (the steady
+    flow and its frozen limiter the same for both, as cfd.fmu starts)."""
+    steady = converged_section
+    solver = EulerSolver(steady.mesh, dataclasses.replace(steady.config, inner_solver=request.param))
+    solver.state, solver.limiter = steady.state, steady.limiter
     wall = ModalWall(solver, *section_shapes(solver, (PIVOT, 0.0)))
     return solver, wall, solver.state
 
@@ -103,3 +114,52 @@ def test_bad_motion_and_controls_are_refused(thin_section):
     flow = TimeMarching(solver)
     with pytest.raises(CfdError, match="dt = -0.1"):
         flow.step(-0.1)
+
+
+def test_newton_krylov_steps_converge_the_unsteady_residual_in_fewer_residual_evaluations(converged_section):
+    """The same physical steps by both inner solvers: Newton-Krylov meets the tolerance with fewer
+    evaluations of R and lands nearer the tightly converged step (its error is of the second-order
+    residual, the sweeps' of a first-order approximation of it)."""
+    omega, amplitude = 0.4, math.radians(0.2)
+    motion = lambda t: ([0, amplitude * math.sin(omega * t)], [0, amplitude * omega * math.cos(omega * t)])  # noqa: E731
+    steady = converged_section
+    results = {}
+    for inner_solver, tolerance in (("gauss_seidel", 1e-8), ("gauss_seidel", 1e-2), ("newton_krylov", 1e-2)):
+        solver = EulerSolver(steady.mesh, dataclasses.replace(steady.config, inner_solver=inner_solver))
+        solver.state, solver.limiter = steady.state, steady.limiter
+        wall = ModalWall(solver, *section_shapes(solver, (PIVOT, 0.0)))
+        flow = TimeMarching(solver)
+        evaluations, forces = [], []
+        for n in range(1, 11):
+            wall.apply(*motion(n * 1.0))
+            report = flow.step(1.0, InnerControls(tolerance=tolerance, max_iterations=300))
+            assert report.converged, (inner_solver, tolerance, report)
+            evaluations.append(report.residual_evaluations)
+            forces.append(wall.generalized_forces())
+        results[inner_solver, tolerance] = np.mean(evaluations), np.array(forces)
+    _, exact = results["gauss_seidel", 1e-8]
+    (sweeps, by_sweeps), (newton, by_newton) = results["gauss_seidel", 1e-2], results["newton_krylov", 1e-2]
+    error = lambda f: np.abs(f - exact).max() / np.abs(exact).max()  # noqa: E731
+    assert newton < 0.7 * sweeps, f"residual evaluations per step: newton_krylov {newton}, gauss_seidel {sweeps}"
+    assert error(by_newton) < error(by_sweeps), (error(by_newton), error(by_sweeps))
+
+
+def test_newton_krylov_converges_a_steady_flow_to_the_same_solution_as_the_sweeps(converged_section):
+    steady = converged_section
+    solver = EulerSolver(steady.mesh, dataclasses.replace(steady.config, inner_solver="newton_krylov"))
+    history = run(solver, 1500, CflRamp(2, 200, 1.15), orders=20, floor=1e-13)
+    assert history.stopped == "converged", history.stopped
+    assert solver.linear_iterations > 0  # Newton took over after the limiter froze
+    difference = np.abs(solver.state - steady.state).max()
+    assert difference < 1e-9, f"the two steady solutions differ by {difference:.2e}"
+
+
+def test_an_unknown_inner_solver_is_refused_by_name(converged_section):
+    with pytest.raises(ValueError, match="inner_solver = 'jacobi' must be one of"):
+        SolverConfig(inner_solver="jacobi")
+    with pytest.raises(ValueError, match="krylov_forcing = 1.5 must be in"):
+        SolverConfig(krylov_forcing=1.5)
+    config = SolverConfig()
+    config.inner_solver = "jacobi"  # past the Python check: cfd_core refuses it too
+    with pytest.raises(CfdError, match="inner_solver = 'jacobi': must be 'gauss_seidel' or 'newton_krylov'"):
+        EulerSolver(converged_section.mesh, config)

@@ -239,8 +239,14 @@ def test_unreadable_case_files_and_bad_options_end_with_one_line(tmp_path):
 
 @pytest.mark.parametrize("signum, code, name", [(signal.SIGINT, 130, "SIGINT"), (signal.SIGTERM, 143, "SIGTERM")])
 def test_a_signal_ends_the_run_with_one_line_and_an_interrupted_manifest(tmp_path, signum, code, name):
+    # responses 50 times longer, so the run is surely still going when the signal comes (the
+    # identification's training.csv appears a fraction of a second before the sweeps start)
+    case = tmp_path / "case"
+    shutil.copytree(DEFAULT, case)
+    text = (case / "case.toml").read_text()
+    (case / "case.toml").write_text(text.replace("duration = 2.0 ", "duration = 100.0 ", 1))
     out = tmp_path / "out"
-    run = subprocess.Popen([sys.executable, "-m", "aeroarma", "flutter", str(DEFAULT), "--out", str(out)],
+    run = subprocess.Popen([sys.executable, "-m", "aeroarma", "flutter", str(case), "--out", str(out)],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not (out / "training.csv").exists() and time.monotonic() < deadline:  # past step 2

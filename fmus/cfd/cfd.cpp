@@ -37,8 +37,9 @@ struct Cfd {
     double gamma = 1.4, mach = 0.0;
     AeroInterface aero{};  // q, qdot, fa, rho
     int vr_a_inf = 0, vr_length = 0, vr_step = 0;
-    int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0;
+    int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0, vr_evaluations = 0;
     bool warned_cap = false;
+    const char* inner_solver = "";
     long flow_size() const { return vars * nodes; }
     // internal layout
     double* current(UnitState* s) const { return s->internal; }
@@ -48,10 +49,13 @@ struct Cfd {
 
 const char* const kFluxes[] = {"roe", "hllc"};
 const char* const kGradients[] = {"least_squares", "green_gauss"};
+const char* const kInnerSolvers[] = {"gauss_seidel", "newton_krylov"};
+const char* const kPreconditioners[] = {"upwind", "rusanov"};
 
 // The mesh, the numerics and the steady flow from the data file; the solver is built here.
 bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
-    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks;
+    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks, inner_solver, krylov_dimension, preconditioner;
+    double krylov_forcing;
     if (data_file_integer(data, "dim", 2, 3, &dim, log) != 0 ||
         data_file_integer(data, "nodes", 3, 100000000, &nodes, log) != 0 ||
         data_file_integer(data, "elements", 1, 1000000000, &elements, log) != 0 ||
@@ -60,8 +64,16 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         data_file_integer(data, "gradient", 0, 1, &gradient, log) != 0 ||
         data_file_integer(data, "order", 1, 2, &order, log) != 0 ||
         data_file_integer(data, "sweeps", 1, 100, &sweeps, log) != 0 ||
-        data_file_integer(data, "sweep_blocks", 1, 1000000, &blocks, log) != 0)
+        data_file_integer(data, "sweep_blocks", 1, 1000000, &blocks, log) != 0 ||
+        data_file_integer(data, "inner_solver", 0, 1, &inner_solver, log) != 0 ||
+        data_file_integer(data, "krylov_dimension", 1, 1000, &krylov_dimension, log) != 0 ||
+        data_file_integer(data, "krylov_preconditioner", 0, 1, &preconditioner, log) != 0 ||
+        data_file_reals(data, "krylov_forcing", 1, &krylov_forcing, log) != 0)
         return false;
+    if (!(krylov_forcing > 0.0 && krylov_forcing < 1.0)) {
+        log_error(log, "data file '%s': krylov_forcing = %g must be in (0, 1)", data_file_path(data), krylov_forcing);
+        return false;
+    }
     Eigen::VectorXd x, element_nodes, face_nodes, face_tags, kinds, steady, limiter, numbers;
     if (!aeroarma::read_record(data, "points", dim * nodes, x, log) ||
         !aeroarma::read_record(data, "element_nodes", (dim + 1) * elements, element_nodes, log) ||
@@ -96,12 +108,16 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
     config.mach = numbers[0], config.alpha_deg = numbers[1], config.gamma = numbers[2];
     config.entropy_fix = numbers[3], config.venkatakrishnan_k = numbers[4];
     config.sweeps = (int)sweeps, config.sweep_blocks = (int)blocks;
+    config.inner_solver = kInnerSolvers[inner_solver];
+    config.krylov_dimension = (int)krylov_dimension, config.krylov_forcing = krylov_forcing;
+    config.krylov_preconditioner = kPreconditioners[preconditioner];
     self.solver = cfd::make_solver(
         cfd::build_dual_mesh((int)dim, nodes, x.data(), elements, element_index.data(), faces, face_index.data(),
                              tag_of_face.data()),
         tag_kinds, config);
     self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
     self.mach = config.mach;
+    self.inner_solver = kInnerSolvers[inner_solver];
     self.steady.assign(steady.data(), steady.data() + steady.size());
     self.solver->set_limiter(limiter.data());  // frozen: the steady flow's limiter, so the scheme stays fixed
     // the modal wall, per boundary entry of the dual mesh (the order the master saw)
@@ -147,7 +163,10 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
                                            (int)renormalize, 0, 1, nullptr);
     self.vr_inner = unit_add_integer(b, "inner_iterations", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0, 100000, nullptr);
     self.vr_drop = unit_add_real(b, "inner_residual_drop", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0.0, 0.0, inf);
-    const int refs[] = {self.vr_a_inf, self.vr_length, self.vr_step, self.vr_cfl, self.vr_tolerance, self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop};
+    self.vr_evaluations = unit_add_integer(b, "residual_evaluations", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0,
+                                           2000000000, nullptr);
+    const int refs[] = {self.vr_a_inf, self.vr_length,    self.vr_step,      self.vr_cfl,  self.vr_tolerance,
+                        self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop, self.vr_evaluations};
     for (int r : refs)
         if (r < 0) return false;
     unit_set_internal_size(b, 3 * self.flow_size());
@@ -177,9 +196,9 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     self->warned_cap = false;
     const double* v = s->values;
     log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
-              "(%g flow times), inner: cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
+              "(%g flow times), inner (%s): cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
               self->mach, v[self->aero.rho], v[self->vr_a_inf], v[self->vr_length],
-              v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], v[self->vr_cfl],
+              v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], self->inner_solver, v[self->vr_cfl],
               v[self->vr_tolerance], (int)v[self->vr_max_inner]);
     return 0;
 }
@@ -218,14 +237,15 @@ int compute_outputs(void* p, UnitState* s, const Logger* log) {
     }
     std::memcpy(self->pending(s), self->solver->state().data(), self->flow_size() * sizeof(double));
     v[self->vr_inner] = r.iterations;
+    v[self->vr_evaluations] = (double)r.residual_evaluations;
     v[self->vr_drop] = r.first_residual > 0.0 ? r.last_residual / r.first_residual : 0.0;
     if (!r.converged && !self->warned_cap)
         log_warning(log, "cfd: t = %g s: the inner iterations reached the cap of %d with the residual fallen only to "
                     "%.2e of its first value (tolerance %g); further such steps are not reported", s->time, r.iterations,
                     v[self->vr_drop], controls.tolerance);
     self->warned_cap = self->warned_cap || !r.converged;
-    log_event(log, "cfd: t = %g s: %d inner iterations, residual %.3e -> %.3e", s->time, r.iterations, r.first_residual,
-              r.last_residual);
+    log_event(log, "cfd: t = %g s: %d inner iterations (%d linear), %ld residual evaluations, residual %.3e -> %.3e",
+              s->time, r.iterations, r.linear_iterations, r.residual_evaluations, r.first_residual, r.last_residual);
     forces(self, s);
     return 0;
 }
@@ -248,7 +268,7 @@ int depends(const void* p, int output_vr, int input_vr) {
     const auto* self = static_cast<const Cfd*>(p);
     // fa and the step's inner-iteration report come from the step to the wall at q, qdot
     const int on = AERO_ON_Q | AERO_ON_QDOT;
-    if (output_vr == self->vr_inner || output_vr == self->vr_drop) return aero_is_input(&self->aero, input_vr, on);
+    if (output_vr == self->vr_inner || output_vr == self->vr_drop || output_vr == self->vr_evaluations) return aero_is_input(&self->aero, input_vr, on);
     return aero_depends(&self->aero, output_vr, input_vr, on);
 }
 

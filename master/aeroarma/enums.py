@@ -8,7 +8,7 @@ side alone.
 
 from __future__ import annotations
 
-__all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "BOUNDARY_KINDS", "GEOMETRY_KINDS",
+__all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "INNER_SOLVERS", "PRECONDITIONERS", "BOUNDARY_KINDS", "GEOMETRY_KINDS",
            "COUPLING_ORDERS", "MEASUREMENTS", "MULTISTEP_PATTERNS", "ARRANGEMENTS", "F0_SOURCES", "EVALUATIONS", "FIBRES"]
 
 # how structure.fmu holds the force over a step (its `hold` parameter, an FMI Enumeration)
@@ -18,6 +18,11 @@ HOLD_DESCRIPTIONS = {"zoh": "zero-order hold: the force is constant over a step 
 # the Euler solver's numerical flux and gradient (cfd_core's codes)
 FLUXES = {"roe": 0, "hllc": 1}
 GRADIENTS = {"least_squares": 0, "green_gauss": 1}
+# how an implicit iteration solves its linear system: block Gauss-Seidel sweeps on the first-order
+# Jacobian alone, or Newton-Krylov (FGMRES on the second-order Jacobian, the sweeps preconditioning)
+INNER_SOLVERS = {"gauss_seidel": 0, "newton_krylov": 1}
+# the first-order Jacobian Newton-Krylov's sweeps invert: the case's upwind flux, or the Rusanov form
+PRECONDITIONERS = {"upwind": 0, "rusanov": 1}
 # a mesh boundary's condition, by the name of its gmsh physical group
 BOUNDARY_KINDS = {"wall": 0, "farfield": 1, "symmetry": 2}
 # what the mesh of a [geometry] section is

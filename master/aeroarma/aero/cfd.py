@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS
+from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
 from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from ..schema import Number, in_range, non_negative_int, positive
 from ..cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
@@ -97,11 +97,14 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
                 inner_max_iterations="the cap on inner iterations per step",
                 renormalize_normals="1: the turned wall normals keep their length (large deflections)",
                 inner_iterations="inner iterations of the last step",
-                inner_residual_drop="last over first unsteady residual of the last step")
+                inner_residual_drop="last over first unsteady residual of the last step",
+                residual_evaluations="evaluations of the residual in the last step (its cost)")
     records = dict(
         dim=mesh.dim, nodes=len(mesh.points), elements=len(mesh.elements), faces=len(mesh.faces), tags=len(names),
         flux=FLUXES[config.flux], gradient=GRADIENTS[config.gradient], order=config.order,
-        sweeps=config.sweeps, sweep_blocks=config.sweep_blocks, points=mesh.points, element_nodes=mesh.elements,
+        sweeps=config.sweeps, sweep_blocks=config.sweep_blocks, inner_solver=INNER_SOLVERS[config.inner_solver],
+        krylov_dimension=config.krylov_dimension, krylov_forcing=config.krylov_forcing,
+        krylov_preconditioner=PRECONDITIONERS[config.krylov_preconditioner], points=mesh.points, element_nodes=mesh.elements,
         face_nodes=mesh.faces, face_tags=mesh.face_tags, kinds=[BOUNDARY_KINDS[mesh.kinds[name]] for name in names],
         steady_state=solver.state, limiter=solver.limiter,
         flow=[config.mach, config.alpha_deg, config.gamma, config.entropy_fix, config.venkatakrishnan_k],

@@ -3,7 +3,7 @@ iterations, shared by steady cases (cfd.steady) and by flutter cases through cfd
 
 from __future__ import annotations
 
-from ..enums import FLUXES, GEOMETRY_KINDS, GRADIENTS
+from ..enums import FLUXES, GEOMETRY_KINDS, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
 from ..schema import REQUIRED, Key, Number, in_range, non_negative, one_of, positive, positive_int
 
 __all__ = ["CFD_GEOMETRY", "CFD_NUMERICS", "CFD_ITERATIONS"]
@@ -35,6 +35,10 @@ CFD_NUMERICS: dict[str, Key] = {
     "venkatakrishnan_k": (Number, 20.0, positive),
     "sweeps": (int, 4, in_range(1, 100)),
     "sweep_blocks": (int, 8, in_range(1, 1000000)),
+    "inner_solver": (str, "auto", one_of("auto", *INNER_SOLVERS)),  # auto: by the mesh (solver.inner_solver_for)
+    "krylov_dimension": (int, 20, in_range(1, 1000)),
+    "krylov_forcing": (Number, 0.1, lambda x: (0.0 < x < 1.0, "must be in (0, 1)")),
+    "krylov_preconditioner": (str, "upwind", one_of(*PRECONDITIONERS)),
 }
 CFD_ITERATIONS: dict[str, Key] = {
     "max_iterations": (int, 2000, positive_int),

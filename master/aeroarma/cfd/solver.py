@@ -9,16 +9,17 @@ lengths those of the mesh. So Cp = (p - 1/gamma) / (M^2 / 2).
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS
+from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
 from ..errors import CfdError
 from ..fmi.native import library, pointer as _pointer
 
-__all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "primitive", "pressure_coefficient",
+__all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "inner_solver_for", "primitive", "pressure_coefficient",
            "sonic_pressure_coefficient", "CflRamp", "Convergence", "run"]
 
 @dataclass
@@ -64,6 +65,10 @@ class SolverConfig:
     alpha_deg: float = 0.0
     sweeps: int = 4
     sweep_blocks: int = 8
+    inner_solver: str = "auto"
+    krylov_dimension: int = 20
+    krylov_forcing: float = 0.1
+    krylov_preconditioner: str = "upwind"
 
     def __post_init__(self):
         if self.flux not in FLUXES:
@@ -78,6 +83,15 @@ class SolverConfig:
             raise ValueError(f"sweeps = {self.sweeps} must be an integer >= 1")
         if not (isinstance(self.sweep_blocks, int) and self.sweep_blocks >= 1):
             raise ValueError(f"sweep_blocks = {self.sweep_blocks} must be an integer >= 1")
+        if self.inner_solver != "auto" and self.inner_solver not in INNER_SOLVERS:
+            raise ValueError(f"inner_solver = {self.inner_solver!r} must be one of {('auto',) + tuple(INNER_SOLVERS)}")
+        if self.krylov_preconditioner not in PRECONDITIONERS:
+            raise ValueError(f"krylov_preconditioner = {self.krylov_preconditioner!r} must be one of "
+                             f"{tuple(PRECONDITIONERS)}")
+        if not (isinstance(self.krylov_dimension, int) and 1 <= self.krylov_dimension <= 1000):
+            raise ValueError(f"krylov_dimension = {self.krylov_dimension} must be an integer in [1, 1000]")
+        if not (0.0 < self.krylov_forcing < 1.0):
+            raise ValueError(f"krylov_forcing = {self.krylov_forcing} must be in (0, 1)")
         if not (np.isfinite(self.gamma) and self.gamma > 1):
             raise ValueError(f"gamma = {self.gamma} must be > 1")
 
@@ -88,11 +102,14 @@ def _library():
     lib.cfd_create.argtypes = [ctypes.c_int, ctypes.c_long, c_double_p, ctypes.c_long, c_long_p, ctypes.c_long,
                                c_long_p, c_int_p, ctypes.c_int, c_int_p, ctypes.c_char_p, ctypes.c_char_p,
                                ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                               ctypes.c_double, ctypes.c_int, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
+                               ctypes.c_double, ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int,
+                               ctypes.c_double, ctypes.c_char_p, ctypes.POINTER(ctypes.c_void_p),
                                ctypes.c_char_p,
                                ctypes.c_size_t]
-    lib.cfd_iterate.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, ctypes.c_char_p,
-                                ctypes.c_size_t]
+    lib.cfd_iterate.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, c_int_p,
+                                ctypes.c_char_p, ctypes.c_size_t]
+    lib.cfd_residual_evaluations.argtypes = [ctypes.c_void_p]
+    lib.cfd_residual_evaluations.restype = ctypes.c_long
     lib.cfd_explicit_step.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, ctypes.c_char_p,
                                       ctypes.c_size_t]
     lib.cfd_evaluate_residual.argtypes = [ctypes.c_void_p, c_double_p, ctypes.c_char_p, ctypes.c_size_t]
@@ -139,6 +156,8 @@ class EulerSolver:
     """
 
     def __init__(self, mesh: Mesh, config: SolverConfig):
+        if config.inner_solver == "auto":
+            config = dataclasses.replace(config, inner_solver=inner_solver_for(mesh.dim))
         self.mesh, self.config = mesh, config
         self._lib = _library()
         self._error = ctypes.create_string_buffer(1024)
@@ -156,10 +175,14 @@ class EulerSolver:
                                       _pointer(tags, ctypes.c_int), len(kinds), _pointer(kinds, ctypes.c_int),
                                       config.flux.encode(), config.gradient.encode(), config.order, config.entropy_fix,
                                       config.venkatakrishnan_k, config.gamma, config.mach, config.alpha_deg,
-                                      config.sweeps, config.sweep_blocks, ctypes.byref(handle), self._error, len(self._error))
+                                      config.sweeps, config.sweep_blocks, config.inner_solver.encode(),
+                                      config.krylov_dimension, config.krylov_forcing,
+                                      config.krylov_preconditioner.encode(), ctypes.byref(handle), self._error,
+                                      len(self._error))
         if status != 0:
             raise CfdError(f"cfd_core: {self._error.value.decode()}")
         self._handle = handle
+        self.linear_iterations = 0
         self.n_vars = mesh.dim + 2
         self.volume = np.empty(len(x))
         count = self._lib.cfd_boundary_count(handle)
@@ -177,12 +200,19 @@ class EulerSolver:
             self._handle = None
 
     def iterate(self, cfl: float) -> tuple[float, int, int]:
-        """One implicit iteration: (density residual before it, status, bad node)."""
-        residual, status, bad = ctypes.c_double(), ctypes.c_int(), ctypes.c_long()
+        """One implicit iteration: (density residual before it, status, bad node); its FGMRES
+        iterations (newton_krylov; 0 for the sweeps) are added to `linear_iterations`."""
+        residual, status, bad, linear = ctypes.c_double(), ctypes.c_int(), ctypes.c_long(), ctypes.c_int()
         if self._lib.cfd_iterate(self._handle, cfl, ctypes.byref(residual), ctypes.byref(status), ctypes.byref(bad),
-                                 self._error, len(self._error)) != 0:
+                                 ctypes.byref(linear), self._error, len(self._error)) != 0:
             raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        self.linear_iterations += linear.value
         return residual.value, status.value, bad.value
+
+    @property
+    def residual_evaluations(self) -> int:
+        """Evaluations of R since the solver was made (iterations, Jacobian products, checks)."""
+        return int(self._lib.cfd_residual_evaluations(self._handle))
 
     def explicit_step(self, cfl: float) -> tuple[float, int, int]:
         """One forward-Euler step with local time steps (the explicit reference of the benchmark)."""
@@ -286,6 +316,19 @@ def sonic_pressure_coefficient(config: SolverConfig) -> float:
     return 2 / (g * M**2) * (((2 + (g - 1) * M**2) / (g + 1)) ** (g / (g - 1)) - 1)
 
 
+def inner_solver_for(dim: int) -> str:
+    """The inner solver of inner_solver = "auto", the faster of the two as measured on each kind of
+    mesh (bench/cfd_inner_solvers.py, docs/benchmarks.md): Newton-Krylov on 2D meshes (2.6 times
+    faster per unsteady step on the typical section); the sweeps alone on 3D ones, whose tetrahedra
+    make the stored upwind Jacobian dearer than the sweeps' 11 iterations a step."""
+    return "newton_krylov" if dim == 2 else "gauss_seidel"
+
+
+#: The largest pseudo-time CFL of Newton-Krylov's steady iterations (the switched evolution
+#: relaxation's cap: beyond it the pseudo-time term no longer changes the Newton step).
+NEWTON_CFL_LIMIT = 1e6
+
+
 @dataclass
 class CflRamp:
     """CFL growing geometrically from `start` by `growth` per iteration to `end`."""
@@ -336,22 +379,33 @@ def run(solver: EulerSolver, iterations: int, cfl: CflRamp, orders: float = 8.0,
     then converges to the fixed point of the scheme with those limiter values. A limit cycle can set
     in before that: if the residual has not fallen 10% below its lowest value for stall_iterations
     iterations (None: never), counted from the sixth iteration (the start-up transient is skipped, as
-    in Convergence.drop), the limiter is frozen there too. freeze_orders=None disables both."""
+    in Convergence.drop), the limiter is frozen there too. freeze_orders=None disables both.
+    With inner_solver "newton_krylov" the iterations before the freezing are the sweeps' (the solver
+    does so: a live limiter is not differentiable) at the ramp's CFL; from it on Newton's, at a CFL
+    growing as the residual falls (switched evolution relaxation, capped at NEWTON_CFL_LIMIT)."""
     history = Convergence()
     frozen = False
     lowest, lowest_at = math.inf, 5
+    newton = solver.config.inner_solver == "newton_krylov" and not explicit
+    newton_cfl = None  # (CFL, residual) where Newton took over
     for k in range(iterations):
         stalled = stall_iterations is not None and k - lowest_at >= stall_iterations
         if freeze_orders is not None and not frozen and k > 5 and (history.drop >= freeze_orders or stalled):
             solver.freeze_limiter(True)
             frozen = True
             history.frozen_at, history.frozen_by = k, "orders" if history.drop >= freeze_orders else "stall"
-        residual, status, bad = (solver.explicit_step if explicit else solver.iterate)(cfl(k))
+        step_cfl = cfl(k)
+        if newton and (frozen or solver.config.order == 1) and history.residuals:
+            # Newton-Krylov from the freezing on, its CFL by switched evolution relaxation (Mulder &
+            # van Leer 1985): growing as the residual falls, towards Newton's method
+            newton_cfl = newton_cfl or (step_cfl, history.residuals[-1])
+            step_cfl = min(NEWTON_CFL_LIMIT, newton_cfl[0] * max(1.0, newton_cfl[1] / history.residuals[-1]))
+        residual, status, bad = (solver.explicit_step if explicit else solver.iterate)(step_cfl)
         history.residuals.append(residual)
         if k >= 5 and residual < 0.9 * lowest:
             lowest, lowest_at = residual, k
         if progress is not None:
-            progress(k, residual, cfl(k))
+            progress(k, residual, step_cfl)
         if status:
             history.stopped, history.bad_node = f"non-physical state at node {bad} in iteration {k}", bad
             return history

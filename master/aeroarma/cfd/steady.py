@@ -131,7 +131,9 @@ def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 
     return SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
                         entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
                         gamma=gamma, mach=mach, alpha_deg=alpha_deg, sweeps=numerics["sweeps"],
-                        sweep_blocks=numerics["sweep_blocks"])
+                        sweep_blocks=numerics["sweep_blocks"], inner_solver=numerics["inner_solver"],
+                        krylov_dimension=numerics["krylov_dimension"], krylov_forcing=numerics["krylov_forcing"],
+                        krylov_preconditioner=numerics["krylov_preconditioner"])
 
 
 def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float = 1e-14, progress=None):

@@ -50,12 +50,15 @@ class InnerControls:
 
 @dataclass(frozen=True)
 class StepReport:
-    """What one physical step did: inner iterations, the first and last unsteady residual."""
+    """What one physical step did: inner iterations, the first and last unsteady residual, and its
+    cost: FGMRES iterations (newton_krylov) and evaluations of the residual."""
 
     iterations: int
     first_residual: float
     last_residual: float
     converged: bool
+    linear_iterations: int = 0
+    residual_evaluations: int = 0
 
     def __repr__(self):
         state = "converged" if self.converged else "NOT converged"
@@ -95,26 +98,28 @@ class TimeMarching:
     def step(self, dt: float, controls: InnerControls = InnerControls()) -> StepReport:
         """Advance by dt (the wall motion must already be set for the new time)."""
         solver = self.solver
-        iterations, converged, status, bad = ctypes.c_int(), ctypes.c_int(), ctypes.c_int(), ctypes.c_long()
+        iterations, converged, status, bad = (ctypes.c_int * 2)(), ctypes.c_int(), ctypes.c_int(), ctypes.c_long()
         residuals = np.zeros(2)
+        evaluations = solver.residual_evaluations
         previous = self.previous
         q_n = np.ascontiguousarray(self.current)
         q_nm1 = None if previous is None else np.ascontiguousarray(previous)
         if solver._lib.cfd_dual_time_step(
                 solver._handle, dt, _pointer(q_n, ctypes.c_double),
                 None if q_nm1 is None else _pointer(q_nm1, ctypes.c_double), controls.cfl, controls.tolerance,
-                controls.floor, controls.max_iterations, ctypes.byref(iterations), _pointer(residuals, ctypes.c_double),
+                controls.floor, controls.max_iterations, iterations, _pointer(residuals, ctypes.c_double),
                 ctypes.byref(converged), ctypes.byref(status), ctypes.byref(bad), solver._error,
                 len(solver._error)) != 0:
             raise CfdError(f"cfd_core: {solver._error.value.decode()}")
         if status.value:
             solver.state = self.current
             raise CfdDivergence(f"physical step {self.steps + 1}: non-physical state at node {bad.value} in inner "
-                                f"iteration {iterations.value} (residual {residuals[1]:.3e}); the state of step "
+                                f"iteration {iterations[0]} (residual {residuals[1]:.3e}); the state of step "
                                 f"{self.steps} is kept")
         self.previous, self.current = self.current, solver.state
         self.steps += 1
-        return StepReport(iterations.value, float(residuals[0]), float(residuals[1]), bool(converged.value))
+        return StepReport(iterations[0], float(residuals[0]), float(residuals[1]), bool(converged.value),
+                          iterations[1], solver.residual_evaluations - evaluations)
 
 
 class ModalWall:
