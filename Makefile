@@ -36,7 +36,8 @@ bench: $(STAMP)
 	$(BIN)/python bench/modal_analysis.py
 	$(BIN)/python bench/cfd_performance.py
 	$(BIN)/python bench/cfd_explicit_vs_implicit.py
-	$(BIN)/python bench/cfd_unsteady_performance.py
+	$(BIN)/python bench/cfd_inner_solvers.py 1
+	$(BIN)/python bench/cfd_inner_solvers.py 2
 	$(BIN)/python bench/cfd_transpiration_check.py
 	bash bench/leak_check.sh
 

@@ -3,12 +3,12 @@ first-order Jacobian ("gauss_seidel", the defect correction) against Newton-Kryl
 FGMRES on the second-order residual's Jacobian, preconditioned by the sweeps on the upwind
 first-order Jacobian), each in a fresh process with the same OMP_NUM_THREADS.
 
-1. Unsteady steps: the 2D section of models/typical_section_cfd (12k nodes) and the 3D half wing of
+1. Unsteady steps (Newton-Krylov with either preconditioner): the 2D section of models/typical_section_cfd (12k nodes) and the 3D half wing of
    bench/cfd_performance.py (33k nodes), from the converged steady flow, a harmonic pitch of 0.004
    rad at 17 Hz with the case's step (0.34 flow times), the case's inner tolerance 1e-2, timed over
    steps 6-25: seconds, inner and FGMRES iterations and residual evaluations per step, and the
-   largest difference of the generalized forces from a run to tolerance 1e-6 (the inner solve's own
-   error), as a fraction of the largest force.
+   largest difference of the generalized forces from a run to tolerance 1e-6 (Newton-Krylov's, for
+   every row: the inner solve's own error), as a fraction of the largest force.
 2. The steady NACA 0012 at M 0.8, alpha 1.25 deg on the 22.9k-node mesh of bench/cfd_performance.py,
    8 orders from the free stream (the limiter frozen at 3): seconds, iterations, residual evaluations.
 
@@ -32,7 +32,7 @@ from aeroarma.aero.cfd import steady_flow
 from aeroarma.cfd.unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
 from aeroarma.structure.wing import Planform, airfoil_thickness
 
-kind, inner_solver = sys.argv[1], sys.argv[2]
+kind, inner_solver, preconditioner = sys.argv[1], sys.argv[2], sys.argv[3]
 if kind == "2d":
     steady, _ = steady_flow(load_case("models/typical_section_cfd"))
     phi, dnormal = section_shapes(steady, (0.4, 0.0))
@@ -54,8 +54,9 @@ for _ in range(20):
     steady.residual()
 residual_seconds = (time.perf_counter() - t0) / 20
 
-def march(tolerance, max_iterations):
-    solver = EulerSolver(steady.mesh, dataclasses.replace(steady.config, inner_solver=inner_solver))
+def march(tolerance, max_iterations, inner_solver, preconditioner):
+    solver = EulerSolver(steady.mesh, dataclasses.replace(steady.config, inner_solver=inner_solver,
+                                                          krylov_preconditioner=preconditioner))
     solver.state, solver.limiter = steady.state, steady.limiter
     wall, flow = ModalWall(solver, phi, dnormal), TimeMarching(solver)
     dt, omega, amplitude = 0.34, 2 * math.pi * 17 / 340.29, 0.004
@@ -70,8 +71,8 @@ def march(tolerance, max_iterations):
         forces.append(wall.generalized_forces())
     return np.array(rows[5:]).mean(axis=0), np.array(forces)
 
-(seconds, inner, linear, evaluations), forces = march(1e-2, 30)
-_, reference = march(1e-6, 200)
+(seconds, inner, linear, evaluations), forces = march(1e-2, 30, inner_solver, preconditioner)
+_, reference = march(1e-6, 50, "newton_krylov", "upwind")  # one reference for all: Newton's is the quick one
 print(json.dumps(dict(nodes=len(steady.mesh.points), seconds=seconds, inner=inner, linear=linear,
                       evaluations=evaluations, residual_seconds=residual_seconds,
                       error=float(np.abs(forces - reference).max() / np.abs(reference).max()))))
@@ -101,15 +102,17 @@ def measure(script: str, threads: int, *args: str) -> dict:
 def main() -> None:
     threads = int(sys.argv[1]) if len(sys.argv) > 1 else 1
     solvers = ("gauss_seidel", "newton_krylov")
+    variants = (("gauss_seidel", "upwind"), ("newton_krylov", "upwind"), ("newton_krylov", "rusanov"))
     print(f"Unsteady steps, {threads} thread(s):\n")
-    print("| mesh | nodes | inner solver | seconds per step | inner iterations | FGMRES iterations | "
+    print("| mesh | nodes | inner solver (preconditioner) | seconds per step | inner iterations | FGMRES iterations | "
           "residual evaluations | step / residual time | force error (tol 1e-2 vs 1e-6) | time ratio |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for kind, name in (("2d", "2D NACA 0012 section"), ("3d", "3D half wing")):
-        results = {s: measure(UNSTEADY, threads, kind, s) for s in solvers}
-        for s, r in results.items():
-            ratio = r["seconds"] / results["gauss_seidel"]["seconds"]
-            print(f"| {name} | {r['nodes']} | {s} | {r['seconds']:.3f} | {r['inner']:.1f} | {r['linear']:.1f} | "
+        results = {v: measure(UNSTEADY, threads, kind, *v) for v in variants}
+        for (s, p), r in results.items():
+            ratio = r["seconds"] / results["gauss_seidel", "upwind"]["seconds"]
+            label = s if s == "gauss_seidel" else f"{s} ({p})"
+            print(f"| {name} | {r['nodes']} | {label} | {r['seconds']:.3f} | {r['inner']:.1f} | {r['linear']:.1f} | "
                   f"{r['evaluations']:.1f} | {r['seconds'] / r['residual_seconds']:.1f} | {r['error']:.1e} | "
                   f"{ratio:.2f} |", flush=True)
     print(f"\nSteady NACA 0012, M 0.8, alpha 1.25 deg, 8 orders, {threads} thread(s):\n")

@@ -324,6 +324,11 @@ class Solver final : public SteadySolver {
         for (const auto* v : {&q_, &w_, &residual_, &gradient_, &limiter_, &edge_flux_, &edge_radius_, &radius_, &dq_, &dq_previous_,
                               &epsilon2_, &sound_, &edge_weight_, &boundary_flux_, &wall_normal_, &wall_velocity_, &time_levels_})
             total += bytes(*v);
+        for (const auto* v : {&base_state_, &base_residual_, &pseudo_time_, &krylov_rhs_, &newton_step_, &precondition_rhs_})
+            total += bytes(*v);
+        for (const auto& v : krylov_.basis) total += bytes(v);
+        for (const auto& v : krylov_.directions) total += bytes(v);
+        total += bytes(edge_jacobian_);
         return total + bytes(incidence_start_) + bytes(incidence_edge_) + bytes(incidence_other_) +
                bytes(incidence_sign_) + bytes(lsq_inverse_) + bytes(diagonal_) + bytes(boundary_jacobian_) + bytes(block_start_);
     }

@@ -213,6 +213,15 @@ def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fm
     assert rho["tm"] is not None and rho["arma"] is not None, result["notes"]
     assert abs(rho["arma"] - rho["tm"]) / rho["tm"] < 0.01, rho
     assert rho["piston_theory"] is not None and rho["piston_theory"] > 1.5 * rho["tm"], rho
+    # the cost of each phase: every CFD step of the identification and of TM counted with its work
+    cost = result["cost"]
+    assert cost["identification"]["aero_steps"] == result["steps"]["identification"] > 0
+    assert cost["tm"]["steps"] == result["steps"]["tm"] >= 4 * 600  # 4 densities of 0.6 s at 1 ms
+    for phase in ("identification", "tm"):  # Newton-Krylov on this 2D mesh: each step >= 1 Newton iteration
+        steps = cost[phase].get("aero_steps", cost[phase].get("steps"))
+        assert steps <= cost[phase]["inner_iterations"] < cost[phase]["residual_evaluations"], cost[phase]
+    assert cost["model"]["steady_flow"]["iterations"] > 0 and cost["model"]["steady_flow"]["linear_iterations"] > 0
+    assert "inner_iterations" not in cost["arma"] and cost["arma"]["steps"] == result["steps"]["arma"]
 
 
 @pytest.mark.parametrize("edit, message", [

@@ -61,7 +61,8 @@ def steady_flow(case, alpha_deg: float = 0.0):
     forces = wall_forces(solver)
     summary = dict(nodes=len(mesh.points), iterations=len(history.residuals), residual_drop=history.drop,
                    stopped=history.stopped, CL=forces.CL, CD=forces.CD, CM=forces.CM,
-                   seconds=time.perf_counter() - start)
+                   inner_solver=solver.config.inner_solver, residual_evaluations=solver.residual_evaluations,
+                   linear_iterations=solver.linear_iterations, seconds=time.perf_counter() - start)
     log.info("step 1: steady Euler flow on %d nodes: %s after %d iterations (%.1f orders), CD %.5f (%.1f s)",
              summary["nodes"], history.stopped, summary["iterations"], history.drop, forces.CD, summary["seconds"])
     if history.stopped != "converged":
@@ -126,6 +127,8 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
     fmu_dir = Path(out_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
     write_json(fmu_dir.parent / "cfd_steady.json", summary)
+    model.build_work["steady_flow"] = {key: summary[key] for key in ("iterations", "residual_evaluations",
+                                                                     "linear_iterations", "seconds")}
     return cfd_fmu(solver, np.ascontiguousarray(phi), np.ascontiguousarray(dnormal), rho=flow["training_density"],
                    speed_of_sound=flow["speed_of_sound"], length_scale=length_scale, dt=model.dt,
                    inner=inner_controls(case), coordinates=model.coordinates, out_dir=fmu_dir, model_name=case.name,

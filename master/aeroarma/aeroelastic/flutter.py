@@ -63,7 +63,8 @@ def attempt(search, notes: dict, key: str) -> tuple[float | None, float | None]:
 class ResponseSweep:
     """One method's impulse responses over the densities: damping and frequency rows (one list of
     the modes' per density), the zero-damping crossing (density, frequency) or (None, None), the
-    first and last densities' responses, its wall time and its co-simulation steps."""
+    first and last densities' responses, its wall time, its co-simulation steps and the aerodynamic
+    unit's work over them (inner iterations and residual evaluations with cfd)."""
 
     damping: list
     frequency: list
@@ -71,6 +72,7 @@ class ResponseSweep:
     histories: dict
     seconds: float
     steps: int
+    work: dict
 
 
 def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine: bool, notes: dict, note_key: str,
@@ -91,7 +93,7 @@ def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine
                  np.round(modes.damping_ratio, 5).tolist())
     crossing = attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d), refine), notes, note_key)
     histories = {float(r): sweep.responses[r] for r in (densities[0], densities[-1])}
-    return ResponseSweep(rows_d, rows_f, crossing, histories, time.perf_counter() - t0, sweep.steps_run)
+    return ResponseSweep(rows_d, rows_f, crossing, histories, time.perf_counter() - t0, sweep.steps_run, sweep.work)
 
 
 @dataclass
@@ -149,6 +151,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
     timing = {}
     start = time.perf_counter()
     model = build_model(case, out_dir, dt, hold)
+    built = time.perf_counter() - start
     tm = model.unit.time_march_by_default if tm is None else tm
     log.info("step 0: %s, N = %d, dt = %g s, hold %s; FMUs in %s", case.name, model.n, model.dt, model.hold,
              out_dir / "fmus")
@@ -184,6 +187,10 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
     # step 5 and TM: impulse responses at each density, damping by the matrix pencil
     damping, frequency, crossings, histories = {}, {}, {}, {}
     steps = {"identification": ident["aero_steps"]}  # steps of the aerodynamic unit (CFD steps with cfd)
+    # the cost of each phase in the units of its work (docs/results.md)
+    cost = {"model": {"seconds": built, **model.build_work},
+            "identification": {"aero_steps": ident["aero_steps"], **ident["aero_work"],
+                               "seconds": timing["identification"] - built}}
     sweeps = [("arma", model.fmus["arma"])] + ([("tm", model.fmus[model.aero_unit])] if tm else [])
     if not tm:
         crossings["tm"] = (None, None)
@@ -194,6 +201,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
                                sweep_config["refine"], notes, "tm" if label == "tm" else "arma_response", on_row)
         damping[label], frequency[label], crossings[label] = swept.damping, swept.frequency, swept.crossing
         histories[label], timing[label], steps[label] = swept.histories, swept.seconds, swept.steps
+        cost[label] = {"steps": swept.steps, **swept.work, "seconds": swept.seconds}
     frequency["arma_matrix"], damping["arma_matrix"] = matrices.frequency, matrices.damping
 
     flutter_density = {"exact": exact[0], "tm": crossings["tm"][0], "arma": arma_roots[0],
@@ -221,5 +229,6 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
         "fmus": {k: str(v.relative_to(out_dir)) for k, v in model.fmus.items()},
         "timing_s": timing,
         "steps": steps,
+        "cost": cost,
     }
     return FlutterStudy(result, matrices.locus_densities, matrices.locus, histories, ident["evaluation"], model.coordinates, model.dt)

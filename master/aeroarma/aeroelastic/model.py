@@ -40,6 +40,7 @@ class Model:
     actuators: Actuators | None = None
     fmus: dict[str, Path] = field(default_factory=dict)
     aero_unit: str = defaults.COMPARISON_UNIT  # the registered unit of steps 1a, 2 and TM (aero.base)
+    build_work: dict[str, dict] = field(default_factory=dict)  # what building a unit cost (cfd: its steady flow)
 
     @property
     def unit(self) -> AeroUnit:

@@ -90,13 +90,15 @@ class SweepConfig:
 @dataclass
 class SweepPoint:
     """The result of one point: the modes fitted (None unless asked), the response, the steps
-    on which an actuator limit acted (stroke, rate), and the co-simulation steps run."""
+    on which an actuator limit acted (stroke, rate), the co-simulation steps run and the aerodynamic
+    unit's work over them (CoSimUnit.work: inner iterations and residual evaluations with cfd)."""
 
     density: float
     modes: ModalEstimate | None
     response: Response
     limit_steps: tuple[int, int] | None
     steps: int
+    work: dict = field(default_factory=dict)
 
     def __repr__(self) -> str:
         damping = None if self.modes is None else np.round(self.modes.damping_ratio, 5).tolist()
@@ -162,7 +164,8 @@ def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = 
         finally:
             if controller is not None:
                 controller.free()
-    return SweepPoint(float(rho), fit_modes(response, config) if fit else None, response, limit_steps, config.n_steps)
+    return SweepPoint(float(rho), fit_modes(response, config) if fit else None, response, limit_steps, config.n_steps,
+                      dict(aero.work))
 
 
 class Executor(Protocol):
@@ -193,6 +196,7 @@ class ImpulseSweep:
     executor: Executor = field(default_factory=SerialExecutor)
     points: dict[float, SweepPoint] = field(default_factory=dict)
     steps_run: int = 0  # co-simulation steps over all points run (the cost of a CFD sweep)
+    work: dict = field(default_factory=dict)  # the aerodynamic unit's work over them (SweepPoint.work)
 
     @property
     def label(self) -> str:
@@ -208,6 +212,8 @@ class ImpulseSweep:
         for point in self.executor.map(partial(sweep_point, self.units, self.config, fit=fit), densities):
             self.points[point.density] = point
             self.steps_run += point.steps
+            for name, value in point.work.items():
+                self.work[name] = self.work.get(name, 0) + value
             yield point
 
     def point(self, rho: float, fit: bool = True) -> SweepPoint:

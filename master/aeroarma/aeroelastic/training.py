@@ -126,6 +126,7 @@ def identify(model: Model, out_dir: Path) -> dict:
                               initialized=not clamped_steps)
         if separate:
             evaluation = drive_runs(model, aero, model.case["evaluation"], rho_hat, "evaluation", checkpoints)
+        work = dict(aero.work)  # the driven steps' inner iterations and residual evaluations (cfd)
     training_scaled = [(q, (fa - f0) / rho_hat) for q, fa in training]
     held_out = [(q, (fa - f0) / rho_hat) for q, fa in evaluation]
     _write_runs(out_dir / "training.csv", training, model.dt)
@@ -146,6 +147,7 @@ def identify(model: Model, out_dir: Path) -> dict:
         training_density=rho_hat, f0=f0.tolist(), f0_source=ident["f0"], clamped_variation=variation,
         dt=model.dt, evaluation_method=ident["evaluation"], folds=None if separate else k,
         aero_steps=clamped_steps + sum(len(q) for q, _ in training + evaluation), aero_initializations=initializations,
+        aero_work=work,
         chosen=dict(na=best.na, nb=best.nb, evaluation_nrmse=best.evaluation_nrmse,
                     condition_number=best.fit.condition_number, rank=best.fit.rank,
                     residual_rms=best.fit.residual_rms.tolist()),

@@ -69,6 +69,11 @@ def _real_array(values) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float64)
 
 
+#: Integer outputs some units give of the work of their last step (cfd.fmu: its inner iterations
+#: and residual evaluations); run_driven and run_coupled add them up in CoSimUnit.work.
+WORK_OUTPUTS = ("inner_iterations", "residual_evaluations")
+
+
 class CoSimUnit:
     """One instance of an FMU, instantiated and ready to initialize.
 
@@ -120,6 +125,19 @@ class CoSimUnit:
         self.component = self.slave.component
         self._get_real = self.dll.fmi2GetReal
         self._set_real = self.dll.fmi2SetReal
+        work = [name for name in WORK_OUTPUTS if name in self.variables]
+        self.work = dict.fromkeys(work, 0)  # summed over the steps this instance was driven
+        self._work_vrs = (ctypes.c_uint32 * len(work))(*(self.vr(name) for name in work)) if work else None
+        self._work_values = (ctypes.c_int * len(work))()
+
+    def tally_work(self) -> None:
+        """Add the work outputs of the step just computed (outputs valid) to `work`."""
+        if self._work_vrs is None:
+            return
+        self.check(self.dll.fmi2GetInteger(self.component, self._work_vrs, len(self.work), self._work_values),
+                   "fmi2GetInteger(work outputs)")
+        for name, value in zip(self.work, self._work_values):
+            self.work[name] += value
 
     # ---- messages and status --------------------------------------------------------------------
     def _on_message(self, env, instance, status, category, message):
@@ -367,8 +385,10 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
         if controller is not None:
             st |= s_set(cs, vr_cmd, nu, p_command) << 32
             st |= c_step(cc, t, dt, 1) << 36
-        if progress is not None and not st & 0xEEEEEEEEEE:  # before doStep: the outputs at t_k are valid
-            progress(k + 1, n_steps)
+        if not st & 0xEEEEEEEEEE:  # before doStep: the outputs at t_k are valid
+            aero.tally_work()
+            if progress is not None:
+                progress(k + 1, n_steps)
         st |= s_step(cs, t, dt, 1) << 16
         st |= a_step(ca, t, dt, 1) << 20
         if st & 0xEEEEEEEEEE:  # any status >= fmi2Discard in one of the nibbles
@@ -409,6 +429,7 @@ def run_driven(aero: CoSimUnit, q: np.ndarray, qdot: np.ndarray, dt: float, star
         row = inputs[k].ctypes.data_as(ctypes.POINTER(ctypes.c_double))
         aero.check(a_set(ca, vr_in, 2 * n, row), f"fmi2SetReal(q, qdot) at t = {t:.6g} s")
         aero.check(a_get(ca, vr_fa, n, p_fa), f"fmi2GetReal(fa) at t = {t:.6g} s")
+        aero.tally_work()
         if progress is not None:  # before doStep: the unit's outputs at t_k are valid
             progress(k + 1, len(q))
         aero.check(a_step(ca, t, dt, 1), f"fmi2DoStep at t = {t:.6g} s")
