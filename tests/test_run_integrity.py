@@ -270,6 +270,11 @@ def test_two_runs_into_different_folders_equal_one_run_alone(tmp_path):
     def result(name):
         content = json.loads((tmp_path / name / "flutter.json").read_text())
         content.pop("timing_s")
+        for phase in content["cost"].values():  # wall times differ; the work counts must not
+            phase.pop("seconds")
+            for part in phase.values():
+                if isinstance(part, dict):
+                    part.pop("seconds", None)
         return content
     assert result("a") == result("alone") == result("b")
     for name in ("sweep.csv", "root_locus.csv", "training.csv"):
