@@ -160,6 +160,8 @@ class Solver final : public SteadySolver {
                     out[c] = ((residual_[c] - base_residual_[c]) / h + pseudo_time_[i] * z[c]) / mesh_.volume[i];
                 }
         };
+        // (with the Rusanov form the sweeps read the primitive state and spectral radii of the last
+        // product's evaluation: a perturbation of 1e-8, which FGMRES's flexibility absorbs)
         auto precondition = [&](const double* r, double* out) {
 #pragma omp parallel for schedule(static)
             for (long i = 0; i < n; i++)
@@ -175,15 +177,16 @@ class Solver final : public SteadySolver {
         // a Newton step far from the solution (the steady start) may change the flow by more than
         // it can be trusted for: it is shortened so that no density or pressure changes by more than
         // a fifth, and halved while it is not physical
-        double relaxation = std::min(1.0, kLargestChange / largest_relative_change(newton_step_));
+        const double shortened = std::min(1.0, kLargestChange / largest_relative_change(newton_step_));
         IterationReport report;
-        for (int halving = 0; halving <= kHalvings; halving++, relaxation *= 0.5) {
+        for (int halving = 0; halving <= kHalvings; halving++) {
+            const double relaxation = std::ldexp(shortened, -halving);
 #pragma omp parallel for schedule(static)
             for (long i = 0; i < size; i++) dq_[i] = relaxation * newton_step_[i];
             report = update(residual);
+            report.relaxation = relaxation;
             if (report.status == 0) break;
         }
-        report.relaxation = relaxation;
         report.linear_iterations = krylov.iterations;
         report.forcing = forcing;
         if (report.status == 0) {
@@ -697,7 +700,7 @@ class Solver final : public SteadySolver {
     // In dual time stepping the edge blocks are those of the step's first iterate (the flow moves
     // little within a step; FGMRES takes a preconditioner that lags), the diagonal is rebuilt.
     void assemble_upwind_jacobian(double cfl) {
-        const long n = mesh_.n_nodes, ne = mesh_.n_edges();
+        const long n = mesh_.n_nodes;
         if (time_step_ == 0.0 || !edges_current_) assemble_edge_jacobians();
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) {
@@ -709,7 +712,6 @@ class Solver final : public SteadySolver {
             }
             diagonal_[i] = block;
         }
-        (void)ne;
     }
 
     void assemble_edge_jacobians() {
