@@ -240,14 +240,22 @@ def test_unreadable_case_files_and_bad_options_end_with_one_line(tmp_path):
 @pytest.mark.parametrize("signum, code, name", [(signal.SIGINT, 130, "SIGINT"), (signal.SIGTERM, 143, "SIGTERM")])
 def test_a_signal_ends_the_run_with_one_line_and_an_interrupted_manifest(tmp_path, signum, code, name):
     # responses 50 times longer, so the run is surely still going when the signal comes (the
-    # identification's training.csv appears a fraction of a second before the sweeps start)
+    # identification's training.csv appears a fraction of a second before the sweeps start), at
+    # densities below flutter (0.82), whose responses decay however long they run
     case = tmp_path / "case"
     shutil.copytree(DEFAULT, case)
     text = (case / "case.toml").read_text()
-    (case / "case.toml").write_text(text.replace("duration = 2.0 ", "duration = 100.0 ", 1))
+    for old, new in (("duration = 2.0 ", "duration = 100.0 "),
+                     ("densities = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0]", "densities = [0.3, 0.4, 0.5, 0.6, 0.7]")):
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    (case / "case.toml").write_text(text)
     out = tmp_path / "out"
+    # SIGINT as a user's terminal delivers it: a suite started in the background (nohup, `&` in a
+    # script) passes SIGINT ignored to its children, and Python then installs no handler for it
     run = subprocess.Popen([sys.executable, "-m", "aeroarma", "flutter", str(case), "--out", str(out)],
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while not (out / "training.csv").exists() and time.monotonic() < deadline:  # past step 2
         time.sleep(0.05)
