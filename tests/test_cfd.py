@@ -135,6 +135,10 @@ def test_naca0012_transonic_inside_the_published_euler_range(tmp_path):
     assert 0.58 <= result["upper_shock_x"] <= 0.68 and 0.3 <= result["lower_shock_x"] <= 0.4
     stored = json.loads((tmp_path / "steady.json").read_text())
     assert stored["iterations"] == result["iterations"] < 1500
+    # "auto" on a 2D mesh: the sweeps until the limiter froze, Newton-Krylov after it
+    assert stored["numerics"]["inner_solver"] == "auto" and stored["inner_solver"] == "newton_krylov"
+    assert stored["linear_iterations"] > 0 and stored["residual_evaluations"] > stored["iterations"]
+    assert stored["iterations"] - stored["limiter_frozen_at"] < 50
 
 
 def test_3d_wing_converges_and_is_symmetric_at_zero_incidence(tmp_path):

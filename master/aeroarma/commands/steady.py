@@ -69,6 +69,8 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
         "bad_node": history.bad_node, "limiter_frozen_at": history.frozen_at, "limiter_frozen_by": history.frozen_by,
         "mach": flow["mach"], "alpha_deg": flow["alpha_deg"],
         "nodes": len(mesh.points), "elements": len(mesh.elements), "numerics": numerics,
+        "inner_solver": solver.config.inner_solver, "residual_evaluations": solver.residual_evaluations,
+        "linear_iterations": solver.linear_iterations,
         "timing_s": {"solve": solve_time, "total": time.perf_counter() - start},
     }
     write_results(solver, history, out_dir, flow)
