@@ -20,6 +20,7 @@ namespace cfd {
 
 struct KrylovReport {
     int iterations = 0;
+    bool failed = false;            // a product or an inner product was not finite (x from the iterations before)
     double initial_residual = 0.0;  // ||b||
     double final_residual = 0.0;    // ||b - A x|| (from the least-squares problem: exact in exact arithmetic)
 };
@@ -67,6 +68,10 @@ KrylovReport fgmres(long size, const double* b, double* x, int max_iterations, d
         }
         const double h = std::sqrt(dot(v[k + 1].data(), v[k + 1].data()));
         hessenberg(k + 1, k) = h;
+        if (!std::isfinite(h) || !hessenberg.col(k).allFinite()) {  // keep the k directions that were good
+            report.failed = true;
+            break;
+        }
         k++;
         // min ||beta e1 - H y|| on the (k + 1) x k Hessenberg: a small dense least-squares problem
         Eigen::VectorXd rhs = Eigen::VectorXd::Zero(k + 1);
@@ -75,7 +80,7 @@ KrylovReport fgmres(long size, const double* b, double* x, int max_iterations, d
         y = H.colPivHouseholderQr().solve(rhs);
         report.final_residual = (rhs - H * y).norm();
         report.iterations = k;
-        if (report.final_residual <= tolerance * beta || !(h > 0.0) || !std::isfinite(h)) break;
+        if (report.final_residual <= tolerance * beta || !(h > 0.0)) break;
         double* w = v[k].data();
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < size; i++) w[i] /= h;

@@ -174,6 +174,12 @@ class Solver final : public SteadySolver {
         limiter_frozen_ = was_frozen;
         q_ = base_state_;
         residual_current_ = false;  // residual_ is the last product's
+        if (krylov.failed && krylov.iterations == 0) {  // not even one direction: no step to take
+            IterationReport failed;
+            failed.residual = residual;
+            failed.status = 1;
+            return failed;
+        }
         // a Newton step far from the solution (the steady start) may change the flow by more than
         // it can be trusted for: it is shortened so that no density or pressure changes by more than
         // a fifth, and halved while it is not physical

@@ -30,7 +30,9 @@ struct InnerControls {
 
 struct StepReport {
     int iterations = 0;
-    double first_residual = 0.0, last_residual = 0.0;  // of R*, density, per unit volume (before each update)
+    // of R*, density, per unit volume: the first before any update; the last before the last update
+    // (the sweeps) or after it (Newton-Krylov, which evaluates it)
+    double first_residual = 0.0, last_residual = 0.0;
     bool converged = false;
     int linear_iterations = 0;      // FGMRES iterations (newton_krylov)
     long residual_evaluations = 0;  // of R, all of them: the step's cost in one unit for both solvers

@@ -169,6 +169,13 @@ def test_results_do_not_depend_on_the_thread_count(tmp_path):
               "mesh = build_mesh(load_steady_case('models/wedge_m2')['geometry'])\n"
               "s = EulerSolver(mesh, SolverConfig(mach=2.0))\n"
               "run(s, 60, CflRamp(5, 1000, 1.3))\n"
+              # then Newton-Krylov (auto on this 2D mesh, once the limiter is frozen): steady
+              # iterations and a physical step, FGMRES's inner products included
+              "s.freeze_limiter(True)\n"
+              "run(s, 8, CflRamp(1000, 1000, 1.0), freeze_orders=None)\n"
+              "assert s.config.inner_solver == 'newton_krylov' and s.linear_iterations > 0\n"
+              "from aeroarma.cfd.unsteady import InnerControls, TimeMarching\n"
+              "TimeMarching(s).step(0.5, InnerControls(tolerance=1e-3))\n"
               "np.save(sys.argv[1], s.state)\n")
     states = []
     for threads in (1, 2):

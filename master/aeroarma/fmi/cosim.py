@@ -386,6 +386,8 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
             st |= s_set(cs, vr_cmd, nu, p_command) << 32
             st |= c_step(cc, t, dt, 1) << 36
         if not st & 0xEEEEEEEEEE:  # before doStep: the outputs at t_k are valid
+            # (in Jacobi order cfd.fmu computes a step for fa with the old inputs and again for the
+            # new ones; the work counted is the second's only)
             aero.tally_work()
             if progress is not None:
                 progress(k + 1, n_steps)
