@@ -13,13 +13,14 @@ WIDTH = 24
 
 
 class ProgressBar:
-    """Callable as progress(done, total) at each step of a run, while the unit's outputs are valid
-    (before its doStep), so reading inner_iterations costs no computation."""
+    """Callable as progress(done, total) at each step of a run. The inner iterations are the unit's
+    CoSimUnit.work, which run_driven and run_coupled tally before they call the bar."""
 
     def __init__(self, label: str, unit=None, stream=None):
         self.label, self.unit, self.stream = label, unit, stream or sys.stderr
         self.start = self.shown = time.perf_counter()
         self.inner = 0
+        self.inner_before = unit.work["inner_iterations"] if unit is not None else 0
         self.first: int | None = None  # the steps done before this bar's first call (a resumed run)
 
     def __repr__(self):
@@ -29,7 +30,7 @@ class ProgressBar:
         if self.first is None:
             self.first = done - 1
         if self.unit is not None:
-            self.inner += self.unit.get_integer("inner_iterations")
+            self.inner = self.unit.work["inner_iterations"] - self.inner_before
         now = time.perf_counter()
         if now - self.shown < REFRESH and done < total:
             return

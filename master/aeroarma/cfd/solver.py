@@ -318,7 +318,7 @@ def sonic_pressure_coefficient(config: SolverConfig) -> float:
 
 def inner_solver_for(dim: int) -> str:
     """The inner solver of inner_solver = "auto", the faster of the two as measured on each kind of
-    mesh (bench/cfd_inner_solvers.py, docs/benchmarks.md): Newton-Krylov on 2D meshes (2.6 times
+    mesh (bench/cfd_inner_solvers.py, docs/benchmarks.md): Newton-Krylov on 2D meshes (about 2.5 times
     faster per unsteady step on the typical section); the sweeps alone on 3D ones, whose tetrahedra
     make the stored upwind Jacobian dearer than the sweeps' 11 iterations a step."""
     return "newton_krylov" if dim == 2 else "gauss_seidel"
