@@ -153,17 +153,25 @@ CFD_API void cfd_set_limiter(void* solver, const double* phi) { static_cast<cfd:
 // One physical step (q_nm1 NULL: BDF1); report = iterations (inner, then FGMRES's), first and last residual,
 // converged, status, bad node.
 CFD_API int cfd_dual_time_step(void* solver, double dt, const double* q_n, const double* q_nm1, double cfl,
-                               double tolerance, double floor, int max_iterations, int* iterations, double* residuals,
-                               int* converged, int* status, long* bad_node, char* error, size_t error_size) {
+                               double tolerance, double floor, int max_iterations, const double* linearization,
+                               int* iterations, double* residuals, int* converged, int* status, long* bad_node,
+                               char* error, size_t error_size) {
     return guarded(error, error_size, [&] {
         cfd::InnerControls controls;
         controls.cfl = cfl, controls.tolerance = tolerance, controls.floor = floor;
         controls.max_iterations = max_iterations;
-        const cfd::StepReport r = cfd::dual_time_step(*static_cast<cfd::SteadySolver*>(solver), dt, q_n, q_nm1, controls);
+        const cfd::StepReport r =
+            cfd::dual_time_step(*static_cast<cfd::SteadySolver*>(solver), dt, q_n, q_nm1, controls, linearization);
         iterations[0] = r.iterations, iterations[1] = r.linear_iterations;
         residuals[0] = r.first_residual, residuals[1] = r.last_residual;
         *converged = r.converged, *status = r.status, *bad_node = r.bad_node;
     });
+}
+
+CFD_API int cfd_advance_linearization(long size, const double* committed, int lag, double* linearization,
+                                      double* steps_since, char* error, size_t error_size) {
+    return guarded(error, error_size,
+                   [&] { cfd::advance_linearization(size, committed, lag, linearization, steps_since); });
 }
 
 CFD_API int cfd_modal_wall_create(void* solver, int n_wall_tags, const int* wall_tags, int modes, const double* phi,

@@ -123,7 +123,7 @@ class Solver final : public SteadySolver {
     IterationReport newton_krylov_iterate(double cfl) {
         if (!residual_current_) evaluate_residual();
         const double residual = density_norm();
-        upwind_jacobian_ = config_.krylov_preconditioner == "upwind";
+        upwind_jacobian_ = config_.krylov_preconditioner != "rusanov";
         assemble_jacobian(cfl);
         const long n = mesh_.n_nodes, size = V * n;
         base_state_ = q_;
@@ -293,6 +293,15 @@ class Solver final : public SteadySolver {
     }
     long residual_evaluations() const override { return residual_evaluations_; }
     void set_newton_target(double residual) override { newton_target_ = residual; }
+    void set_linearization(const double* q) override {
+        if (q == nullptr) {
+            if (!linearization_.empty()) edges_current_ = false;
+            linearization_.clear();
+        } else if (linearization_.size() != q_.size() || !std::equal(q, q + q_.size(), linearization_.begin())) {
+            linearization_.assign(q, q + q_.size());
+            edges_current_ = false;
+        }
+    }
 
     void set_wall_motion(const double* normal, const double* velocity) override {
         const size_t nb = mesh_.boundary.size();
@@ -307,7 +316,7 @@ class Solver final : public SteadySolver {
         residual_current_ = false;
         previous_norm_ = -1.0;  // a new nonlinear problem: Eisenstat-Walker starts again
         newton_target_ = 0.0;
-        edges_current_ = false;
+        if (linearization_.empty()) edges_current_ = false;
         if (dt == 0.0) {
             time_levels_.clear();
             return;
@@ -337,7 +346,7 @@ class Solver final : public SteadySolver {
             total += bytes(*v);
         for (const auto& v : krylov_.basis) total += bytes(v);
         for (const auto& v : krylov_.directions) total += bytes(v);
-        total += bytes(edge_jacobian_);
+        total += bytes(neighbour_block_) + bytes(edge_entries_) + bytes(own_block_) + bytes(linearization_);
         return total + bytes(incidence_start_) + bytes(incidence_edge_) + bytes(incidence_other_) +
                bytes(incidence_sign_) + bytes(lsq_inverse_) + bytes(diagonal_) + bytes(boundary_jacobian_) + bytes(block_start_);
     }
@@ -395,9 +404,15 @@ class Solver final : public SteadySolver {
     // diagonal, FGMRES's vectors and storage, and the last scaled residual norm (Eisenstat-Walker)
     std::vector<double> base_state_, base_residual_, pseudo_time_, krylov_rhs_, newton_step_, precondition_rhs_;
     KrylovWorkspace krylov_;
-    std::vector<Mat> edge_jacobian_;  // per edge: d F_e / d q of its first node, then of its second
+    // The upwind operator's off-diagonal blocks in the incidence list's order: entry k of node i (edge
+    // e to node j) holds d R_i / d q_j, in single precision (a preconditioner needs no more, and the
+    // sweeps, which read these blocks in turn, are bound by memory traffic)
+    std::vector<float> neighbour_block_;
+    std::vector<long> edge_entries_;  // per edge: the incidence entries of its first node, then its second's
+    std::vector<Mat> own_block_;      // per node: the edges' part of d R_i / d q_i
     bool upwind_jacobian_ = false;    // the operator assembled: the upwind first-order Jacobian (Newton-Krylov's)
-    bool edges_current_ = false;      // edge_jacobian_ belongs to this physical step
+    bool edges_current_ = false;      // neighbour_block_ belongs to this physical step, or to linearization_
+    std::vector<double> linearization_;  // the flow of set_linearization (empty: none)
     double previous_norm_ = -1.0, previous_forcing_ = 0.0, newton_target_ = 0.0;
     S w_inf_{};
     std::vector<double> q_, w_, residual_, gradient_, limiter_, edge_flux_, edge_radius_, radius_, dq_, dq_previous_;
@@ -707,42 +722,70 @@ class Solver final : public SteadySolver {
     // little within a step; FGMRES takes a preconditioner that lags), the diagonal is rebuilt.
     void assemble_upwind_jacobian(double cfl) {
         const long n = mesh_.n_nodes;
-        if (time_step_ == 0.0 || !edges_current_) assemble_edge_jacobians();
+        if (time_step_ == 0.0) {  // steady: at each iterate, and a later linearization is assembled anew
+            linearization_.clear();
+            assemble_edge_jacobians(q_.data());
+        } else if (!edges_current_) {
+            assemble_edge_jacobians(linearization_.empty() ? q_.data() : linearization_.data());
+        }
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) {
             const double physical = time_step_ > 0.0 ? time_coefficients_[0] * mesh_.volume[i] / time_step_ : 0.0;
             Mat block = Mat::Identity() * (radius_[i] / cfl + physical);
-            for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
-                const long e = incidence_edge_[k];  // R_i = sum sign F_e: d/dq_i of its own side
-                block += incidence_sign_[k] > 0 ? edge_jacobian_[2 * e] : Mat(-edge_jacobian_[2 * e + 1]);
-            }
-            diagonal_[i] = block;
+            diagonal_[i] = block + own_block_[i];
         }
     }
 
-    void assemble_edge_jacobians() {
+    void assemble_edge_jacobians(const double* flow) {
         const long ne = mesh_.n_edges();
-        edge_jacobian_.resize(2 * ne);
+        if (edge_entries_.empty()) {
+            edge_entries_.resize(2 * ne);
+            for (long k = 0; k < (long)incidence_edge_.size(); k++)
+                edge_entries_[2 * incidence_edge_[k] + (incidence_sign_[k] > 0 ? 0 : 1)] = k;
+        }
+        neighbour_block_.resize(2 * ne * V * V);
         edges_current_ = true;
 #pragma omp parallel for schedule(static)
         for (long e = 0; e < ne; e++) {
             const Vec<D> normal = edge_normal(e);
             for (int side = 0; side < 2; side++) {
                 const long i = mesh_.edges[2 * e + side], j = mesh_.edges[2 * e + 1 - side];
-                const S q = node_state(i), wj = primitive<D>(node_state(j), gas_);
+                S q, qj;
+                for (int v = 0; v < V; v++) q[v] = flow[V * i + v], qj[v] = flow[V * j + v];
+                const S wj = primitive<D>(qj, gas_);
                 auto flux = [&](const S& w) { return side == 0 ? flux_(w, wj, normal, gas_, config_.entropy_fix)
                                                                 : flux_(wj, w, normal, gas_, config_.entropy_fix); };
+                // d F_e / d q_i enters the row of the other node j: with sign -1 if j is the second
+                // node (side 0), +1 if the first
+                float* block = &neighbour_block_[V * V * edge_entries_[2 * e + 1 - side]];
+                const double sign = side == 0 ? -1.0 : 1.0;
                 const S f0 = flux(primitive<D>(q, gas_));
                 for (int c = 0; c < V; c++) {
                     S qp = q;
                     const double h = 1e-7 * std::max(std::fabs(q[c]), 1e-3);
                     qp[c] += h;
                     const S f = flux(primitive<D>(qp, gas_));
-                    for (int r = 0; r < V; r++) edge_jacobian_[2 * e + side](r, c) = (f[r] - f0[r]) / h;
+                    for (int r = 0; r < V; r++) block[V * c + r] = (float)(sign * (f[r] - f0[r]) / h);
                 }
             }
         }
+        // R_i = sum sign F_e: d R_i / d q_i of edge e is minus d R_j / d q_i, the entry of e at j
+        own_block_.resize(mesh_.n_nodes);
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < mesh_.n_nodes; i++) {
+            Mat own = Mat::Zero();
+            for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
+                const long e = incidence_edge_[k], mirror = edge_entries_[2 * e + (incidence_sign_[k] > 0 ? 1 : 0)];
+                own -= stored_block(mirror).template cast<double>();
+            }
+            own_block_[i] = own;
+        }
     }
+
+    Eigen::Map<Eigen::Matrix<float, V, V>> stored_block(long k) {
+        return Eigen::Map<Eigen::Matrix<float, V, V>>(&neighbour_block_[V * V * k]);
+    }
+
 
     // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2;
     // dq_j is this sweep's value inside node i's block [lo, hi) and the previous sweep's outside it
@@ -752,12 +795,10 @@ class Solver final : public SteadySolver {
         for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
             const long e = incidence_edge_[k], j = incidence_other_[k];
             const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
-            if (upwind_jacobian_) {  // O_ij = d F_e / d q_j with the sign of i's side
+            if (upwind_jacobian_) {  // O_ij = d R_i / d q_j, stored at entry k
                 const Eigen::Map<const Eigen::Matrix<double, V, 1>> dqj(source);
-                if (incidence_sign_[k] > 0)
-                    rhs -= edge_jacobian_[2 * e + 1] * dqj;
-                else
-                    rhs += edge_jacobian_[2 * e] * dqj;
+                rhs -= (Eigen::Map<const Eigen::Matrix<float, V, V>>(&neighbour_block_[V * V * k]) *
+                        dqj.template cast<float>()).template cast<double>();
                 continue;
             }
             S dqj;

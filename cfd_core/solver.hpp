@@ -89,6 +89,11 @@ class SteadySolver {
     // asked for more than the remaining reduction (Eisenstat-Walker's last safeguard); a new time
     // derivative resets it.
     virtual void set_newton_target(double residual) = 0;
+    // newton_krylov with the upwind preconditioner in dual time stepping: the flow its stored Jacobian
+    // is assembled at, kept while the same flow is passed again (a copy is compared), so that the
+    // blocks are assembled once for many steps and the results depend only on the flows passed;
+    // nullptr: at each step's first iterate.
+    virtual void set_linearization(const double* q) = 0;
 };
 
 // Throws std::invalid_argument naming the bad configuration value.

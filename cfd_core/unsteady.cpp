@@ -1,5 +1,6 @@
 #include "unsteady.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -23,13 +24,14 @@ bool physical(int dim, const std::vector<double>& q) {
 }  // namespace
 
 StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, const double* q_nm1,
-                          const InnerControls& controls) {
+                          const InnerControls& controls, const double* linearization) {
     if (!(dt > 0.0) || !std::isfinite(dt)) throw std::invalid_argument("physical time step dt = " + std::to_string(dt) + ": must be > 0");
     if (controls.max_iterations < 1 || !(controls.cfl > 0.0) || !(controls.tolerance > 0.0))
         throw std::invalid_argument("inner iterations: cap " + std::to_string(controls.max_iterations) + ", cfl " +
                                     std::to_string(controls.cfl) + ", tolerance " + std::to_string(controls.tolerance) +
                                     ": must all be > 0");
     static const double bdf1[3] = {1.0, -1.0, 0.0}, bdf2[3] = {1.5, -2.0, 0.5};
+    solver.set_linearization(linearization);
     solver.set_time_derivative(dt, q_nm1 ? bdf2 : bdf1, q_n, q_nm1);
     solver.set_state(q_n);
     if (q_nm1) {  // the linear extrapolation 2 q_n - q_nm1 as the first guess, if it is physical
@@ -66,6 +68,15 @@ StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, co
     report.residual_evaluations = solver.residual_evaluations() - evaluations;
     solver.set_time_derivative(0.0, bdf1, nullptr, nullptr);
     return report;
+}
+
+void advance_linearization(long size, const double* committed, int lag, double* linearization, double* steps_since) {
+    if (lag < 1) throw std::invalid_argument("krylov_lag = " + std::to_string(lag) + ": must be >= 1");
+    *steps_since += 1.0;
+    if (*steps_since >= lag) {
+        std::copy(committed, committed + size, linearization);
+        *steps_since = 0.0;
+    }
 }
 
 ModalWall make_modal_wall(const SteadySolver& solver, const std::vector<int>& wall_tags, int modes, const double* phi,

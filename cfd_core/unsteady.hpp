@@ -42,9 +42,14 @@ struct StepReport {
 
 // One physical step of size dt from q_n (and q_nm1, or nullptr for BDF1), from the first guess
 // 2 q_n - q_nm1 (q_n for BDF1, or if that guess is not physical); the solver's state is q_{n+1} on
-// return. The wall motion must already be set for t_{n+1}.
+// return. The wall motion must already be set for t_{n+1}. linearization: the flow Newton-Krylov's
+// preconditioner is assembled at (SteadySolver::set_linearization; nullptr: the step's first iterate).
 StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, const double* q_nm1,
-                          const InnerControls& controls);
+                          const InnerControls& controls, const double* linearization = nullptr);
+
+// The linearization's schedule (cfd.fmu, TimeMarching): after each committed step, steps_since grows
+// by one, and at lag steps the committed flow becomes the linearization and steps_since is 0 again.
+void advance_linearization(long size, const double* committed, int lag, double* linearization, double* steps_since);
 
 struct ModalWall {
     int dim = 2, modes = 0;

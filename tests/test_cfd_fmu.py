@@ -28,6 +28,8 @@ def coarse_case(inner_solver=None):
     case["geometry"].update(COARSE)
     if inner_solver:
         case["numerics"]["inner_solver"] = inner_solver
+    if inner_solver == "newton_krylov":  # the preconditioner linearized anew within the rollback and the restart
+        case["numerics"]["krylov_lag"] = 7
     return case
 
 

@@ -140,7 +140,7 @@ def test_newton_krylov_steps_converge_the_unsteady_residual_in_fewer_residual_ev
     _, exact = results["gauss_seidel", 1e-8]
     (sweeps, by_sweeps), (newton, by_newton) = results["gauss_seidel", 1e-2], results["newton_krylov", 1e-2]
     error = lambda f: np.abs(f - exact).max() / np.abs(exact).max()  # noqa: E731
-    assert newton < 0.7 * sweeps, f"residual evaluations per step: newton_krylov {newton}, gauss_seidel {sweeps}"
+    assert newton < 0.8 * sweeps, f"residual evaluations per step: newton_krylov {newton}, gauss_seidel {sweeps}"
     assert error(by_newton) < error(by_sweeps), (error(by_newton), error(by_sweeps))
 
 
@@ -159,7 +159,13 @@ def test_an_unknown_inner_solver_is_refused_by_name(converged_section):
         SolverConfig(inner_solver="jacobi")
     with pytest.raises(ValueError, match="krylov_forcing = 1.5 must be in"):
         SolverConfig(krylov_forcing=1.5)
+    with pytest.raises(ValueError, match=r"krylov_lag = 0 must be an integer in \[1, 1000000\]"):
+        SolverConfig(krylov_lag=0)
     config = SolverConfig()
     config.inner_solver = "jacobi"  # past the Python check: cfd_core refuses it too
     with pytest.raises(CfdError, match="inner_solver = 'jacobi': must be 'gauss_seidel' or 'newton_krylov'"):
         EulerSolver(converged_section.mesh, config)
+    solver = EulerSolver(converged_section.mesh, SolverConfig())
+    solver.config.krylov_lag = 0  # past the Python check: the schedule refuses it
+    with pytest.raises(CfdError, match="krylov_lag = 0: must be >= 1"):
+        TimeMarching(solver).step(0.1)

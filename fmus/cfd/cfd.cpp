@@ -8,8 +8,10 @@
 // wall at q(k); doStep(t_k, h) commits that flow. The initial (steady) flow is the flow at t_{-1}, so
 // that fa(0) responds to q(0) as every later fa(k) to q(k): the unit is time invariant, as the ARMA
 // surrogate that is identified from it.
-// Internal state: [Q_k, Q_{k-1}, pending], the conservative flows by value, so FMU state
-// get/set/serialize copies the flow and its history and a rollback reproduces the outputs bitwise.
+// Internal state: [Q_k, Q_{k-1}, pending, linearization, steps since it], the conservative flows by
+// value with the flow Newton-Krylov's preconditioner is assembled at (the steady flow, then the
+// committed flow every krylov_lag steps), so FMU state get/set/serialize copies the flow, its
+// history and the preconditioner's point, and a rollback reproduces the outputs bitwise.
 //
 // Units: the solver's flow is non-dimensional (rho_inf = 1, a_inf = 1, mesh lengths); a mesh length
 // is length_scale metres. So dt = h a_inf / length_scale, the wall velocity is sum phi_k qdot_k / a_inf
@@ -40,11 +42,14 @@ struct Cfd {
     int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0, vr_evaluations = 0;
     bool warned_cap = false;
     const char* inner_solver = "";
+    int krylov_lag = 1;
     long flow_size() const { return vars * nodes; }
     // internal layout
     double* current(UnitState* s) const { return s->internal; }
     double* previous(UnitState* s) const { return s->internal + flow_size(); }
     double* pending(UnitState* s) const { return s->internal + 2 * flow_size(); }
+    double* linearization(UnitState* s) const { return s->internal + 3 * flow_size(); }
+    double* steps_since_linearization(UnitState* s) const { return s->internal + 4 * flow_size(); }
 };
 
 const char* const kFluxes[] = {"roe", "hllc"};
@@ -54,7 +59,8 @@ const char* const kPreconditioners[] = {"upwind", "rusanov"};
 
 // The mesh, the numerics and the steady flow from the data file; the solver is built here.
 bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
-    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks, inner_solver, krylov_dimension, preconditioner;
+    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks, inner_solver, krylov_dimension, preconditioner,
+        krylov_lag;
     double krylov_forcing;
     if (data_file_integer(data, "dim", 2, 3, &dim, log) != 0 ||
         data_file_integer(data, "nodes", 3, 100000000, &nodes, log) != 0 ||
@@ -68,6 +74,7 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         data_file_integer(data, "inner_solver", 0, 1, &inner_solver, log) != 0 ||
         data_file_integer(data, "krylov_dimension", 1, 1000, &krylov_dimension, log) != 0 ||
         data_file_integer(data, "krylov_preconditioner", 0, 1, &preconditioner, log) != 0 ||
+        data_file_integer(data, "krylov_lag", 1, 1000000, &krylov_lag, log) != 0 ||
         data_file_reals(data, "krylov_forcing", 1, &krylov_forcing, log) != 0)
         return false;
     if (!(krylov_forcing > 0.0 && krylov_forcing < 1.0)) {
@@ -118,6 +125,7 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
     self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
     self.mach = config.mach;
     self.inner_solver = kInnerSolvers[inner_solver];
+    self.krylov_lag = (int)krylov_lag;
     self.steady.assign(steady.data(), steady.data() + steady.size());
     self.solver->set_limiter(limiter.data());  // frozen: the steady flow's limiter, so the scheme stays fixed
     // the modal wall, per boundary entry of the dual mesh (the order the master saw)
@@ -169,10 +177,12 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
                         self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop, self.vr_evaluations};
     for (int r : refs)
         if (r < 0) return false;
-    unit_set_internal_size(b, 3 * self.flow_size());
-    const size_t flow = (size_t)self.flow_size();  // [Q_k, Q_{k-1}, pending], named for the generic layer's checks
+    unit_set_internal_size(b, 4 * self.flow_size() + 1);
+    const size_t flow = (size_t)self.flow_size();  // named for the generic layer's checks
     if (unit_name_internal(b, 0, flow, "flow Q(k)") != 0 || unit_name_internal(b, flow, flow, "flow Q(k-1)") != 0 ||
-        unit_name_internal(b, 2 * flow, flow, "pending flow") != 0)
+        unit_name_internal(b, 2 * flow, flow, "pending flow") != 0 ||
+        unit_name_internal(b, 3 * flow, flow, "preconditioner's linearization flow") != 0 ||
+        unit_name_internal(b, 4 * flow, 1, "steps since the linearization") != 0)
         return false;
     return true;
 }
@@ -193,6 +203,8 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     std::memcpy(self->current(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->previous(s), self->steady.data(), self->flow_size() * sizeof(double));
     std::memcpy(self->pending(s), self->steady.data(), self->flow_size() * sizeof(double));
+    std::memcpy(self->linearization(s), self->steady.data(), self->flow_size() * sizeof(double));
+    *self->steps_since_linearization(s) = 0.0;
     self->warned_cap = false;
     const double* v = s->values;
     log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
@@ -224,7 +236,7 @@ int compute_outputs(void* p, UnitState* s, const Logger* log) {
     const double dt = v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length];
     cfd::StepReport r;
     try {
-        r = cfd::dual_time_step(*self->solver, dt, self->current(s), self->previous(s), controls);
+        r = cfd::dual_time_step(*self->solver, dt, self->current(s), self->previous(s), controls, self->linearization(s));
     } catch (const std::exception& e) {
         log_error(log, "cfd: t = %g s: %s", s->time, e.what());
         return -1;
@@ -261,6 +273,8 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
     const size_t bytes = self->flow_size() * sizeof(double);
     std::memcpy(self->previous(s), self->current(s), bytes);
     std::memcpy(self->current(s), self->pending(s), bytes);
+    cfd::advance_linearization(self->flow_size(), self->current(s), self->krylov_lag, self->linearization(s),
+                               self->steps_since_linearization(s));
     return 0;
 }
 

@@ -39,6 +39,7 @@ CFD_NUMERICS: dict[str, Key] = {
     "krylov_dimension": (int, 20, in_range(1, 1000)),
     "krylov_forcing": (Number, 0.1, lambda x: (0.0 < x < 1.0, "must be in (0, 1)")),
     "krylov_preconditioner": (str, "upwind", one_of(*PRECONDITIONERS)),
+    "krylov_lag": (int, 20, in_range(1, 1000000)),  # physical steps between linearizations of the preconditioner
 }
 CFD_ITERATIONS: dict[str, Key] = {
     "max_iterations": (int, 2000, positive_int),

@@ -69,6 +69,7 @@ class SolverConfig:
     krylov_dimension: int = 20
     krylov_forcing: float = 0.1
     krylov_preconditioner: str = "upwind"
+    krylov_lag: int = 20  # dual time stepping: physical steps between linearizations of the upwind preconditioner
 
     def __post_init__(self):
         if self.flux not in FLUXES:
@@ -90,6 +91,8 @@ class SolverConfig:
                              f"{tuple(PRECONDITIONERS)}")
         if not (isinstance(self.krylov_dimension, int) and 1 <= self.krylov_dimension <= 1000):
             raise ValueError(f"krylov_dimension = {self.krylov_dimension} must be an integer in [1, 1000]")
+        if not (isinstance(self.krylov_lag, int) and 1 <= self.krylov_lag <= 1000000):
+            raise ValueError(f"krylov_lag = {self.krylov_lag} must be an integer in [1, 1000000]")
         if not (0.0 < self.krylov_forcing < 1.0):
             raise ValueError(f"krylov_forcing = {self.krylov_forcing} must be in (0, 1)")
         if not (np.isfinite(self.gamma) and self.gamma > 1):
@@ -127,8 +130,10 @@ def _library():
     lib.cfd_get_limiter.argtypes = [ctypes.c_void_p, c_double_p]
     lib.cfd_set_limiter.argtypes = [ctypes.c_void_p, c_double_p]
     lib.cfd_dual_time_step.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_double_p, ctypes.c_double,
-                                       ctypes.c_double, ctypes.c_double, ctypes.c_int, c_int_p, c_double_p, c_int_p,
-                                       c_int_p, c_long_p, ctypes.c_char_p, ctypes.c_size_t]
+                                       ctypes.c_double, ctypes.c_double, ctypes.c_int, c_double_p, c_int_p, c_double_p,
+                                       c_int_p, c_int_p, c_long_p, ctypes.c_char_p, ctypes.c_size_t]
+    lib.cfd_advance_linearization.argtypes = [ctypes.c_long, c_double_p, ctypes.c_int, c_double_p, c_double_p,
+                                              ctypes.c_char_p, ctypes.c_size_t]
     lib.cfd_modal_wall_create.argtypes = [ctypes.c_void_p, ctypes.c_int, c_int_p, ctypes.c_int, c_double_p,
                                           c_double_p, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p,
                                           ctypes.c_size_t]

@@ -133,7 +133,8 @@ def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 
                         gamma=gamma, mach=mach, alpha_deg=alpha_deg, sweeps=numerics["sweeps"],
                         sweep_blocks=numerics["sweep_blocks"], inner_solver=numerics["inner_solver"],
                         krylov_dimension=numerics["krylov_dimension"], krylov_forcing=numerics["krylov_forcing"],
-                        krylov_preconditioner=numerics["krylov_preconditioner"])
+                        krylov_preconditioner=numerics["krylov_preconditioner"],
+                        krylov_lag=numerics["krylov_lag"])
 
 
 def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float = 1e-14, progress=None):

@@ -71,8 +71,9 @@ class TimeMarching:
     rest before (q_nm1 = q_n, an exact history for a steady start, as in cfd.fmu); at_rest=False
     makes the first step BDF1 instead.
 
-    The time history is (q_n, q_nm1); `levels` gets and sets it (a deep copy), so a caller can roll
-    back or restart exactly.
+    The time history is (q_n, q_nm1), with the flow Newton-Krylov's preconditioner is linearized at
+    (the start's, then the committed flow every `krylov_lag` steps, as in cfd.fmu); `levels` gets and
+    sets them (a deep copy), so a caller can roll back or restart exactly.
     """
 
     def __init__(self, solver: EulerSolver, at_rest: bool = True):
@@ -80,19 +81,25 @@ class TimeMarching:
         self.current = solver.state
         self.previous: np.ndarray | None = self.current.copy() if at_rest else None  # None: BDF1 next
         self.steps = 0
+        self.linearization, self.steps_since_linearization = self.current.copy(), ctypes.c_double(0.0)
 
     def __repr__(self):
         return f"TimeMarching({self.steps} steps, {len(self.current)} nodes)"
 
     @property
     def levels(self):
-        return (self.steps, self.current.copy(), None if self.previous is None else self.previous.copy())
+        return (self.steps, self.current.copy(), None if self.previous is None else self.previous.copy(),
+                self.linearization.copy(), self.steps_since_linearization.value)
 
     @levels.setter
     def levels(self, value):
-        self.steps, current, previous = value
+        """(steps, q_n, q_nm1 or None[, linearization, steps since it]); without the last two the
+        linearization is q_n, as at a start."""
+        self.steps, current, previous, *linearization = value
         self.current = np.array(current, float)
         self.previous = None if previous is None else np.array(previous, float)
+        flow, since = linearization if linearization else (self.current, 0.0)
+        self.linearization, self.steps_since_linearization = np.array(flow, float), ctypes.c_double(since)
         self.solver.state = self.current
 
     def step(self, dt: float, controls: InnerControls = InnerControls()) -> StepReport:
@@ -107,7 +114,8 @@ class TimeMarching:
         if solver._lib.cfd_dual_time_step(
                 solver._handle, dt, _pointer(q_n, ctypes.c_double),
                 None if q_nm1 is None else _pointer(q_nm1, ctypes.c_double), controls.cfl, controls.tolerance,
-                controls.floor, controls.max_iterations, iterations, _pointer(residuals, ctypes.c_double),
+                controls.floor, controls.max_iterations, _pointer(self.linearization, ctypes.c_double), iterations,
+                _pointer(residuals, ctypes.c_double),
                 ctypes.byref(converged), ctypes.byref(status), ctypes.byref(bad), solver._error,
                 len(solver._error)) != 0:
             raise CfdError(f"cfd_core: {solver._error.value.decode()}")
@@ -118,6 +126,11 @@ class TimeMarching:
                                 f"{self.steps} is kept")
         self.previous, self.current = self.current, solver.state
         self.steps += 1
+        if solver._lib.cfd_advance_linearization(self.current.size, _pointer(self.current, ctypes.c_double),
+                                                 solver.config.krylov_lag, _pointer(self.linearization, ctypes.c_double),
+                                                 ctypes.byref(self.steps_since_linearization), solver._error,
+                                                 len(solver._error)) != 0:
+            raise CfdError(f"cfd_core: {solver._error.value.decode()}")
         return StepReport(iterations[0], float(residuals[0]), float(residuals[1]), bool(converged.value),
                           iterations[1], solver.residual_evaluations - evaluations)
 
