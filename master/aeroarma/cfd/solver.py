@@ -323,10 +323,12 @@ def sonic_pressure_coefficient(config: SolverConfig) -> float:
 
 def inner_solver_for(dim: int) -> str:
     """The inner solver of inner_solver = "auto", the faster of the two as measured on each kind of
-    mesh (bench/cfd_inner_solvers.py, docs/benchmarks.md): Newton-Krylov on 2D meshes (about 2.5 times
-    faster per unsteady step on the typical section); the sweeps alone on 3D ones, whose tetrahedra
-    make the stored upwind Jacobian dearer than the sweeps' 11 iterations a step."""
-    return "newton_krylov" if dim == 2 else "gauss_seidel"
+    mesh (bench/cfd_inner_solvers.py, docs/benchmarks.md): Newton-Krylov on both, with its
+    preconditioner's blocks linearized every krylov_lag steps (an unsteady step in 0.23 of the
+    sweeps' time on the 2D typical section, 0.74 on the 33k-node 3D half wing, and the identification
+    of models/cantilever_wing_cfd in 0.48). Kept as a function of the mesh so that a later measurement
+    can choose by it again."""
+    return "newton_krylov"
 
 
 #: The largest pseudo-time CFL of Newton-Krylov's steady iterations (the switched evolution
