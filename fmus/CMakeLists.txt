@@ -18,9 +18,22 @@ function(add_unit identifier)
   install(TARGETS ${identifier} LIBRARY DESTINATION aeroarma/binaries/${AEROARMA_PLATFORM})
 endfunction()
 
+# The models that two units each step with the same code: the modal structure (structure.fmu, aeroelastic.fmu)
+# and the ARX surrogate (arma.fmu, aeroelastic.fmu); a unit that links one gets its objects.
+add_library(modal_structure OBJECT structure/modal_structure.cpp)
+target_include_directories(modal_structure PUBLIC structure common "${FMI_HEADERS}")
+target_link_libraries(modal_structure PUBLIC Eigen3::Eigen structure_core)
+add_library(arx_surrogate OBJECT arma/arx_surrogate.cpp)
+target_include_directories(arx_surrogate PUBLIC arma common "${FMI_HEADERS}")
+target_link_libraries(arx_surrogate PUBLIC Eigen3::Eigen)
+
 add_unit(structure structure/structure.cpp)
-target_link_libraries(structure PRIVATE structure_core)
+target_link_libraries(structure PRIVATE modal_structure)
 add_unit(arma arma/arma.cpp)
+target_link_libraries(arma PRIVATE arx_surrogate)
+# the structure and the ARX surrogate coupled inside one unit by the exact feedthrough order
+add_unit(aeroelastic aeroelastic/aeroelastic.cpp)
+target_link_libraries(aeroelastic PRIVATE modal_structure arx_surrogate)
 add_unit(piston piston/piston.cpp)
 add_unit(controller controller/controller.cpp)
 add_unit(null null/null.cpp)  # does no work: the floor of bench/master_overhead.py

@@ -8,7 +8,8 @@
 
 typedef struct {
     char name[64];
-    size_t count, offset;
+    size_t count, offset; /* values: into `values`; text: the byte offset of the first word in `words` */
+    int text;
 } Record;
 
 struct DataFile {
@@ -16,6 +17,8 @@ struct DataFile {
     Record *records;
     size_t n_records;
     double *values;
+    char *words; /* the text records' words, each NUL-terminated, one after another */
+    size_t words_size, words_capacity;
 };
 
 static char *read_text(const char *path, const Logger *log) {
@@ -73,6 +76,35 @@ static int parse_header(DataFile *file, char **cursor, const Logger *log) {
     return 0;
 }
 
+/* The `r->count` words of a text record, appended to file->words. */
+static int read_words(DataFile *file, Record *r, char **cursor, const Logger *log) {
+    size_t i;
+    r->offset = file->words_size;
+    for (i = 0; i < r->count; i++) {
+        char *word = next_token(cursor);
+        size_t length;
+        if (!word) {
+            log_error(log, "data file '%s' is truncated: text record '%s' has %zu of its %zu words", file->path,
+                      r->name, i, r->count);
+            return -1;
+        }
+        length = strlen(word) + 1;
+        while (file->words_size + length > file->words_capacity) {
+            size_t capacity = file->words_capacity ? 2 * file->words_capacity : 256;
+            char *grown = (char *)realloc(file->words, capacity);
+            if (!grown) {
+                log_error(log, "data file '%s': out of memory reading text record '%s'", file->path, r->name);
+                return -1;
+            }
+            file->words = grown;
+            file->words_capacity = capacity;
+        }
+        memcpy(file->words + file->words_size, word, length);
+        file->words_size += length;
+    }
+    return 0;
+}
+
 DataFile *data_file_read(const char *path, const Logger *log) {
     DataFile *file = (DataFile *)calloc(1, sizeof *file);
     char *text, *cursor, *token, *end;
@@ -93,6 +125,8 @@ DataFile *data_file_read(const char *path, const Logger *log) {
         Record *r;
         char *count_token = next_token(&cursor);
         long count;
+        int is_text = count_token && strcmp(count_token, "text") == 0;
+        if (is_text) count_token = next_token(&cursor);
         if (strlen(token) >= sizeof r->name) {
             log_error(log, "data file '%s': record name '%.40s...' is too long", path, token);
             goto fail;
@@ -117,6 +151,11 @@ DataFile *data_file_read(const char *path, const Logger *log) {
         r = &file->records[file->n_records++];
         snprintf(r->name, sizeof r->name, "%s", token);
         r->count = (size_t)count;
+        r->text = is_text;
+        if (is_text) {
+            if (read_words(file, r, &cursor, log) != 0) goto fail;
+            continue;
+        }
         r->offset = n_values;
         for (i = 0; i < r->count; i++) {
             char *number = next_token(&cursor);
@@ -154,6 +193,7 @@ void data_file_free(DataFile *file) {
     if (!file) return;
     free(file->records);
     free(file->values);
+    free(file->words);
     free(file);
 }
 
@@ -168,21 +208,29 @@ static const Record *find(const DataFile *file, const char *name) {
     return NULL;
 }
 
-long data_file_count(const DataFile *file, const char *name, const Logger *log) {
+/* Record `name` of the kind wanted (numbers or text), or NULL (logged). */
+static const Record *find_kind(const DataFile *file, const char *name, int text, const Logger *log) {
     const Record *r = find(file, name);
     if (!r) {
         log_error(log, "data file '%s': record '%s' is missing", file->path, name);
-        return -1;
+        return NULL;
     }
-    return (long)r->count;
+    if (r->text != text) {
+        log_error(log, "data file '%s': record '%s' holds %s, not %s", file->path, name, r->text ? "text" : "numbers",
+                  text ? "text" : "numbers");
+        return NULL;
+    }
+    return r;
+}
+
+long data_file_count(const DataFile *file, const char *name, const Logger *log) {
+    const Record *r = find_kind(file, name, 0, log);
+    return r ? (long)r->count : -1;
 }
 
 int data_file_reals(const DataFile *file, const char *name, size_t count, double *out, const Logger *log) {
-    const Record *r = find(file, name);
-    if (!r) {
-        log_error(log, "data file '%s': record '%s' is missing", file->path, name);
-        return -1;
-    }
+    const Record *r = find_kind(file, name, 0, log);
+    if (!r) return -1;
     if (r->count != count) {
         log_error(log, "data file '%s': record '%s' has %zu values, expected %zu", file->path, name, r->count, count);
         return -1;
@@ -201,4 +249,24 @@ int data_file_integer(const DataFile *file, const char *name, long min, long max
     }
     *out = (long)value;
     return 0;
+}
+
+long data_file_word_count(const DataFile *file, const char *name, const Logger *log) {
+    const Record *r = find_kind(file, name, 1, log);
+    return r ? (long)r->count : -1;
+}
+
+const char *data_file_word(const DataFile *file, const char *name, size_t index, const Logger *log) {
+    const Record *r = find_kind(file, name, 1, log);
+    const char *word;
+    size_t i;
+    if (!r) return NULL;
+    if (index >= r->count) {
+        log_error(log, "data file '%s': text record '%s' has %zu words, not %zu", file->path, name, r->count,
+                  index + 1);
+        return NULL;
+    }
+    word = file->words + r->offset;
+    for (i = 0; i < index; i++) word += strlen(word) + 1;
+    return word;
 }

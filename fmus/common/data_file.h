@@ -5,6 +5,8 @@
  *     # comments
  *     <name> <count>
  *     <count numbers, any whitespace>
+ *     <name> text <count>
+ *     <count words: tokens without whitespace, not starting with '#'>
  *     ...
  *
  * Numbers are written with 17 significant digits, so they round-trip exactly. Every problem (missing
@@ -37,6 +39,12 @@ long data_file_count(const DataFile *file, const char *name, const Logger *log);
 int data_file_reals(const DataFile *file, const char *name, size_t count, double *out, const Logger *log);
 /* A record of one value that must be an integer in [min, max]; -1 (logged) otherwise. */
 int data_file_integer(const DataFile *file, const char *name, long min, long max, long *out, const Logger *log);
+
+/* Number of words of text record `name`, or -1 (logged) if it is missing or holds numbers (the number
+   functions above likewise refuse a text record). */
+long data_file_word_count(const DataFile *file, const char *name, const Logger *log);
+/* Word `index` (0-based) of text record `name` (valid while the file is), or NULL (logged). */
+const char *data_file_word(const DataFile *file, const char *name, size_t index, const Logger *log);
 
 #ifdef __cplusplus
 }

@@ -19,6 +19,7 @@ from .errors import CaseError
 from .preflight import preflight
 from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
                      one_of, positive, positive_at_most, positive_int, refuse_unknown, validate_section)
+from .structure.outputs import case_outputs, check_output_points, validate_outputs
 
 MAX_DENSITY = 100.0  # kg/m^3: 80 sea-level atmospheres; more is no gas a wing flies in
 MAX_LOCUS_POINTS = 100_000  # an eigenvalue problem each
@@ -105,7 +106,7 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
     from .aero.base import aero_unit, aero_units
     from .structure.base import structural_model, structural_models
     model_owners, unit_owners = _owners(structural_models()), _owners(aero_units())
-    refuse_unknown(raw, [*GENERIC_SECTIONS, *model_owners, *unit_owners], source)
+    refuse_unknown(raw, [*GENERIC_SECTIONS, "outputs", *model_owners, *unit_owners], source)
     sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in GENERIC_SECTIONS.items()
                 if name != "evaluation"}
     # the held-out run's signal: needed by evaluation = "separate" only (k-fold runs none)
@@ -123,6 +124,8 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
             raise CaseError(f"{source}: section [{name}] needs [aerodynamics] unit = \"{unit_owners[name]}\"")
     sections.update(kind.validate_sections(raw, source))
     sections.update(unit.validate_sections(raw, source))
+    # the physical outputs of aeroelastic.fmu: named points, or the structural model's own
+    sections["outputs"] = validate_outputs(raw.get("outputs"), source)
     return sections
 
 
@@ -198,6 +201,8 @@ def load_case(path: str | Path, dt: float | None = None) -> Case:
     if unit.check is not None:
         unit.check(sections, source, kind)
     kind.check(sections, source)
+    check_output_points(sections, source, kind)
+    sections["outputs"] = case_outputs(sections, kind)
     check_sizes(sections, source)
     warnings = preflight(sections, source, kind, dt)
     return Case(path.parent.name, path, sections, tuple(warnings))

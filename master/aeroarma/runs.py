@@ -40,7 +40,7 @@ log = logging.getLogger(__name__)
 KEPT = ("checkpoints", "previous", ".lock", ".work")  # what an earlier run leaves in place
 # what a run writes (docs/results.md): an earlier run's entries of these names move to previous/;
 # anything else in the folder is left alone (and named in the run's log)
-RESULTS = ("*.json", "*.csv", "*.png", "*.vtu", "*.log", "fmus", "sweeps")
+RESULTS = ("*.json", "*.csv", "*.png", "*.vtu", "*.log", "*.ssp", "fmus", "sweeps")
 # the folder of the last run opened in this process (for the line a signal prints), or None
 LAST_OPENED: Path | None = None
 

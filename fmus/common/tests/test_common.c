@@ -81,6 +81,8 @@ static void test_data_file(const char *dir) {
     expect_error(dir, "aeroarma-data 1 structure g\nM 1\nnan\n", "not a finite number");
     expect_error(dir, "aeroarma-data 1 structure g\nM 1\n1\nM 1\n2\n", "appears twice");
     expect_error(dir, "aeroarma-data 1 structure g\nM x\n", "non-negative value count");
+    expect_error(dir, "aeroarma-data 1 structure g\nnames text 3\na.b c\n", "text record 'names' has 2 of its 3");
+    expect_error(dir, "aeroarma-data 1 structure g\nnames text\n", "non-negative value count");
     {
         Logger l = quiet_logger();
         CHECK(data_file_read("/nonexistent/dir/x.dat", &l) == NULL && strstr(last_error, "cannot open"), "%s",
@@ -88,8 +90,37 @@ static void test_data_file(const char *dir) {
     }
 }
 
+/* Text records: words between number records, refused where numbers are asked for and vice versa. */
+static void test_text_records(const char *dir) {
+    Logger log = quiet_logger();
+    double x[2];
+    DataFile *file = data_file_read(write_file(dir, "text.dat", "aeroarma-data 1 aeroelastic {g}\nx 2\n1 2\n"
+                                               "names text 3\ntip.deflection tip.twist\n# c\nroot\nempty text 0\n"
+                                               "y 1\n7\n"),
+                                    &log);
+    const char *word;
+    CHECK(file != NULL, "text file: %s", last_error);
+    if (!file) return;
+    CHECK(data_file_word_count(file, "names", &log) == 3 && data_file_word_count(file, "empty", &log) == 0, "counts");
+    word = data_file_word(file, "names", 0, &log);
+    CHECK(word && strcmp(word, "tip.deflection") == 0, "word 0: %s", word ? word : "NULL");
+    word = data_file_word(file, "names", 2, &log);
+    CHECK(word && strcmp(word, "root") == 0, "word 2 (after a comment): %s", word ? word : "NULL");
+    CHECK(data_file_word(file, "names", 3, &log) == NULL && strstr(last_error, "has 3 words, not 4"), "%s", last_error);
+    CHECK(data_file_reals(file, "y", 1, x, &log) == 0 && x[0] == 7.0, "a number record after text");
+    CHECK(data_file_reals(file, "names", 3, x, &log) != 0 && strstr(last_error, "'names' holds text, not numbers"),
+          "%s", last_error);
+    CHECK(data_file_count(file, "names", &log) < 0, "count of a text record");
+    CHECK(data_file_word_count(file, "x", &log) < 0 && strstr(last_error, "'x' holds numbers, not text"), "%s",
+          last_error);
+    CHECK(data_file_word(file, "missing", 0, &log) == NULL && strstr(last_error, "'missing' is missing"), "%s",
+          last_error);
+    data_file_free(file);
+}
+
 int main(int argc, char **argv) {
     test_uris();
     test_data_file(argc > 1 ? argv[1] : ".");
+    test_text_records(argc > 1 ? argv[1] : ".");
     return check_summary();
 }

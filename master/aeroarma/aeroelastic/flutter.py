@@ -14,6 +14,7 @@ import numpy as np
 from .. import defaults
 from ..case import Case
 from . import coupled
+from .export import export_system
 from .model import build_model
 from .sweep import damping_crossing, model_sweep
 from .training import identify
@@ -156,6 +157,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
     log.info("step 0: %s, N = %d, dt = %g s, hold %s; FMUs in %s", case.name, model.n, model.dt, model.hold,
              out_dir / "fmus")
     ident = identify(model, out_dir)
+    export_system(model, ident, out_dir)  # fmus/aeroelastic.fmu and aeroelastic.ssp, for other FMI tools
     timing["identification"] = time.perf_counter() - start
 
     # matrices: the exact continuous system, the discrete G_sa of the ARMA model and of TM

@@ -11,6 +11,7 @@ import numpy as np
 
 
 
+from ..aeroelastic.export import export_system
 from ..aeroelastic.model import Model, build_model
 from ..aeroelastic.sweep import damping_crossing, model_sweep
 from ..aeroelastic.training import identify
@@ -183,6 +184,7 @@ def prepare(case: Case, out_dir: Path) -> Design:
                                                         for j in model.actuators.commanded]
     model.fmus["controller"] = controller_fmu(law.A, law.B, law.C, law.D, model.dt, out_dir / "fmus", case.name,
                                                     E=law.E, measured=measured, commanded=commanded)
+    export_system(model, ident, out_dir, model.fmus["controller"])  # aeroelastic.fmu and .ssp, for other tools
     return Design(model, structure, plants, open_loop, law, plant)
 
 

@@ -25,7 +25,8 @@ from ..enums import HOLD_DESCRIPTIONS, HOLDS
 from ..atomic import atomic_path
 from .native import PLATFORM, library, unit_library
 
-__all__ = ["SI_UNITS", "Variable", "FmuSpec", "build_fmu", "describe", "coordinate_labels", "format_data_file", "read_data_file"]
+__all__ = ["SI_UNITS", "Variable", "FmuSpec", "Words", "build_fmu", "describe", "coordinate_labels", "format_data_file",
+           "read_data_file"]
 
 # The SI units used at FMU boundaries, with their base-unit exponents (FMI 2.0 BaseUnit).
 SI_UNITS = {
@@ -87,10 +88,25 @@ class FmuSpec:
     variable_step: bool = True
 
 
+class Words(tuple):
+    """The value of a text record of a unit's data file: its words (for example variable names)."""
+
+    __slots__ = ()
+
+
 def format_data_file(identifier: str, guid: str, records: dict) -> str:
-    """The text of a unit data file (see fmus/common/data_file.h)."""
+    """The text of a unit data file (see fmus/common/data_file.h): numbers, or words for a record
+    whose value is `Words` (each without whitespace, not starting with '#')."""
     lines = [f"aeroarma-data 1 {identifier} {guid}"]
     for name, value in records.items():
+        if isinstance(value, Words):
+            for word in value:
+                if not word or word.startswith("#") or any(c.isspace() for c in word):
+                    raise ValueError(f"{identifier} text record {name!r}: {word!r} is not a word (empty, with "
+                                     "whitespace or starting with '#')")
+            lines.append(f"{name} text {len(value)}")
+            lines.extend(value)
+            continue
         values = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
         if not np.all(np.isfinite(values)):
             raise ValueError(f"{identifier} data record {name!r} has non-finite values")
@@ -100,8 +116,9 @@ def format_data_file(identifier: str, guid: str, records: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_data_file(fmu: str | Path) -> tuple[str, str, dict[str, np.ndarray]]:
-    """The identifier, GUID and records of a unit's data file inside an FMU built here.
+def read_data_file(fmu: str | Path) -> tuple[str, str, dict[str, np.ndarray | Words]]:
+    """The identifier, GUID and records of a unit's data file inside an FMU built here (a text
+    record as its Words).
 
     Raises
     ------
@@ -122,17 +139,17 @@ def read_data_file(fmu: str | Path) -> tuple[str, str, dict[str, np.ndarray]]:
         raise ValueError(f"{fmu}: its data file has no aeroarma header")
     records, k = {}, 1
     while k < len(lines):
-        name, count = lines[k].split()
+        name, *kind, count = lines[k].split()
         values, k = [], k + 1
         while len(values) < int(count):
-            values += [float(v) for v in lines[k].split()]
+            values += lines[k].split() if kind == ["text"] else [float(v) for v in lines[k].split()]
             k += 1
-        records[name] = np.array(values)
+        records[name] = Words(values) if kind == ["text"] else np.array(values)
     return header[2], header[3], records
 
 
 def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, str]]:
-    """SI units and descriptions of name[i] for each field name ("q", "qdot", "q0", "qdot0", "f", "fa").
+    """SI units and descriptions of name[i] for each field name ("q", "qdot", "q0", "qdot0", "f", "f_ext", "fa").
 
     Parameters
     ----------
@@ -148,6 +165,7 @@ def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, st
         per_field = {"q": (q_unit, f"{label}: {description}"), "qdot": (qdot_unit, f"rate of {label}"),
                      "q0": (q_unit, f"initial {label}"), "qdot0": (qdot_unit, f"initial rate of {label}"),
                      "f": (f_unit, f"total generalized force on {label} (aerodynamic + external)"),
+                     "f_ext": (f_unit, f"external generalized force on {label}, added to the aerodynamic one"),
                      "fa": (f_unit, f"generalized aerodynamic force on {label}")}
         for name in fields:
             units[f"{name}[{i}]"], text[f"{name}[{i}]"] = per_field[name]

@@ -86,6 +86,14 @@ class StructuralModelKind(Protocol):
     def build(self, case) -> ModalStructure:
         """Step 0: the modal structure of a validated case."""
 
+    # Optional, for the physical outputs of aeroelastic.fmu (structure/outputs.py): a model without
+    # them has none by default and refuses an [outputs] section.
+    def default_outputs(self, sections: dict) -> tuple:
+        """The output points (outputs.OutputPoint) of a case without [outputs]."""
+
+    def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
+        """Why the point (x, y) [m] is not on the structure, or None if it is."""
+
 
 MODELS: Registry[StructuralModelKind] = Registry("structural model", "[structure] model",
                                                  "aeroarma.structure.builtin")

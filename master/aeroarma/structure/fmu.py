@@ -10,28 +10,49 @@ from ..enums import HOLDS
 from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from .actuators import Actuators
 
-__all__ = ["structure_fmu"]
+__all__ = ["structure_fmu", "structure_records", "actuator_labels", "HOLD_TEXT"]
+
+HOLD_TEXT = "how the force varies over a step: zoh (constant) or foh (extrapolated line)"
 
 
-def structure_fmu(M, C, K, dt: float, hold: str, coordinates, out_dir: Path, model_name: str,
-                  actuators: "Actuators | None" = None) -> Path:
-    """structure.fmu of M q'' + C q' + K q = P f + Bc delta_cmd (P = I and no command without actuators)."""
+def structure_records(M, C, K, hold: str, actuators: "Actuators | None" = None) -> dict:
+    """The modal structure's records of a unit's data file (fmus/structure/readme.md): N, M, C, K,
+    hold and the actuators' (nc, force_input, and with nc >= 1 command_input, commanded, stroke,
+    rate_limit)."""
     n = len(M)
-    units, text = coordinate_labels(coordinates, ("f", "q", "qdot", "q0", "qdot0"))
-    text["hold"] = "how the force varies over a step: zoh (constant) or foh (extrapolated line)"
     records = dict(N=n, M=M, C=C, K=K, hold=HOLDS[hold])
     if actuators is None:
         records.update(nc=0, force_input=np.eye(n))
     else:
         records.update(nc=actuators.count, force_input=actuators.force_input, command_input=actuators.command_input,
                        commanded=actuators.commanded + 1, stroke=actuators.stroke, rate_limit=actuators.rate_limit)
-        for j in range(actuators.count):
-            name = coordinates[actuators.commanded[j]][0]
-            units[f"delta_cmd[{j + 1}]"] = coordinates[actuators.commanded[j]][1]
-            text[f"delta_cmd[{j + 1}]"] = f"commanded {name} (clipped to the stroke {actuators.stroke[j]:g})"
-        text["stroke_limit_steps"] = "steps on which a command or a position was clipped to an actuator's stroke"
-        text["rate_limit_steps"] = "steps on which an actuator's rate was clipped to its limit"
-    spec = FmuSpec("structure", records, dt, f"{model_name} structure",
+    return records
+
+
+def actuator_labels(coordinates, actuators: "Actuators | None") -> tuple[dict[str, str], dict[str, str]]:
+    """Units and descriptions of delta_cmd[j], stroke_limit_steps and rate_limit_steps (none without
+    actuators)."""
+    units, text = {}, {}
+    if actuators is None:
+        return units, text
+    for j in range(actuators.count):
+        name = coordinates[actuators.commanded[j]][0]
+        units[f"delta_cmd[{j + 1}]"] = coordinates[actuators.commanded[j]][1]
+        text[f"delta_cmd[{j + 1}]"] = f"commanded {name} (clipped to the stroke {actuators.stroke[j]:g})"
+    text["stroke_limit_steps"] = "steps on which a command or a position was clipped to an actuator's stroke"
+    text["rate_limit_steps"] = "steps on which an actuator's rate was clipped to its limit"
+    return units, text
+
+
+def structure_fmu(M, C, K, dt: float, hold: str, coordinates, out_dir: Path, model_name: str,
+                  actuators: "Actuators | None" = None) -> Path:
+    """structure.fmu of M q'' + C q' + K q = P f + Bc delta_cmd (P = I and no command without actuators)."""
+    units, text = coordinate_labels(coordinates, ("f", "q", "qdot", "q0", "qdot0"))
+    text["hold"] = HOLD_TEXT
+    command_units, command_text = actuator_labels(coordinates, actuators)
+    units.update(command_units)
+    text.update(command_text)
+    spec = FmuSpec("structure", structure_records(M, C, K, hold, actuators), dt, f"{model_name} structure",
                    "Modal structure M q'' + C q' + K q = P f + Bc delta_cmd, exact discrete state space",
                    units, text)
     return build_fmu(spec, out_dir)

@@ -100,7 +100,7 @@ def build_wing_modes(case) -> WingModes:
     """Step 0 of a plate wing: the MITC4 mesh of the planform, its modes (clamped root), the
     kept ones and their shapes at the piston points."""
     wing, modes_config, aero = case["wing"], case["modes"], case["aerodynamics"]
-    planform = Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
+    planform = _planform(wing)
     thickness = airfoil_thickness(wing["airfoil"])
     mesh = wing_mesh(planform, thickness, wing["chordwise_elements"], wing["spanwise_elements"],
                      fibre_angle(planform, case["material"]["fibre"]))
@@ -160,6 +160,11 @@ SECTIONS = {
         "damping_ratio": (Number, 0.0, in_range(0.0, 0.99)),
     },
 }
+def _planform(wing: dict) -> Planform:
+    """The planform of a case's [wing] section."""
+    return Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
+
+
 # the [geometry] keys of a CFD half wing that must be the structure's
 WING_SHAPE_KEYS = ("root_chord", "tip_chord", "semispan", "quarter_chord_sweep_deg", "airfoil")
 
@@ -191,11 +196,30 @@ class PlateWingKind:
             airfoil_thickness(wing["airfoil"])
         except ValueError as error:
             raise CaseError(f"{source}: [wing] airfoil = {wing['airfoil']!r}: {error}") from None
-        planform = Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
+        planform = _planform(wing)
         for i, (x, y, _) in enumerate(wing["lumped_masses"]):
             xi = (x - planform.leading_edge(y)) / planform.chord(y)
             if not (0.0 <= y <= wing["semispan"] * (1 + 1e-9) and -1e-9 <= xi <= 1 + 1e-9):
                 raise CaseError(f"{source}: [wing] lumped_masses[{i}] at x = {x:g}, y = {y:g} m is off the planform")
+
+    def default_outputs(self, sections: dict) -> tuple:
+        """Without [outputs]: the deflection and twist at the tip's leading and trailing edges."""
+        from .outputs import QUANTITIES, OutputPoint
+        planform = _planform(sections["wing"])
+        tip = planform.semispan
+        leading = float(planform.leading_edge(tip))
+        return (OutputPoint("tip_leading_edge", leading, tip, tuple(QUANTITIES)),
+                OutputPoint("tip_trailing_edge", leading + float(planform.chord(tip)), tip, tuple(QUANTITIES)))
+
+    def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
+        """Why (x, y) is not a point of the plate (None if it is): on the planform, root to tip."""
+        planform = _planform(sections["wing"])
+        if not -1e-9 * planform.semispan <= y <= planform.semispan * (1 + 1e-9):
+            return f"the wing spans y = 0 .. {planform.semispan:g} m"
+        leading, chord = float(planform.leading_edge(y)), float(planform.chord(y))
+        if not -1e-9 <= (x - leading) / chord <= 1 + 1e-9:
+            return f"at y = {y:g} m the chord spans x = {leading:g} .. {leading + chord:g} m"
+        return None
 
     def natural_frequencies_hz(self, sections: dict) -> None:
         """Unknown before the FE solve (step 0 checks the step against them)."""

@@ -155,6 +155,21 @@ class TypicalSectionKind:
             raise CaseError(f"{source}: [typical_section] damping_ratios has {given} entries, the case has "
                             f"{n_free} free (force-driven) coordinates")
 
+    def default_outputs(self, sections: dict) -> tuple:
+        """Without [outputs]: the deflection and twist at the elastic axis (-h and alpha: plunge and pitch)."""
+        from .outputs import QUANTITIES, OutputPoint
+        s = sections["typical_section"]
+        return (OutputPoint("elastic_axis", s["elastic_axis"] * s["semichord"], 0.0, tuple(QUANTITIES)),)
+
+    def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
+        """Why (x, y) is not a point of the section (None if it is): on the chord, y = 0 (a 2D section)."""
+        b = sections["typical_section"]["semichord"]
+        if y != 0.0:
+            return "a typical section is two-dimensional: y must be 0"
+        if not -b * (1 + 1e-9) <= x <= b * (1 + 1e-9):
+            return f"the chord spans x = {-b:g} .. {b:g} m from mid-chord"
+        return None
+
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
         """The coupled natural frequencies of the section in vacuum (known before any computation)."""
         s = sections["typical_section"]

@@ -1,0 +1,108 @@
+"""What a run gives other FMI tools (issue 17): the identified aeroelastic system as one FMU, and the
+coupled units as an SSP package.
+
+- ``fmus/aeroelastic.fmu`` (fmus/aeroelastic): the structure and the ARX surrogate coupled inside one
+  unit by the exact feedthrough order of DESIGN.md, with the case's hold; its outputs depend on its
+  state only, so any master, a Jacobi one included, gets the project's two-unit answer. Inputs
+  f_ext[i] (external generalized forces) and, with a flap, delta_cmd[j]; outputs q[i], qdot[i],
+  fa[i] and the physical outputs of the case's [outputs] (structure/outputs.py).
+- ``aeroelastic.ssp`` (fmi/ssp.py): structure.fmu, arma.fmu (and controller.fmu) wired as DESIGN.md
+  says, their parameters in .ssv files. A generic master steps it in its own order: a Jacobi one
+  lags the loop by a step (README, "Using the FMUs elsewhere").
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..aero.arma import RHO_TEXT, arma_records
+from ..fmi.build import FmuSpec, Words, build_fmu, coordinate_labels
+from ..fmi.ssp import Component, Connection, write_ssp
+from ..structure.fmu import HOLD_TEXT, actuator_labels, structure_records
+from ..structure.outputs import output_matrix
+
+__all__ = ["SSP_NAME", "aeroelastic_fmu", "system_ssp", "export_system"]
+
+SSP_NAME = "aeroelastic.ssp"
+
+
+def aeroelastic_fmu(model, arx_model, f0, rho_hat: float, out_dir: Path) -> Path:
+    """aeroelastic.fmu of a case's model (aeroelastic.model.Model) and its identified surrogate.
+
+    Parameters
+    ----------
+    model : the case's model: the structure's matrices, actuators, step, hold and coordinates, and
+        the case's output points (case["outputs"]).
+    arx_model : the identified ARX model (identification.arx.ArxModel); f0 : its steady force [N]
+        at the training density rho_hat [kg/m^3] (also the start value of the parameter rho).
+    out_dir : the folder of the .fmu.
+    """
+    names, Y, output_units, output_text = output_matrix(model.structure, model.case["outputs"])
+    structure = structure_records(model.M, model.C, model.K, model.hold, model.actuators)
+    surrogate = arma_records(arx_model, f0, rho_hat, model.dt)
+    if structure["N"] != surrogate["N"]:
+        raise ValueError(f"the structure has {structure['N']} coordinates but the surrogate {surrogate['N']}")
+    records = {**structure, **surrogate, "outputs": len(names), "output_names": Words(names),
+               "output_matrix": Y.reshape(len(names), model.n)}
+    units, text = coordinate_labels(model.coordinates, ("f_ext", "q", "qdot", "fa", "q0", "qdot0"))
+    command_units, command_text = actuator_labels(model.coordinates, model.actuators)
+    for labels, more in ((units, command_units), (units, output_units), (text, command_text), (text, output_text)):
+        labels.update(more)
+    units["rho"], text["rho"], text["hold"] = "kg/m3", RHO_TEXT, HOLD_TEXT
+    spec = FmuSpec("aeroelastic", records, model.dt, f"{model.case.name} aeroelastic system",
+                   f"Modal structure and ARX surrogate (na={arx_model.na}, nb={arx_model.nb}, identified at "
+                   f"rho = {rho_hat:g} kg/m^3) coupled in the exact feedthrough order, hold {model.hold}",
+                   units, text, variable_step=False)
+    return build_fmu(spec, out_dir)
+
+
+def system_ssp(model, path: Path, rho: float, controller: Path | None = None) -> Path:
+    """aeroelastic.ssp: structure.fmu + arma.fmu (+ controller.fmu) of a case, wired and parametrized.
+
+    Parameters
+    ----------
+    model : the case's model, its structure.fmu and arma.fmu built (model.fmus).
+    path : the .ssp to write.
+    rho : the density [kg/m^3] in arma's parameter set.
+    controller : controller.fmu closing the loop (its y from the structure's q, qdot or q as the
+        case's [control] measurements say; its u to delta_cmd), with the case's switch_on_time.
+    """
+    n = model.n
+    q0 = {f"{name}[{i + 1}]": 0.0 for name in ("q0", "qdot0") for i in range(n)}
+    components = [Component("structure", model.fmus["structure"], q0),
+                  Component("arma", model.fmus["arma"], {"rho": rho})]
+    connections = [Connection("structure", f"{name}[{i + 1}]", "arma", f"{name}[{i + 1}]")
+                   for name in ("q", "qdot") for i in range(n)]
+    connections += [Connection("arma", f"fa[{i + 1}]", "structure", f"f[{i + 1}]") for i in range(n)]
+    if controller is not None:
+        config = model.case["control"]
+        measured = ("q", "qdot") if config["measurements"] == "q_qdot" else ("q",)
+        components.append(Component("controller", controller, {"switch_on_time": config["switch_on_time"]}))
+        connections += [Connection("structure", f"{name}[{i + 1}]", "controller", f"y[{k * n + i + 1}]")
+                        for k, name in enumerate(measured) for i in range(n)]
+        connections += [Connection("controller", f"u[{j + 1}]", "structure", f"delta_cmd[{j + 1}]")
+                        for j in range(model.actuators.count)]
+    units = " + ".join(c.name for c in components)
+    return write_ssp(path, f"{model.case.name} aeroelastic system", components, connections, model.dt,
+                     f"{units}, wired as DESIGN.md's co-simulation (a Jacobi master lags the loop by a step)")
+
+
+def export_system(model, ident: dict, out_dir: Path, controller: Path | None = None) -> tuple[Path, Path]:
+    """After the identification: out_dir/fmus/aeroelastic.fmu (in model.fmus) and out_dir/aeroelastic.ssp.
+
+    Parameters
+    ----------
+    model : the case's model with its FMUs; ident : the identification (training.identify: "model",
+        "f0", "training_density"); out_dir : the run's folder; controller : controller.fmu, if any.
+
+    Returns
+    -------
+    (aeroelastic.fmu, aeroelastic.ssp)
+    """
+    out_dir = Path(out_dir)
+    rho_hat = ident["training_density"]
+    model.fmus["aeroelastic"] = aeroelastic_fmu(model, ident["model"], np.asarray(ident["f0"], float), rho_hat,
+                                                out_dir / "fmus")
+    return model.fmus["aeroelastic"], system_ssp(model, out_dir / SSP_NAME, rho_hat, controller)
