@@ -1,6 +1,9 @@
-"""Shared fixtures: FMUs built on the fly for any N from the package's unit libraries."""
+"""Shared fixtures: FMUs built on the fly for any N from the package's unit libraries, and the
+default and flap cases' FMUs and systems (aeroelastic.fmu, aeroelastic.ssp)."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,7 +40,8 @@ def random_arx(n: int, na: int, nb: int, seed: int = 1, radius: float = 0.6) -> 
 
 @pytest.fixture
 def build(tmp_path):
-    """build.structure(M, C, K, dt, hold) and build.arma(model, f0, rho_hat, dt) -> .fmu paths."""
+    """build.structure(M, C, K, dt, hold), build.arma(model, f0, rho_hat, dt), build.aeroelastic(M, C, K,
+    model, ...) and build.piston(section, ...) -> .fmu paths."""
     class Builder:
         counter = 0
 
@@ -52,9 +56,46 @@ def build(tmp_path):
             f0 = np.zeros(model.n_out) if f0 is None else f0
             return arma_fmu(model, f0, rho_hat, dt, modal_coordinates(model.n_out), self._dir(), "test")
 
+        def aeroelastic(self, M, C, K, model, f0=None, rho_hat=0.9, dt=1e-3, hold="foh", actuators=None,
+                        outputs=None):
+            from aeroarma.aeroelastic.export import aeroelastic_fmu
+            f0 = np.zeros(model.n_out) if f0 is None else f0
+            return aeroelastic_fmu(M, C, K, dt, hold, modal_coordinates(len(M)), model, f0, rho_hat, self._dir(),
+                                   "test", actuators, outputs)
+
         def piston(self, section, mach=2.0, a_inf=340.29, rho=0.9, dt=1e-3, panels=4):
             from aeroarma.structure.typical_section import COORDINATES
             return piston_fmu(section.surface_points(panels), 2, mach, a_inf, rho, dt, COORDINATES,
                                     self._dir(), "test")
 
     return Builder()
+
+
+MODELS = Path(__file__).parents[1] / "models"
+
+
+@pytest.fixture(scope="session")
+def default_case(tmp_path_factory):
+    """hold -> the model of models/typical_section with that hold and its FMUs (structure, piston, arma,
+    aeroelastic: model.fmus) and aeroelastic.ssp beside them (steps 0-4 and the export of `flutter`)."""
+    from aeroarma.aeroelastic.export import export_system
+    from aeroarma.aeroelastic.model import build_model
+    from aeroarma.aeroelastic.training import identify
+    from aeroarma.case import load_case
+    case = load_case(MODELS / "typical_section")
+    built = {}
+    for hold in ("zoh", "foh"):
+        out = tmp_path_factory.mktemp(f"typical_section_{hold}")
+        model = build_model(case, out, hold=hold)
+        export_system(model, identify(model, out), out)
+        built[hold] = model
+    return built
+
+
+@pytest.fixture(scope="session")
+def flap_case(tmp_path_factory):
+    """The flap case's steps 0-6 of `ase` (ase.procedure.prepare: its FMUs, controller.fmu, aeroelastic.fmu
+    and aeroelastic.ssp with the controller)."""
+    from aeroarma.ase.procedure import prepare
+    from aeroarma.case import load_case
+    return prepare(load_case(MODELS / "typical_section_flap"), tmp_path_factory.mktemp("typical_section_flap"))

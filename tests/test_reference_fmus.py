@@ -22,6 +22,7 @@ from fmpy.validation import validate_fmu
 
 from aeroarma.aero.arma import arma_fmu
 from aeroarma.aero.piston import piston_fmu
+from aeroarma.aeroelastic.export import aeroelastic_fmu
 from aeroarma.ase.controller import controller_fmu
 from aeroarma.fmi.cosim import CoSimUnit
 from aeroarma.identification.arx import ArxModel
@@ -68,6 +69,13 @@ def build(definition: dict, out_dir: Path) -> Path:
                                 out_dir, name)
     if unit == "controller":
         return controller_fmu(array("A"), array("B"), array("C"), array("D"), dt, out_dir, name, E=array("E"))
+    if unit == "aeroelastic":
+        coordinates = modal_coordinates(len(data["M"]))
+        names, Y = data["output_names"], array("output_matrix")
+        outputs = (names, Y, {n: "1" for n in names}, {n: f"physical output {n}" for n in names})
+        return aeroelastic_fmu(array("M"), array("C"), array("K"), dt, data["hold"], coordinates,
+                               ArxModel(array("A"), array("B")), array("f0"), data["rho_hat"], out_dir, name,
+                               outputs=outputs)
     raise ValueError(f"no builder for unit {unit!r}")
 
 
@@ -95,7 +103,7 @@ def assert_matches(case: str, outputs: list[str], actual: np.ndarray, expected: 
 
 def test_every_unit_but_cfd_has_a_reference():
     covered = {json.loads((REFERENCE / case / "model.json").read_text())["unit"] for case in CASES}
-    assert covered == {"structure", "arma", "piston", "controller"}
+    assert covered == {"structure", "arma", "piston", "controller", "aeroelastic"}
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -107,14 +115,18 @@ def test_reference(case, tmp_path):
     assert_matches(case, outputs, actual, expected[:, 1:])
 
 
-@pytest.mark.parametrize("case", ["structure", "structure_zoh"])
-def test_structure_reference_through_fmpy(case, tmp_path):
+@pytest.mark.parametrize("case", ["structure", "structure_zoh", "aeroelastic"])
+def test_reference_without_feedthrough_through_fmpy(case, tmp_path):
     """fmpy's own master reads the same input CSV: it samples the outputs after each step, before the
     next inputs, which for a unit without direct feedthrough is the same answer."""
     definition, _, u, outputs, expected = load(case)
     fmu = build(definition, tmp_path)
-    start = {f"{name}[{i + 1}]": value for name, values in definition["parameters"].items()
-             for i, value in enumerate(values)}
+    start = {}
+    for name, values in definition["parameters"].items():
+        if isinstance(values, list):
+            start.update({f"{name}[{i + 1}]": value for i, value in enumerate(values)})
+        else:
+            start[name] = values
     result = simulate_fmu(str(fmu), start_time=0.0, stop_time=u[-1, 0], output_interval=definition["step_size"],
                           input=read_csv(REFERENCE / case / "input.csv"), start_values=start, output=outputs)
     assert np.allclose(result["time"], u[:, 0], rtol=0, atol=1e-12)

@@ -12,7 +12,9 @@ the aeroarma package or its units, so that they are an independent answer for th
   integrated by hand (the FMU gets the plate's surface quadrature; this script checks that the
   quadrature integrates S and W exactly before it writes anything);
 - controller: u(k) = C x + D y while on (enable and t >= switch_on_time), else 0;
-  x(k+1) = A x + B y + E u(k).
+  x(k+1) = A x + B y + E u(k);
+- aeroelastic: the structure's discretization and the ARX recursion above, coupled in DESIGN.md's
+  order (fa(k) from q(k), then the structure's step under fa(k) + f_ext(k)), y = Y q.
 
 Timing is the master's of DESIGN.md: row k of input.csv is set at t_k = k dt, row k of output.csv is
 read after it (direct feedthrough), then the unit steps to t_{k+1}.
@@ -89,8 +91,8 @@ def structure_matrices(n: int, seed: int):
     return M, C, K
 
 
-def structure_response(M, C, K, dt, hold, x0, f):
-    """x_s(k) = [q; qdot] at t_k for the force rows f(k) (DESIGN.md, "Equations")."""
+def discretization(M, C, K, dt, hold):
+    """G, H, R of x_s(k+1) = G x_s(k) + H f(k) + R (f(k) - f(k-1)) / dt (R = 0 with the zero-order hold)."""
     n = len(M)
     Minv = np.linalg.inv(M)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ C]])
@@ -103,6 +105,13 @@ def structure_response(M, C, K, dt, hold, x0, f):
         Z[:2 * n, :2 * n], Z[:2 * n, 2 * n:3 * n], Z[2 * n:3 * n, 3 * n:] = A, B, np.eye(n)
         E = expm(Z * dt)
         G, H, R = E[:2 * n, :2 * n], E[:2 * n, 2 * n:3 * n], E[:2 * n, 3 * n:]
+    return G, H, R
+
+
+def structure_response(M, C, K, dt, hold, x0, f):
+    """x_s(k) = [q; qdot] at t_k for the force rows f(k) (DESIGN.md, "Equations")."""
+    n = len(M)
+    G, H, R = discretization(M, C, K, dt, hold)
     x = np.empty((len(f), 2 * n))
     x[0] = x0
     for k in range(len(f) - 1):
@@ -146,6 +155,46 @@ def make_arma() -> None:
                  f"run at rho = {rho}", step_size=dt,
                  data=dict(n=n, A=A, B=B, f0=f0, rho_hat=rho_hat), parameters=dict(rho=rho))
     write_case("arma", model, dt, {**columns("q", q), **columns("qdot", qdot)}, columns("fa", fa))
+
+
+# ---- aeroelastic ---------------------------------------------------------------------------------------
+
+def make_aeroelastic() -> None:
+    """The structure of make_structure and an ARX surrogate coupled in DESIGN.md's order: at t_k
+    fhat(k) from the history and q(k), fa(k) = rho (fhat(k) + f0 / rho_hat), the structure stepped under
+    f(k) = fa(k) + f_ext(k) (first-order hold), y(k) = Y q(k)."""
+    n, na, nb, dt, steps = 3, 2, 3, 1e-3, 400
+    M, C, K = structure_matrices(n, seed=11)
+    rng = np.random.default_rng(17)
+    A = np.array([w * a / np.linalg.norm(a, 2) for w, a in zip((0.4, 0.2), rng.normal(size=(na, n, n)))])
+    B = 40.0 * rng.normal(size=(nb, n, n))
+    f0, rho_hat, rho = np.array([3.0, -1.5, 0.5]), 0.9, 0.6
+    Y = np.array([[-1.0, 0.3, 0.0], [0.0, 1.0, -0.25]])  # two physical outputs
+    names = ["p.deflection", "p.twist"]
+    q0, qdot0 = np.array([0.01, -0.004, 0.002]), np.array([0.0, 0.3, -0.1])
+    t = dt * np.arange(steps)
+    f_ext = np.c_[20.0 * np.sin(2 * np.pi * 7.0 * t), 35.0 * (t > 0.1), -15.0 * (t < 0.02)]
+    G, H, R = discretization(M, C, K, dt, "foh")
+    x, fhat, fa = np.empty((steps, 2 * n)), np.zeros((steps, n)), np.empty((steps, n))
+    x[0] = np.r_[q0, qdot0]
+    for k in range(steps):
+        q = x[:, :n]
+        fhat[k] = sum(A[i] @ fhat[k - 1 - i] for i in range(na) if k - 1 - i >= 0)
+        fhat[k] += sum(B[i] @ q[k - i] for i in range(nb) if k - i >= 0)
+        fa[k] = rho * (fhat[k] + f0 / rho_hat)
+        if k + 1 < steps:
+            f, f_before = fa[k] + f_ext[k], (fa[k - 1] + f_ext[k - 1] if k > 0 else None)
+            slope = (f - f_before) / dt if k > 0 else np.zeros(n)  # no history at the first step
+            x[k + 1] = G @ x[k] + H @ f + R @ slope
+    y = x[:, :n] @ Y.T
+    model = dict(unit="aeroelastic", description=f"3 coupled damped modes (hold foh) and an ARX na={na}, nb={nb} "
+                 f"identified at rho_hat = {rho_hat}, coupled at rho = {rho}, under an external force",
+                 step_size=dt, data=dict(M=M, C=C, K=K, hold="foh", A=A, B=B, f0=f0, rho_hat=rho_hat,
+                                          output_names=names, output_matrix=Y),
+                 parameters=dict(q0=q0, qdot0=qdot0, rho=rho))
+    write_case("aeroelastic", model, dt, columns("f_ext", f_ext),
+               {**columns("q", x[:, :n]), **columns("qdot", x[:, n:]), **columns("fa", fa),
+                **{name: y[:, i] for i, name in enumerate(names)}})
 
 
 # ---- piston -------------------------------------------------------------------------------------------
@@ -222,5 +271,6 @@ if __name__ == "__main__":
     make_structure("structure", "foh")
     make_structure("structure_zoh", "zoh")
     make_arma()
+    make_aeroelastic()
     make_piston()
     make_controller()

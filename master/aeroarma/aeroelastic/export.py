@@ -23,39 +23,51 @@ from ..fmi.ssp import Component, Connection, write_ssp
 from ..structure.fmu import HOLD_TEXT, actuator_labels, structure_records
 from ..structure.outputs import output_matrix
 
-__all__ = ["SSP_NAME", "aeroelastic_fmu", "system_ssp", "export_system"]
+__all__ = ["SSP_NAME", "aeroelastic_fmu", "case_aeroelastic_fmu", "system_ssp", "export_system"]
 
 SSP_NAME = "aeroelastic.ssp"
 
 
-def aeroelastic_fmu(model, arx_model, f0, rho_hat: float, out_dir: Path) -> Path:
-    """aeroelastic.fmu of a case's model (aeroelastic.model.Model) and its identified surrogate.
+def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, rho_hat: float, out_dir: Path,
+                    model_name: str, actuators=None, outputs=None) -> Path:
+    """aeroelastic.fmu of a modal structure M q'' + C q' + K q = P f + Bc delta_cmd and its identified
+    ARX surrogate, coupled in the exact feedthrough order with the hold.
 
     Parameters
     ----------
-    model : the case's model: the structure's matrices, actuators, step, hold and coordinates, and
-        the case's output points (case["outputs"]).
-    arx_model : the identified ARX model (identification.arx.ArxModel); f0 : its steady force [N]
-        at the training density rho_hat [kg/m^3] (also the start value of the parameter rho).
-    out_dir : the folder of the .fmu.
+    M, C, K, dt, hold, coordinates, actuators : the structure as structure.fmu takes it (the step dt
+        [s] is also the surrogate's).
+    arx_model : the identified ARX model (identification.arx.ArxModel); f0 : its steady force at the
+        training density rho_hat [kg/m^3] (also the start value of the parameter rho).
+    out_dir, model_name : the folder of the .fmu, and the name of its model.
+    outputs : the physical outputs (names, Y, units, descriptions) as structure.outputs.output_matrix
+        gives them, or None for none.
     """
-    names, Y, output_units, output_text = output_matrix(model.structure, model.case["outputs"])
-    structure = structure_records(model.M, model.C, model.K, model.hold, model.actuators)
-    surrogate = arma_records(arx_model, f0, rho_hat, model.dt)
+    names, Y, output_units, output_text = outputs if outputs is not None else ([], np.zeros((0, len(M))), {}, {})
+    structure = structure_records(M, C, K, hold, actuators)
+    surrogate = arma_records(arx_model, f0, rho_hat, dt)
     if structure["N"] != surrogate["N"]:
         raise ValueError(f"the structure has {structure['N']} coordinates but the surrogate {surrogate['N']}")
     records = {**structure, **surrogate, "outputs": len(names), "output_names": Words(names),
-               "output_matrix": Y.reshape(len(names), model.n)}
-    units, text = coordinate_labels(model.coordinates, ("f_ext", "q", "qdot", "fa", "q0", "qdot0"))
-    command_units, command_text = actuator_labels(model.coordinates, model.actuators)
+               "output_matrix": np.asarray(Y, float).reshape(len(names), len(M))}
+    units, text = coordinate_labels(coordinates, ("f_ext", "q", "qdot", "fa", "q0", "qdot0"))
+    command_units, command_text = actuator_labels(coordinates, actuators)
     for labels, more in ((units, command_units), (units, output_units), (text, command_text), (text, output_text)):
         labels.update(more)
     units["rho"], text["rho"], text["hold"] = "kg/m3", RHO_TEXT, HOLD_TEXT
-    spec = FmuSpec("aeroelastic", records, model.dt, f"{model.case.name} aeroelastic system",
+    spec = FmuSpec("aeroelastic", records, dt, f"{model_name} aeroelastic system",
                    f"Modal structure and ARX surrogate (na={arx_model.na}, nb={arx_model.nb}, identified at "
-                   f"rho = {rho_hat:g} kg/m^3) coupled in the exact feedthrough order, hold {model.hold}",
+                   f"rho = {rho_hat:g} kg/m^3) coupled in the exact feedthrough order, hold {hold}",
                    units, text, variable_step=False)
     return build_fmu(spec, out_dir)
+
+
+def case_aeroelastic_fmu(model, arx_model, f0, rho_hat: float, out_dir: Path) -> Path:
+    """aeroelastic.fmu of a case's model (aeroelastic.model.Model: its structure, actuators, step,
+    hold and coordinates, and the case's output points) and its identified surrogate."""
+    return aeroelastic_fmu(model.M, model.C, model.K, model.dt, model.hold, model.coordinates, arx_model, f0, rho_hat,
+                           out_dir, model.case.name, model.actuators,
+                           output_matrix(model.structure, model.case["outputs"]))
 
 
 def system_ssp(model, path: Path, rho: float, controller: Path | None = None) -> Path:
@@ -103,6 +115,6 @@ def export_system(model, ident: dict, out_dir: Path, controller: Path | None = N
     """
     out_dir = Path(out_dir)
     rho_hat = ident["training_density"]
-    model.fmus["aeroelastic"] = aeroelastic_fmu(model, ident["model"], np.asarray(ident["f0"], float), rho_hat,
-                                                out_dir / "fmus")
+    model.fmus["aeroelastic"] = case_aeroelastic_fmu(model, ident["model"], np.asarray(ident["f0"], float), rho_hat,
+                                                     out_dir / "fmus")
     return model.fmus["aeroelastic"], system_ssp(model, out_dir / SSP_NAME, rho_hat, controller)
