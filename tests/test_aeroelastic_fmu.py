@@ -10,6 +10,8 @@ step, steps it exactly; each test also checks that the lagged answer is far from
 
 from __future__ import annotations
 
+import ctypes
+
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -168,3 +170,36 @@ def test_argument_checks_and_non_finite_values(default_case):
         with pytest.raises(FmuError, match=r"fmi2ExitInitializationMode: fa\[\d\] = -?inf at t = 0 s: the output is "
                                            r"not finite"):
             unit.initialize(rho=1e308, q0=[1e10, 1e10])
+
+
+def _steps(unit, first: int, count: int, dt: float, f_ext=None) -> np.ndarray:
+    """q at steps first .. first + count - 1 of a lone aeroelastic.fmu (f_ext at the first, then 0)."""
+    vr = unit.array_vrs("q", unit.count("q"))
+    q, rows = (ctypes.c_double * len(vr))(), []
+    for k in range(first, first + count):
+        unit.set(f_ext=f_ext if (k == first and f_ext is not None) else np.zeros(len(vr)))
+        unit.check(unit.dll.fmi2GetReal(unit.component, vr, len(vr), q), "fmi2GetReal")
+        rows.append(list(q))
+        unit.check(unit.dll.fmi2DoStep(unit.component, k * dt, dt, 1), "fmi2DoStep")
+    return np.array(rows)
+
+
+def test_fmu_state_rollback_and_serialization_are_bitwise(default_case):
+    model = default_case["foh"]
+    with CoSimUnit(model.fmus["aeroelastic"]) as unit:
+        unit.initialize(rho=0.7)
+        _steps(unit, 0, 150, model.dt, impulse_forcing(model)[0])
+        state = unit.slave.getFMUstate()
+        first = _steps(unit, 150, 100, model.dt)
+        unit.slave.setFMUstate(state)
+        again = _steps(unit, 150, 100, model.dt)
+        blob = bytes(unit.slave.serializeFMUstate(state))
+        unit.slave.freeFMUstate(state)
+    assert np.abs(first).max() > 0 and np.array_equal(first, again)
+    with CoSimUnit(model.fmus["aeroelastic"], "fresh") as unit:
+        unit.initialize(rho=0.1, q0=[0.01, 0.0])  # other values: the restored state must win
+        restored = unit.slave.deSerializeFMUstate(blob)
+        unit.slave.setFMUstate(restored)
+        unit.slave.freeFMUstate(restored)
+        assert unit.get("rho") == 0.7
+        assert np.array_equal(_steps(unit, 150, 100, model.dt), first)

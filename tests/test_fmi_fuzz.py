@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 
 from aeroarma.aero.arma import arma_fmu
 from aeroarma.aero.piston import piston_fmu
+from aeroarma.aeroelastic.export import aeroelastic_fmu
 from aeroarma.ase.controller import controller_fmu
 from aeroarma.fmi.cosim import CoSimUnit
 from aeroarma.structure.actuators import Actuators
@@ -23,7 +24,7 @@ from aeroarma.structure.typical_section import COORDINATES, TypicalSection
 from conftest import random_arx, random_structure
 from fmi_fuzzing import Target, sequences
 
-UNITS = ("structure", "structure_flap", "arma", "piston", "controller")
+UNITS = ("structure", "structure_flap", "arma", "piston", "controller", "aeroelastic", "aeroelastic_flap")
 EXAMPLES = 150  # per unit: the suite's share (about 5 s); bench/fmi_fuzz.py runs many more
 
 
@@ -43,6 +44,11 @@ def build_units(out: Path) -> dict[str, Path]:
                              "fuzz"),
         "controller": controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3,
                                      out / "controller", "fuzz", E=np.ones((2, 1))),
+        "aeroelastic": aeroelastic_fmu(M, C, K, 1e-3, "foh", modal_coordinates(2), random_arx(2, 2, 3),
+                                       np.array([0.1, -0.2]), 0.9, out / "aeroelastic", "fuzz",
+                                       outputs=(["p.y"], np.array([[1.0, -0.5]]), {"p.y": "m"}, {})),
+        "aeroelastic_flap": aeroelastic_fmu(Mf, Cf, Kf, 1e-3, "zoh", modal_coordinates(3), random_arx(3, 1, 2),
+                                            np.zeros(3), 0.9, out / "aeroelastic_flap", "fuzz", actuators),
     }
     folders = {}
     for name, fmu in fmus.items():

@@ -13,6 +13,9 @@ from aeroarma.structure.typical_section import TypicalSection
 from conftest import random_arx, random_structure
 
 N, DT = 3, 1e-3
+# physical outputs of an aeroelastic.fmu of N = 3 coordinates: names, Y, units, descriptions
+OUTPUTS = (["tip.deflection", "tip.twist"], np.array([[1.0, 0.5, 0.0], [0.0, 0.2, 1.0]]),
+           {"tip.deflection": "m", "tip.twist": "rad"}, {"tip.deflection": "up", "tip.twist": "nose up"})
 
 
 @pytest.fixture
@@ -101,12 +104,14 @@ def test_many_instances_and_cycles_match_single_runs(pair):
         assert value == first
 
 
-@pytest.mark.parametrize("kind", ["structure", "arma", "piston"])
+@pytest.mark.parametrize("kind", ["structure", "arma", "piston", "aeroelastic"])
 def test_every_fmu_passes_fmpy_validate(build, kind):
     if kind == "structure":
         fmu = build.structure(*random_structure(3))
     elif kind == "arma":
         fmu = build.arma(random_arx(3, 2, 3))
+    elif kind == "aeroelastic":
+        fmu = build.aeroelastic(*random_structure(3), random_arx(3, 2, 3), outputs=OUTPUTS)
     else:
         fmu = build.piston(TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0))
     assert validate_fmu(str(fmu)) == []
@@ -115,11 +120,13 @@ def test_every_fmu_passes_fmpy_validate(build, kind):
 # ---- serialized states carry the unit's GUID and a checksum (issue 14) -----------------------------------
 
 def _units(build, tmp_path):
-    """structure (foh), arma, piston and controller FMUs, by name."""
+    """structure (foh), arma, piston, controller and aeroelastic FMUs, by name."""
     from aeroarma.ase.controller import controller_fmu
     M, C, K = random_structure(N, seed=7)
     return {"structure": build.structure(M, C, K, DT, "foh"),
             "arma": build.arma(random_arx(N, 2, 3, seed=8), np.full(N, 0.3), 0.9, DT),
+            "aeroelastic": build.aeroelastic(M, C, K, random_arx(N, 2, 3, seed=8), np.full(N, 0.3), 0.9, DT,
+                                             outputs=OUTPUTS),
             "piston": build.piston(TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)),
             "controller": controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), DT,
                                          tmp_path / "controller", "test")}
@@ -148,7 +155,7 @@ def _deserialize_status(unit, blob: bytes) -> tuple[int, str]:
     return status, unit.messages[-1][2] if unit.messages else ""
 
 
-@pytest.mark.parametrize("kind", ["structure", "arma", "piston", "controller"])
+@pytest.mark.parametrize("kind", ["structure", "arma", "piston", "controller", "aeroelastic"])
 def test_every_single_byte_change_of_a_serialized_state_is_refused(build, tmp_path, kind):
     fmu = _units(build, tmp_path)[kind]
     with CoSimUnit(fmu) as u:
