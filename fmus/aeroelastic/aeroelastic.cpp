@@ -37,8 +37,8 @@ struct Aeroelastic {
     aeroarma::ArxSurrogate arx{WHO};
     long m = 0;   // physical outputs
     MatrixXd Y;   // m x N: y = Y q
-    int vr_f_ext = 0, vr_command = 0, vr_q = 0, vr_qdot = 0, vr_fa = 0, vr_y = 0;
-    int vr_stroke_steps = 0, vr_rate_steps = 0, vr_rho = 0, vr_q0 = 0, vr_qdot0 = 0, vr_hold = 0;
+    int vr_f_ext = 0, vr_q = 0, vr_fa = 0, vr_y = 0, vr_rho = 0, vr_q0 = 0, vr_hold = 0;  // q, qdot; q0, qdot0
+    int vr_command = 0, vr_counters = 0;  // with actuators: delta_cmd, stroke_limit_steps and rate_limit_steps
     VectorXd force, q_now;  // scratch: f(k) = fa(k) + f_ext(k), and q(k) kept across the structure's step
 };
 
@@ -106,39 +106,20 @@ bool read_outputs(Aeroelastic* self, UnitBuilder* b, const DataFile* data, const
 void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
     return aeroarma::guarded_load(WHO, log, [&]() -> void* {
         auto self = std::make_unique<Aeroelastic>();
-        long hold;
-        if (!self->structure.read(data, log) || !self->arx.read(data, log) ||
-            data_file_integer(data, "hold", 1, 2, &hold, log) != 0)
-            return nullptr;
-        const int n = self->structure.n, nc = self->structure.nc;
+        auto& structure = self->structure;
+        if (!structure.read(data, log) || !self->arx.read(data, log)) return nullptr;
+        const int n = structure.n;
         const double inf = HUGE_VAL;
         self->vr_f_ext = unit_add_real_array(b, "f_ext", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        if (self->vr_f_ext < 0) return nullptr;
-        if (nc > 0) {
-            self->vr_command = unit_add_real_array(b, "delta_cmd", nc, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0,
-                                                   -inf, inf);
-            if (self->vr_command < 0) return nullptr;
-        }
-        self->vr_q = unit_add_real_array(b, "q", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
+        if (self->vr_f_ext < 0 || structure.declare_state(b, self->vr_q) != 0) return nullptr;
         self->vr_fa = unit_add_real_array(b, "fa", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        if (self->vr_q < 0 || self->vr_qdot < 0 || self->vr_fa < 0 || !read_outputs(self.get(), b, data, log))
+        if (self->vr_fa < 0 || !read_outputs(self.get(), b, data, log) ||
+            structure.declare_actuators(b, self->vr_command, self->vr_counters) != 0)
             return nullptr;
-        if (nc > 0) {
-            self->vr_stroke_steps = unit_add_integer(b, "stroke_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE,
-                                                     0, 0, 2147483647, nullptr);
-            self->vr_rate_steps = unit_add_integer(b, "rate_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0,
-                                                   2147483647, nullptr);
-            if (self->vr_stroke_steps < 0 || self->vr_rate_steps < 0) return nullptr;
-        }
         self->vr_rho = unit_add_real(b, "rho", CAUSALITY_PARAMETER, VARIABILITY_TUNABLE, self->arx.rho_hat, 0.0, inf);
-        self->vr_q0 = unit_add_real_array(b, "q0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -inf, inf);
-        self->vr_qdot0 = unit_add_real_array(b, "qdot0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -inf, inf);
-        self->vr_hold = unit_add_integer(b, "hold", CAUSALITY_PARAMETER, VARIABILITY_FIXED, (int)hold, 1, 2, "Hold");
-        if (self->vr_rho < 0 || self->vr_q0 < 0 || self->vr_qdot0 < 0 || self->vr_hold < 0) return nullptr;
-        unit_set_internal_size(b, self->structure.internal_size() + self->arx.history_size());
-        if (self->structure.name_internal(b, 0) != 0 ||
-            self->arx.name_history(b, self->structure.internal_size()) != 0)
+        if (self->vr_rho < 0 || structure.declare_parameters(b, self->vr_q0, self->vr_hold) != 0) return nullptr;
+        unit_set_internal_size(b, structure.internal_size() + self->arx.history_size());
+        if (structure.name_internal(b, 0) != 0 || self->arx.name_history(b, structure.internal_size()) != 0)
             return nullptr;
         self->force.resize(n);
         self->q_now.resize(n);
@@ -150,8 +131,7 @@ void unload(void* self) { delete static_cast<Aeroelastic*>(self); }
 
 int initialize(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Aeroelastic*>(p);
-    if (self->structure.check(log) != 0) return -1;
-    self->structure.initialize(s->internal, s->values + self->vr_q0, s->values + self->vr_qdot0);
+    if (self->structure.initialize(s->internal, s->values + self->vr_q0, log) != 0) return -1;
     std::memset(history(self, s), 0, self->arx.history_size() * sizeof(double));  // at rest: the steady flow
     const auto& a = self->arx;
     log_event(log, "aeroelastic: N = %d (%d commanded), ARX na = %d, nb = %d trained at rho = %g, rho = %g, hold %s, "
@@ -167,10 +147,7 @@ int compute_outputs(void* p, UnitState* s, const Logger*) {
     std::memcpy(s->values + self->vr_q, x, 2 * n * sizeof(double));  // q then qdot
     self->arx.force(history(self, s), x, s->values[self->vr_rho], s->values + self->vr_fa);
     if (self->m > 0) Map<VectorXd>(s->values + self->vr_y, self->m).noalias() = self->Y * Map<const VectorXd>(x, n);
-    if (self->structure.nc > 0) {
-        s->values[self->vr_stroke_steps] = self->structure.stroke_steps(s->internal);
-        s->values[self->vr_rate_steps] = self->structure.rate_steps(s->internal);
-    }
+    self->structure.counters(s->internal, s->values, self->vr_counters);
     return 0;
 }
 

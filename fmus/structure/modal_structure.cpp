@@ -26,8 +26,12 @@ inline double& stopped_before(double* b, int n) { return b[3 * n + 4]; }
 
 bool ModalStructure::read(const DataFile* data, const Logger* log) {
     long count;
-    if (data_file_integer(data, "N", 1, 10000, &count, log) != 0) return false;
+    long start;
+    if (data_file_integer(data, "N", 1, 10000, &count, log) != 0 ||
+        data_file_integer(data, "hold", 1, 2, &start, log) != 0)
+        return false;
     n = (int)count;
+    hold = (int)start;
     if (!read_square(data, "M", n, M, log) || !read_square(data, "C", n, C, log) || !read_square(data, "K", n, K, log) ||
         !read_actuators(data, log))
         return false;
@@ -101,7 +105,39 @@ int ModalStructure::name_internal(UnitBuilder* b, std::size_t first) const {
     return 0;
 }
 
-int ModalStructure::check(const Logger* log) const {
+int ModalStructure::declare_state(UnitBuilder* b, int& vr_q) const {
+    vr_q = unit_add_real_array(b, "q", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -HUGE_VAL, HUGE_VAL);
+    const int qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -HUGE_VAL,
+                                         HUGE_VAL);
+    return vr_q < 0 || qdot != vr_q + n ? -1 : 0;
+}
+
+int ModalStructure::declare_parameters(UnitBuilder* b, int& vr_q0, int& vr_hold) const {
+    vr_q0 = unit_add_real_array(b, "q0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -HUGE_VAL, HUGE_VAL);
+    const int qdot0 = unit_add_real_array(b, "qdot0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -HUGE_VAL,
+                                          HUGE_VAL);
+    vr_hold = unit_add_integer(b, "hold", CAUSALITY_PARAMETER, VARIABILITY_FIXED, hold, 1, 2, "Hold");
+    return vr_q0 < 0 || qdot0 != vr_q0 + n || vr_hold < 0 ? -1 : 0;
+}
+
+int ModalStructure::declare_actuators(UnitBuilder* b, int& vr_command, int& vr_counters) const {
+    if (nc == 0) return 0;
+    vr_command = unit_add_real_array(b, "delta_cmd", nc, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -HUGE_VAL,
+                                     HUGE_VAL);
+    vr_counters = unit_add_integer(b, "stroke_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0, 2147483647,
+                                   nullptr);
+    const int rate = unit_add_integer(b, "rate_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0, 2147483647,
+                                      nullptr);
+    return vr_command < 0 || vr_counters < 0 || rate != vr_counters + 1 ? -1 : 0;
+}
+
+void ModalStructure::counters(const double* block, double* values, int vr_counters) const {
+    if (nc == 0) return;
+    values[vr_counters] = block[3 * n + 2];      // stroke steps
+    values[vr_counters + 1] = block[3 * n + 3];  // rate steps
+}
+
+int ModalStructure::initialize(double* block, const double* q0_qdot0, const Logger* log) const {
     try {  // only to check M now, with a clear message, rather than at the first step
         MatrixXd A, B;
         modal_state_space(M, C, K, A, B);
@@ -109,15 +145,11 @@ int ModalStructure::check(const Logger* log) const {
         log_error(log, "%s: %s", who_, e.what());
         return -1;
     }
-    return 0;
-}
-
-void ModalStructure::initialize(double* block, const double* q0, const double* qdot0) const {
-    std::memcpy(block, q0, n * sizeof(double));
-    std::memcpy(block + n, qdot0, n * sizeof(double));
+    std::memcpy(block, q0_qdot0, 2 * n * sizeof(double));
     std::memset(previous_force(block, n), 0, n * sizeof(double));
     previous_step(block, n) = has_history(block, n) = stroke_count(block, n) = rate_count(block, n) =
         stopped_before(block, n) = 0.0;
+    return 0;
 }
 
 // The discrete state space for step h, unless the cached one is for the same step within 1e-9

@@ -25,6 +25,7 @@ namespace aeroarma {
 class ModalStructure {
 public:
     int n = 0, nc = 0;                  // coordinates, commanded coordinates
+    int hold = 2;                        // the start value of the parameter hold: 1 zoh, 2 foh
     Eigen::MatrixXd M, C, K, P, Bc;      // P: which coordinates take the force; Bc: the command input
     Eigen::VectorXi commanded;           // 0-based coordinate driven by command j
     Eigen::VectorXd stroke, rate_limit;  // of each actuator
@@ -32,19 +33,30 @@ public:
     // `who` names the unit in messages ("structure", "aeroelastic").
     explicit ModalStructure(const char* who) : who_(who) {}
 
-    // Read the records N, M, C, K, nc, force_input and (nc >= 1) command_input, commanded, stroke,
+    // Read the records N, M, C, K, hold, nc, force_input and (nc >= 1) command_input, commanded, stroke,
     // rate_limit from a unit's data file; false (logged) on any problem.
     bool read(const DataFile* data, const Logger* log);
+
+    // Declare the outputs q[1..n], qdot[1..n] (consecutive, from `vr_q`), and the parameters
+    // q0[1..n], qdot0[1..n] (from `vr_q0`) and hold (the Enumeration Hold). 0, or -1 (logged).
+    int declare_state(UnitBuilder* b, int& vr_q) const;
+    int declare_parameters(UnitBuilder* b, int& vr_q0, int& vr_hold) const;
 
     // Doubles of the structure's block of the internal state, and their names for the generic
     // layer's checks (from index `first` of the unit's internal state); 0 or -1 (logged).
     std::size_t internal_size() const { return 3 * (std::size_t)n + 5; }
     int name_internal(UnitBuilder* b, std::size_t first) const;
 
-    // M must be invertible: checked at initialization with a clear message. 0, or -1 (logged).
-    int check(const Logger* log) const;
-    // The state at rest at [q0; qdot0], with no force history and no limit hit.
-    void initialize(double* block, const double* q0, const double* qdot0) const;
+    // With actuators (nc >= 1), declare the inputs delta_cmd[1..nc] and the Integer outputs
+    // stroke_limit_steps and rate_limit_steps (their value references into `vr_command`, `vr_counters`:
+    // the two are consecutive). 0, or -1 (logged by the builder); nothing without actuators.
+    int declare_actuators(UnitBuilder* b, int& vr_command, int& vr_counters) const;
+    // The counters' outputs (at `vr_counters` of the unit's values) from the block.
+    void counters(const double* block, double* values, int vr_counters) const;
+
+    // The state at rest at [q0; qdot0] (2n consecutive values), with no force history and no limit hit;
+    // M must be invertible (checked here, with a clear message). 0, or -1 (logged).
+    int initialize(double* block, const double* q0_qdot0, const Logger* log) const;
 
     // Advance the block from t by h under the force f(k) (n values) and the commands u(k) (nc values;
     // NULL with nc = 0), with the first-order hold if `first_order`. 0, or -1 (logged) if the step
@@ -53,8 +65,6 @@ public:
              const Logger* log);
 
     static const double* state(const double* block) { return block; }  // [q; qdot]
-    double stroke_steps(const double* block) const { return block[3 * n + 2]; }
-    double rate_steps(const double* block) const { return block[3 * n + 3]; }
 
 private:
     const char* who_;

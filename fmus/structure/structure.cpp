@@ -26,37 +26,23 @@ namespace {
 
 struct Structure {
     aeroarma::ModalStructure model{"structure"};
-    int vr_f = 0, vr_q = 0, vr_qdot = 0, vr_q0 = 0, vr_qdot0 = 0, vr_hold = 0;
-    int vr_command = 0, vr_stroke_steps = 0, vr_rate_steps = 0;
+    int vr_f = 0, vr_q = 0, vr_q0 = 0, vr_hold = 0;  // q then qdot, q0 then qdot0
+    int vr_command = 0, vr_counters = 0;  // with actuators: delta_cmd, stroke_limit_steps and rate_limit_steps
 };
 
 void* load(UnitBuilder* b, const DataFile* data, const Logger* log) {
     return aeroarma::guarded_load("structure", log, [&]() -> void* {
-        long hold;
         auto self = std::make_unique<Structure>();
-        if (!self->model.read(data, log) || data_file_integer(data, "hold", 1, 2, &hold, log) != 0) return nullptr;
-        const int n = self->model.n, nc = self->model.nc;
-        const double inf = HUGE_VAL;
-        self->vr_f = unit_add_real_array(b, "f", n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_q = unit_add_real_array(b, "q", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_qdot = unit_add_real_array(b, "qdot", n, CAUSALITY_OUTPUT, VARIABILITY_CONTINUOUS, 0.0, -inf, inf);
-        self->vr_q0 = unit_add_real_array(b, "q0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -inf, inf);
-        self->vr_qdot0 = unit_add_real_array(b, "qdot0", n, CAUSALITY_PARAMETER, VARIABILITY_FIXED, 0.0, -inf, inf);
-        self->vr_hold = unit_add_integer(b, "hold", CAUSALITY_PARAMETER, VARIABILITY_FIXED, (int)hold, 1, 2, "Hold");
-        if (self->vr_f < 0 || self->vr_q < 0 || self->vr_qdot < 0 || self->vr_q0 < 0 || self->vr_qdot0 < 0 ||
-            self->vr_hold < 0)
+        auto& model = self->model;
+        if (!model.read(data, log)) return nullptr;
+        self->vr_f = unit_add_real_array(b, "f", model.n, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0, -HUGE_VAL,
+                                         HUGE_VAL);
+        if (self->vr_f < 0 || model.declare_state(b, self->vr_q) != 0 ||
+            model.declare_parameters(b, self->vr_q0, self->vr_hold) != 0 ||
+            model.declare_actuators(b, self->vr_command, self->vr_counters) != 0)
             return nullptr;
-        if (nc > 0) {
-            self->vr_command = unit_add_real_array(b, "delta_cmd", nc, CAUSALITY_INPUT, VARIABILITY_CONTINUOUS, 0.0,
-                                                   -inf, inf);
-            self->vr_stroke_steps = unit_add_integer(b, "stroke_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE,
-                                                     0, 0, 2147483647, nullptr);
-            self->vr_rate_steps = unit_add_integer(b, "rate_limit_steps", CAUSALITY_OUTPUT, VARIABILITY_DISCRETE, 0, 0,
-                                                   2147483647, nullptr);
-            if (self->vr_command < 0 || self->vr_stroke_steps < 0 || self->vr_rate_steps < 0) return nullptr;
-        }
-        unit_set_internal_size(b, self->model.internal_size());
-        if (self->model.name_internal(b, 0) != 0) return nullptr;
+        unit_set_internal_size(b, model.internal_size());
+        if (model.name_internal(b, 0) != 0) return nullptr;
         return self.release();
     });
 }
@@ -65,8 +51,7 @@ void unload(void* self) { delete static_cast<Structure*>(self); }
 
 int initialize(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Structure*>(p);
-    if (self->model.check(log) != 0) return -1;
-    self->model.initialize(s->internal, s->values + self->vr_q0, s->values + self->vr_qdot0);
+    if (self->model.initialize(s->internal, s->values + self->vr_q0, log) != 0) return -1;
     log_event(log, "structure: %d modes (%d commanded), hold %s", self->model.n, self->model.nc,
               s->values[self->vr_hold] == 1 ? "zoh" : "foh");
     return 0;
@@ -76,10 +61,7 @@ int compute_outputs(void* p, UnitState* s, const Logger*) {
     auto* self = static_cast<Structure*>(p);
     const auto& model = self->model;
     std::memcpy(s->values + self->vr_q, model.state(s->internal), 2 * model.n * sizeof(double));  // q then qdot
-    if (model.nc > 0) {
-        s->values[self->vr_stroke_steps] = model.stroke_steps(s->internal);
-        s->values[self->vr_rate_steps] = model.rate_steps(s->internal);
-    }
+    model.counters(s->internal, s->values, self->vr_counters);
     return 0;
 }
 
