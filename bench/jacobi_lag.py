@@ -1,11 +1,20 @@
-"""What a generic Jacobi master does to the default case's structure.fmu + arma.fmu loop.
+"""What a generic Jacobi master does to the default case's structure.fmu + arma.fmu loop, and what it
+does to aeroelastic.fmu (issue 17).
 
 A Jacobi master (libcosim's default, most generic tools') steps every unit on the others' outputs
 of the previous step: arma.fmu's direct feedthrough then sees q one step late, a lag in the loop
-that shifts the coupled roots. This bench runs the default case (`aeroarma flutter`), then the
-pair from the same impulse at densities 0.3 to 0.7 kg/m^3 (the flutter density is 0.82) by the
-project's Gauss-Seidel order (DESIGN.md, exact) and by the Jacobi order, and prints max |q| over the
-last 0.2 s of a 2 s response, and the Jacobi loop's flutter density from its impulse responses.
+that shifts the coupled roots. aeroelastic.fmu couples the two inside by the exact order and has no
+feedthrough, so the same master steps it exactly. This bench runs the default case (`aeroarma
+flutter`), then from the impulse [1, 1] at densities 0.3 to 0.8 kg/m^3 (the flutter density is 0.82):
+
+- the pair in the project's order (run_coupled, Gauss-Seidel: DESIGN.md, exact) and in the Jacobi
+  order (run_coupled(order="jacobi"));
+- the run's aeroelastic.ssp in libcosim (CosimExecution.from_ssp_file, its default fixed-step
+  algorithm; the impulse through an override of structure.f over the first step);
+- the run's aeroelastic.fmu in libcosim (the impulse through f_ext),
+
+and prints max |q| over the last 0.2 s of a 2 s response (and its ratio to the max over 0.1-0.3 s:
+> 1 grows), and the largest difference of each libcosim run from the run_coupled order it matches.
 
     .venv/bin/python bench/jacobi_lag.py
 """
@@ -21,20 +30,54 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
+sys.path.insert(0, str(ROOT / "tests"))  # the libcosim master of the tests (tests/masters.py)
 
 from aeroarma.fmi.cosim import CoSimUnit, run_coupled  # noqa: E402
+from masters import STEPS, by_libcosim, record, samples, variables  # noqa: E402
+from libcosimpy.CosimEnums import CosimVariableType  # noqa: E402
+from libcosimpy.CosimExecution import CosimExecution  # noqa: E402
+from libcosimpy.CosimLogging import CosimLogLevel, log_output_level  # noqa: E402
+from libcosimpy.CosimManipulator import CosimManipulator  # noqa: E402
 
-DT, STEPS, IMPULSE = 1e-3, 2000, np.array([1.0, 1.0])
+DT, IMPULSE = 1e-3, np.array([1.0, 1.0])
 
 
-def peaks(structure_fmu, arma_fmu, rho, order):
-    """max |q| over the last 0.2 s, and its ratio to the max over 0.1-0.3 s (> 1: growing)."""
+def pair(structure_fmu, arma_fmu, rho, order) -> np.ndarray:
     with CoSimUnit(structure_fmu) as s, CoSimUnit(arma_fmu) as a:
         s.initialize()
         a.initialize(rho=rho)
-        response = run_coupled(s, a, STEPS, DT, IMPULSE[None, :] / DT, order=order)
-    last, early = float(np.abs(response.q[-200:]).max()), float(np.abs(response.q[100:300]).max())
-    return last, last / early
+        return run_coupled(s, a, STEPS, DT, IMPULSE[None, :] / DT, order=order).q
+
+
+def ssp_in_libcosim(ssp, rho) -> np.ndarray:
+    """The SSP's two units in libcosim from the impulse: structure.f overridden over the first step
+    (at rest arma's fa is 0 there, so f = fa + impulse / dt), then its connection restored."""
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_ssp_file(str(ssp))
+    index = {s.name.decode(): s.index for s in execution.slave_infos()}
+    s, a = index["structure"], index["arma"]
+    vs, va = variables(execution, s), variables(execution, a)
+    assert execution.real_initial_value(a, va["rho"], rho)
+    names = ["q[1]", "q[2]"]
+    observer = record(execution, s, vs, names)
+    override = CosimManipulator.create_override()
+    execution.add_manipulator(override)
+    forces = [vs["f[1]"], vs["f[2]"]]
+    assert override.slave_real_values(s, forces, list(IMPULSE / DT))
+    assert execution.step(1)
+    assert override.reset_variables(s, CosimVariableType.REAL, forces)
+    assert execution.step(STEPS - 1)
+    return samples(observer, s, vs, names)
+
+
+def fmu_in_libcosim(fmu, rho) -> np.ndarray:
+    impulse = {f"f_ext[{i + 1}]": np.r_[IMPULSE[i] / DT, np.zeros(STEPS - 1)] for i in range(2)}
+    return by_libcosim(fmu, 2, DT, rho, impulse)["q"]
+
+
+def growth(q) -> str:
+    last, early = float(np.abs(q[-200:]).max()), float(np.abs(q[100:300]).max())
+    return f"{last:9.3g} (x{last / early:7.3g})"
 
 
 def main():
@@ -45,13 +88,18 @@ def main():
         if run.returncode:
             sys.exit(f"aeroarma flutter failed: {run.stderr}")
         structure_fmu, arma_fmu = out / "fmus/structure.fmu", out / "fmus/arma.fmu"
-        print("models/typical_section, structure.fmu + arma.fmu, impulse [1, 1], 2 s at dt = 1 ms")
-        print("max |q| over the last 0.2 s (and its ratio to the max over 0.1-0.3 s: > 1 grows)")
-        print("rho [kg/m^3]   Gauss-Seidel (the project's, exact)   Jacobi (a generic master, one-step lag)")
+        print("models/typical_section, impulse [1, 1], 2 s at dt = 1 ms: max |q| over the last 0.2 s (and its ratio")
+        print("to the max over 0.1-0.3 s: > 1 grows); in brackets the largest difference from the run_coupled order")
+        print("the libcosim run equals, relative to max |q|")
+        print("rho      project's order      Jacobi order         SSP in libcosim                aeroelastic.fmu in libcosim")
         for rho in (0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
-            (gs, gs_ratio), (jacobi, jacobi_ratio) = (peaks(structure_fmu, arma_fmu, rho, order)
-                                                      for order in ("gauss-seidel", "jacobi"))
-            print(f"{rho:12.2f}   {gs:12.3g} (x{gs_ratio:8.3g})            {jacobi:12.3g} (x{jacobi_ratio:.3g})")
+            exact, jacobi = pair(structure_fmu, arma_fmu, rho, "gauss-seidel"), pair(structure_fmu, arma_fmu, rho,
+                                                                                     "jacobi")
+            ssp, fmu = ssp_in_libcosim(out / "aeroelastic.ssp", rho), fmu_in_libcosim(out / "fmus/aeroelastic.fmu", rho)
+            ssp_error = np.abs(ssp - jacobi).max() / np.abs(jacobi).max()
+            fmu_error = np.abs(fmu - exact).max() / np.abs(exact).max()
+            print(f"{rho:4.2f}  {growth(exact)}  {growth(jacobi)}  {growth(ssp)} [{ssp_error:7.2g}]  "
+                  f"{growth(fmu)} [{fmu_error:7.2g}]")
 
 
 if __name__ == "__main__":
