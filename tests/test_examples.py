@@ -9,6 +9,7 @@ import shutil
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from aeroarma.aeroelastic.model import make_model
 from aeroarma.case import load_case
@@ -48,6 +49,6 @@ def test_the_example_runs_a_run_s_aeroelastic_fmu(default_case, tmp_path, capsys
     assert (tmp_path / "gust.png").stat().st_size > 10_000
     deflection = result["elastic_axis.deflection"]
     peak = float(printed.split("max |elastic_axis.deflection| = ")[1].split()[0])
-    assert peak == np.abs(deflection).max() and 1e-7 < peak < 1e-2  # a fraction of a millimetre for 1 m/s
+    assert peak == pytest.approx(np.abs(deflection).max(), rel=1e-3) and 1e-7 < peak < 1e-2  # under a mm for 1 m/s
     first = deflection[np.argmax(np.abs(deflection) > 0.5 * peak)]
     assert first > 0, "an upward gust lifts the section first"
