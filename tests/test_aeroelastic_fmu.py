@@ -114,7 +114,8 @@ def test_flap_case_with_its_command_input(flap_case):
 
     The replay is open loop: above the open-loop flutter density any round-off (fmpy's step sizes
     differ from dt in their last bits, which the first-order hold's slope sees) grows at the flutter
-    mode's rate, 1e-20 to 3e-15 over 1.3 s at rho = 0.9, so fmpy replays the densities below it only."""
+    mode's rate (at rho = 0.9 from 1e-13 of max |q| at 0.66 s to 3.5e-8 at 2 s), so fmpy replays the
+    densities below it only."""
     model, config = flap_case.model, flap_case.model.case["control"]
     fmu, controller = model.fmus["aeroelastic"], model.fmus["controller"]
     assert validate_fmu(str(fmu)) == []
