@@ -19,6 +19,7 @@ sys.path.insert(0, "tests")
 from conftest import random_arx, random_structure
 from aeroarma.aero.arma import arma_fmu
 from aeroarma.aero.piston import piston_fmu
+from aeroarma.aeroelastic.export import aeroelastic_fmu
 from aeroarma.ase.controller import controller_fmu
 from aeroarma.structure.actuators import Actuators
 from aeroarma.structure.base import modal_coordinates
@@ -32,7 +33,9 @@ section = TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)
 paths = [structure_fmu(M, C, K, 1e-3, "foh", modal_coordinates(3), out, "leak", actuators),
          arma_fmu(random_arx(3, 3, 3), [0, 0, 0], 0.9, 1e-3, modal_coordinates(3), out, "leak"),
          piston_fmu(section.surface_points(4), 2, 2.0, 340.29, 0.9, 1e-3, COORDINATES, out, "leak"),
-         controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3, out, "leak")]
+         controller_fmu(0.5 * np.eye(2), np.ones((2, 3)), np.ones((1, 2)), np.ones((1, 3)), 1e-3, out, "leak"),
+         aeroelastic_fmu(M, C, K, 1e-3, "foh", modal_coordinates(3), random_arx(3, 2, 3), [0.1, 0, 0], 0.9, out,
+                         "leak", actuators, (["tip.deflection"], np.array([[1.0, 0.5, 0.2]]), {}, {}))]
 from fmpy import read_model_description
 for p in paths:
     zipfile.ZipFile(p).extractall(out / p.stem)
@@ -44,7 +47,7 @@ headers=$(.venv/bin/python -c "import fmpy, os; print(os.path.join(os.path.dirna
 cc -O1 -g -I"$headers" bench/leak_driver.c -o "$work/leak_driver" -ldl
 status=0
 guid_of() { sed -n 's/.* guid="\([^"]*\)".*/\1/p' "$work/$1/modelDescription.xml" | head -1; }
-for unit in structure arma piston controller; do
+for unit in structure arma piston controller aeroelastic; do
   dir="$work/$unit"
   guid=$(guid_of "$unit")
   foreign=arma; [ "$unit" = arma ] && foreign=structure  # a state of another unit's library
