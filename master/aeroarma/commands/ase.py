@@ -38,7 +38,7 @@ density, its gain and phase margins at the plant input, controller.fmu, the clos
 density by the matrices (ARMA and TM) and by impulse responses through the FMUs, and the paper's
 Fig. 7: the response above the open-loop flutter density with the control switched on at
 [control] switch_on_time. Writes to OUT: ase.json, ase_sweep.csv, ase_time_history.csv, the PNG
-plots, identification.json, training.csv, fmus/, run.log."""
+plots, identification.json, training.csv, fmus/ (with aeroelastic.fmu), aeroelastic.ssp, run.log."""
 
 
 

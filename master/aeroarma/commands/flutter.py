@@ -31,8 +31,8 @@ is cfd.fmu, the unsteady Euler solver on the case's [geometry] (steady flow firs
 every CFD run, training checkpoints in OUT/checkpoints/ that a rerun into the same OUT resumes
 from). A CFD case does not time-march unless --tm asks: the surrogate's answer takes minutes, the
 TM reference through cfd.fmu about an hour on models/typical_section_cfd. Writes to OUT:
-flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG plots, fmus/,
-run.json, run.log (and cfd_steady.json)."""
+flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG plots, fmus/ (with
+aeroelastic.fmu), aeroelastic.ssp, run.json, run.log (and cfd_steady.json)."""
 
 
 def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None,
