@@ -174,7 +174,9 @@ def bare_section_and_open_unit():
 def test_a_structural_model_and_an_open_unit_registered_here_run_from_the_command_line(tmp_path,
                                                                                        bare_section_and_open_unit):
     from aeroarma.commands.cli import main
-    text = (MODELS / "typical_section" / "case.toml").read_text()
+    # the default case without its [outputs]: this model cannot say where its structure is (the
+    # optional output_point_error of structure.base), so it takes no output points
+    text = (MODELS / "typical_section" / "case.toml").read_text().split("\n# the physical outputs")[0]
     for old, new in (('model = "typical_section"', 'model = "bare_section"'), ("[typical_section]", "[bare_section]"),
                      ('unit = "piston"', 'unit = "piston_open"')):
         assert old in text

@@ -42,6 +42,11 @@ def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, r
     out_dir, model_name : the folder of the .fmu, and the name of its model.
     outputs : the physical outputs (names, Y, units, descriptions) as structure.outputs.output_matrix
         gives them, or None for none.
+
+    Returns
+    -------
+    Path
+        out_dir/aeroelastic.fmu.
     """
     names, Y, output_units, output_text = outputs if outputs is not None else ([], np.zeros((0, len(M))), {}, {})
     structure = structure_records(M, C, K, hold, actuators)
@@ -63,8 +68,19 @@ def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, r
 
 
 def case_aeroelastic_fmu(model, arx_model, f0, rho_hat: float, out_dir: Path) -> Path:
-    """aeroelastic.fmu of a case's model (aeroelastic.model.Model: its structure, actuators, step,
-    hold and coordinates, and the case's output points) and its identified surrogate."""
+    """aeroelastic.fmu of a case's model and its identified surrogate.
+
+    Parameters
+    ----------
+    model : aeroelastic.model.Model: its structure, actuators, step, hold and coordinates, and the
+        case's output points (case["outputs"]).
+    arx_model, f0, rho_hat, out_dir : as `aeroelastic_fmu`'s.
+
+    Returns
+    -------
+    Path
+        out_dir/aeroelastic.fmu.
+    """
     return aeroelastic_fmu(model.M, model.C, model.K, model.dt, model.hold, model.coordinates, arx_model, f0, rho_hat,
                            out_dir, model.case.name, model.actuators,
                            output_matrix(model.structure, model.case["outputs"]))
@@ -80,6 +96,11 @@ def system_ssp(model, path: Path, rho: float, controller: Path | None = None) ->
     rho : the density [kg/m^3] in arma's parameter set.
     controller : controller.fmu closing the loop (its y from the structure's q, qdot or q as the
         case's [control] measurements say; its u to delta_cmd), with the case's switch_on_time.
+
+    Returns
+    -------
+    Path
+        The .ssp written.
     """
     n = model.n
     q0 = {f"{name}[{i + 1}]": 0.0 for name in ("q0", "qdot0") for i in range(n)}

@@ -149,7 +149,7 @@ def _xml(root: ET.Element) -> bytes:
 
 
 def write_ssp(path: Path, name: str, components, connections, step_size: float, description: str = "") -> Path:
-    """Write an SSP 1.0 package of the components and their connections (atomically) and return its path.
+    """Write an SSP 1.0 package of the components and their connections (atomically).
 
     Parameters
     ----------
@@ -159,6 +159,11 @@ def write_ssp(path: Path, name: str, components, connections, step_size: float, 
     connections : `Connection`s, each from an output to an input.
     step_size : the fixed communication step [s] (the DefaultExperiment's, as libcosim reads it).
     description : one line for the system.
+
+    Returns
+    -------
+    Path
+        The package written.
 
     Raises
     ------

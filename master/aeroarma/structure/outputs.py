@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CaseError
-from ..schema import Number, each, one_of, validate_section
+from ..schema import REQUIRED, Number, each, one_of, validate_section
 
 __all__ = ["QUANTITIES", "OutputPoint", "validate_outputs", "check_output_points", "case_outputs", "output_matrix"]
 
@@ -49,7 +49,7 @@ def _distinct_quantities(values):
 
 
 POINT_KEYS = {
-    "x": (Number, None, _coordinate),   # required: checked by validate_outputs (for the message)
+    "x": (Number, REQUIRED, _coordinate),
     "y": (Number, 0.0, _coordinate),
     "quantities": (list, list(QUANTITIES), _distinct_quantities),
 }
@@ -70,8 +70,15 @@ class OutputPoint:
 
 
 def validate_outputs(raw, source: str) -> tuple[OutputPoint, ...] | None:
-    """A case's [outputs] section checked for its form (the points' place is `check_output_points`'s):
-    None if the case has none.
+    """A case's [outputs] section checked for its form (the points' place is `check_output_points`'s).
+
+    Parameters
+    ----------
+    raw : the parsed section (name -> table), or None; source : the case file, for the messages.
+
+    Returns
+    -------
+    tuple of OutputPoint, or None if the case has no [outputs].
 
     Raises
     ------
@@ -92,14 +99,17 @@ def validate_outputs(raw, source: str) -> tuple[OutputPoint, ...] | None:
                             "quantities")
         section = f"outputs.{name}"
         values = validate_section(section, POINT_KEYS, table, source)
-        if values["x"] is None:
-            raise CaseError(f"{source}: [{section}] required key 'x' is missing")
         points.append(OutputPoint(name, values["x"], values["y"], tuple(values["quantities"])))
     return tuple(points)
 
 
 def check_output_points(sections: dict, source: str, kind) -> None:
     """Every point of [outputs] lies on the structure, as its structural model says.
+
+    Parameters
+    ----------
+    sections : the validated sections (their "outputs" from `validate_outputs`); source : the case
+        file; kind : the structural model's registry entry (its `output_point_error`).
 
     Raises
     ------
@@ -120,7 +130,16 @@ def check_output_points(sections: dict, source: str, kind) -> None:
 
 
 def case_outputs(sections: dict, kind) -> tuple[OutputPoint, ...]:
-    """The case's output points, or its structural model's default ones (none if it has none)."""
+    """The case's output points, or its structural model's default ones (none if it has none).
+
+    Parameters
+    ----------
+    sections : the validated sections; kind : the structural model's registry entry.
+
+    Returns
+    -------
+    tuple of OutputPoint
+    """
     if sections.get("outputs") is not None:
         return sections["outputs"]
     default = getattr(kind, "default_outputs", None)
@@ -128,7 +147,12 @@ def case_outputs(sections: dict, kind) -> tuple[OutputPoint, ...]:
 
 
 def output_matrix(structure, points) -> tuple[list[str], np.ndarray, dict[str, str], dict[str, str]]:
-    """The physical outputs y = Y q of a built structure (structure.base.ModalStructure) at the points.
+    """The physical outputs y = Y q of a built structure at the points.
+
+    Parameters
+    ----------
+    structure : structure.base.ModalStructure (its coordinates and surface_modes).
+    points : OutputPoints.
 
     Returns
     -------
