@@ -91,7 +91,8 @@ def main():
         print("models/typical_section, impulse [1, 1], 2 s at dt = 1 ms: max |q| over the last 0.2 s (and its ratio")
         print("to the max over 0.1-0.3 s: > 1 grows); in brackets the largest difference from the run_coupled order")
         print("the libcosim run equals, relative to max |q|")
-        print("rho      project's order      Jacobi order         SSP in libcosim                aeroelastic.fmu in libcosim")
+        print("rho      project's order      Jacobi order         SSP in libcosim                "
+              "aeroelastic.fmu in libcosim")
         for rho in (0.3, 0.4, 0.5, 0.6, 0.7, 0.8):
             exact, jacobi = pair(structure_fmu, arma_fmu, rho, "gauss-seidel"), pair(structure_fmu, arma_fmu, rho,
                                                                                      "jacobi")

@@ -86,7 +86,8 @@ def main(argv=None) -> np.ndarray:
           f"V = {speed:.4g} m/s), rho = {density:g} kg/m^3, {steps} steps of {model.dt:g} s")
     for v in physical:
         peak = np.abs(result[v.name]).max()
-        print(f"  max |{v.name}| = {peak:.4g} {v.unit} at t = {result['time'][np.argmax(np.abs(result[v.name]))]:.4g} s")
+        when = result["time"][np.argmax(np.abs(result[v.name]))]
+        print(f"  max |{v.name}| = {peak:.4g} {v.unit} at t = {when:.4g} s")
 
     quantities = sorted({v.name.split(".")[-1] for v in physical})
     figure, axes = plt.subplots(len(quantities) + 1, 1, sharex=True, figsize=(7, 2.4 * (len(quantities) + 1)))

@@ -164,8 +164,8 @@ def test_argument_checks_and_non_finite_values(default_case):
         unit.set(f_ext=[1e308, 1e308])
         unit.check(unit.dll.fmi2DoStep(unit.component, 0.0, model.dt, 1), "fmi2DoStep")
         unit.set(f_ext=[-1e308, -1e308])
-        with pytest.raises(FmuError, match=r"fmi2DoStep: (state q|state qdot|previous f)\[\d\] = -?(inf|nan) after the step "
-                                           r"from t = 0.001 s by 0.001 s: the unit's state is not finite"):
+        with pytest.raises(FmuError, match=r"fmi2DoStep: (state q|state qdot|previous f)\[\d\] = -?(inf|nan) after "
+                                           r"the step from t = 0.001 s by 0.001 s: the unit's state is not finite"):
             unit.check(unit.dll.fmi2DoStep(unit.component, model.dt, model.dt, 1), "fmi2DoStep")
     with CoSimUnit(fmu) as unit:
         with pytest.raises(FmuError, match=r"fmi2ExitInitializationMode: fa\[\d\] = -?inf at t = 0 s: the output is "

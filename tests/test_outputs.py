@@ -69,8 +69,8 @@ def test_the_command_line_check_exits_2_with_one_line(tmp_path):
     run = subprocess.run([sys.executable, "-m", "aeroarma", "check", str(path)], capture_output=True, text=True)
     assert run.returncode == 2 and run.stdout == ""
     assert run.stderr.strip().splitlines() == [
-        f"aeroarma: error: {path}: [outputs.tip] x = 1.2, y = 2 m is off the structure: at y = 2 m the chord spans x = 0 .. "
-        "1.0089 m"], run.stderr
+        f"aeroarma: error: {path}: [outputs.tip] x = 1.2, y = 2 m is off the structure: at y = 2 m the chord spans "
+        "x = 0 .. 1.0089 m"], run.stderr
 
 
 def test_points_are_the_case_s_or_the_model_s(tmp_path):

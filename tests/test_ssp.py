@@ -70,7 +70,8 @@ def test_the_ssp_is_valid_ssp_1_0_and_wires_the_units(schemas, default_case, fla
     assert all(parameters[("structure", f"{name}[{i + 1}]")] == 0.0 for name in ("q0", "qdot0") for i in range(n))
     wires = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
              for c in ssd.iterfind("ssd:System/ssd:Connections/ssd:Connection", NS)}
-    expected = {("structure", f"{name}[{i + 1}]", "arma", f"{name}[{i + 1}]") for name in ("q", "qdot") for i in range(n)}
+    expected = {("structure", f"{name}[{i + 1}]", "arma", f"{name}[{i + 1}]")
+                for name in ("q", "qdot") for i in range(n)}
     expected |= {("arma", f"fa[{i + 1}]", "structure", f"f[{i + 1}]") for i in range(n)}
     if which == "ase":
         assert parameters[("controller", "switch_on_time")] == model.case["control"]["switch_on_time"]

@@ -29,7 +29,8 @@ bool ArxSurrogate::read(const DataFile* data, const Logger* log) {
         data_file_reals(data, "dt", 1, &step, log) != 0)
         return false;
     if (!(trained > 0.0) || !(step > 0.0)) {
-        log_error(log, "data file '%s': rho_hat = %g and dt = %g must be positive", data_file_path(data), trained, step);
+        log_error(log, "data file '%s': rho_hat = %g and dt = %g must be positive", data_file_path(data), trained,
+                  step);
         return false;
     }
     const long m = n;

@@ -32,8 +32,8 @@ bool ModalStructure::read(const DataFile* data, const Logger* log) {
         return false;
     n = (int)count;
     hold = (int)start;
-    if (!read_square(data, "M", n, M, log) || !read_square(data, "C", n, C, log) || !read_square(data, "K", n, K, log) ||
-        !read_actuators(data, log))
+    if (!read_square(data, "M", n, M, log) || !read_square(data, "C", n, C, log) ||
+        !read_square(data, "K", n, K, log) || !read_actuators(data, log))
         return false;
     next_.resize(2 * n);
     slope_.resize(n);

@@ -38,7 +38,8 @@ LARGEST_COORDINATE = 1e6  # m: a point beyond is a typo
 
 
 def _coordinate(x):
-    return math.isfinite(x) and abs(x) <= LARGEST_COORDINATE, f"must be a finite position in metres, |x| <= {LARGEST_COORDINATE:g}"
+    ok = math.isfinite(x) and abs(x) <= LARGEST_COORDINATE
+    return ok, f"must be a finite position in metres, |x| <= {LARGEST_COORDINATE:g}"
 
 
 def _distinct_quantities(values):
