@@ -3,9 +3,11 @@
 import json
 import math
 import tomllib
+import zipfile
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from aeroarma.ase import design as ase
@@ -214,6 +216,13 @@ def test_ase_meets_the_targets(ase_result):
     for name in ("ase_time_history.png", "ase_root_locus.png", "ase_damping_vs_density.png", "ase_sweep.csv",
                  "ase_time_history.csv"):
         assert (out / name).stat().st_size > 0
+    # the system for other tools: aeroelastic.fmu with the flap's command input, the SSP with the law
+    assert stored["fmus"]["aeroelastic"] == "fmus/aeroelastic.fmu"
+    variables = {v.name for v in read_model_description(str(out / "fmus" / "aeroelastic.fmu")).modelVariables}
+    assert {"delta_cmd[1]", "f_ext[3]", "trailing_edge.twist", "stroke_limit_steps"} <= variables
+    with zipfile.ZipFile(out / "aeroelastic.ssp") as ssp:
+        for unit in ("structure", "arma", "controller"):
+            assert ssp.read(f"resources/{unit}.fmu") == (out / "fmus" / f"{unit}.fmu").read_bytes()
 
 
 def test_fig7_grows_before_the_switch_on_and_decays_after_inside_the_limits(ase_result):

@@ -1,5 +1,6 @@
 """The paper's procedure on the default case, against the exact continuous-time flutter density."""
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,13 @@ def test_default_case_writes_its_results(default_result):
     out = default_result["out"]
     for name in ("flutter.json", "sweep.csv", "identification.json", "training.csv", "root_locus.csv",
                  "damping_vs_density.png", "root_locus.png", "time_histories.png", "identification.png",
-                 "fmus/structure.fmu", "fmus/piston.fmu", "fmus/arma.fmu"):
+                 "fmus/structure.fmu", "fmus/piston.fmu", "fmus/arma.fmu", "fmus/aeroelastic.fmu", "aeroelastic.ssp"):
         assert (out / name).stat().st_size > 0, name
+    # the system for other tools is the run's: its SSP holds the FMUs that produced the numbers
+    assert default_result["fmus"]["aeroelastic"] == "fmus/aeroelastic.fmu"
+    with zipfile.ZipFile(out / "aeroelastic.ssp") as ssp:
+        for unit in ("structure", "arma"):
+            assert ssp.read(f"resources/{unit}.fmu") == (out / "fmus" / f"{unit}.fmu").read_bytes()
     damping = np.array(default_result["damping"]["tm"])
     assert damping.shape == (len(default_result["densities"]), 2)
     # stable below flutter, unstable above, on both paths
