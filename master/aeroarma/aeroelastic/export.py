@@ -119,7 +119,8 @@ def system_ssp(model, path: Path, rho: float, controller: Path | None = None) ->
                         for j in range(model.actuators.count)]
     units = " + ".join(c.name for c in components)
     return write_ssp(path, f"{model.case.name} aeroelastic system", components, connections, model.dt,
-                     f"{units}, wired as DESIGN.md's co-simulation (a Jacobi master lags the loop by a step)")
+                     f"{units}: step the structure's outputs, then arma's (direct feedthrough), then the structure's "
+                     "force; a Jacobi master lags the loop by a step (use aeroelastic.fmu there)")
 
 
 def export_system(model, ident: dict, out_dir: Path, controller: Path | None = None) -> tuple[Path, Path]:
