@@ -32,6 +32,7 @@ SI_UNITS = {
     "m": dict(m=1), "rad": dict(rad=1), "m/s": dict(m=1, s=-1), "rad/s": dict(rad=1, s=-1),
     "N": dict(kg=1, m=1, s=-2), "N/m": dict(kg=1, s=-2), "N.m": dict(kg=1, m=2, s=-2),
     "N.m/m": dict(kg=1, m=1, s=-2), "kg/m3": dict(kg=1, m=-3), "s": dict(s=1), "1": {},
+    "1/s": dict(s=-1), "1/s2": dict(s=-2),  # modal coordinates in a NASTRAN result's normalization
     # mass-normalized modal coordinates: FMI 2.0 BaseUnit exponents are integers, so no BaseUnit
     "kg0.5.m": {}, "kg0.5.m/s": {}, "kg0.5.m/s2": {},
 }

@@ -1,3 +1,3 @@
 """The built-in structural models; importing this module registers them."""
 
-from . import plate_wing, section_model  # noqa: F401
+from . import nastran, plate_wing, section_model  # noqa: F401

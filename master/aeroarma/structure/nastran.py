@@ -1,0 +1,229 @@
+"""``[structure] model = "nastran"``: real modes from a NASTRAN BDF and OP2 (read by pyNastran in
+structure.nastran_files) as a structural model.
+
+The modes are carried to aerodynamic points (piston theory's, a CFD wall's) by the plate wing's
+thin-plate spline (structure.transfer) of the translation T3 at a chosen set of grids (a SET1 of the
+deck, as its SPLINE1 names one, or a list), over their (x, y) in the aerodynamic frame: the basic
+system shifted by ``origin``. Rigid-body modes (zero frequency) and control-surface modes are
+modes like any other: the spline reproduces any affine deflection exactly.
+
+M = diag(generalized masses), K = diag(omega^2 M), C = diag(2 zeta omega M), in SI. With
+``symmetric_half`` the aerodynamic surfaces (the deck's CAERO1 boxes for piston theory, the CFD half
+wing) cover the +y half of a structure symmetric about the frame's x-z plane, and M, C, K are halved
+to match: the half's share of every symmetric mode.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CaseError
+from ..schema import REQUIRED, Number, each, finite_number, in_range, one_of, positive_int, validate_section
+from .base import register_structural_model
+from .nastran_files import UNIT_SYSTEMS, NastranModes, read_modes
+from .transfer import SurfaceModes, piston_matrices, transfer_modes, wall_shapes
+
+__all__ = ["NastranStructure", "NastranKind", "SECTIONS", "load_modes"]
+
+log = logging.getLogger(__name__)
+
+SECTIONS = {
+    "nastran": {
+        "bdf": (str, REQUIRED, None),            # the deck, relative to the case folder
+        "results": (str, REQUIRED, None),        # its SOL 103/145 OP2
+        "units": (str, REQUIRED, one_of(*UNIT_SYSTEMS)),
+        "subcase": (int, None, positive_int),
+        "spline_set": (int, None, positive_int),  # a SET1 of the deck: the spline's grids
+        "spline_grids": (list, None, lambda x: (each(positive_int)(x)[0] and len(x) >= 3,
+                                                "must be at least 3 GRID ids")),
+        "origin": (list, [0.0, 0.0, 0.0], lambda x: (len(x) == 3 and each(finite_number())(x)[0],
+                                                     "must be [x, y, z] in metres")),
+        "symmetric_half": (bool, False, None),
+    },
+    "modes": {
+        "selection": (list, None, lambda x: (each(positive_int)(x)[0] and len(set(x)) == len(x) and len(x) > 0,
+                                             "must be distinct positive mode numbers")),
+        "damping_ratio": (Number, 0.0, in_range(0.0, 0.99)),
+    },
+}
+
+
+def _path(source: str, name: str) -> str:
+    path = Path(name).expanduser()
+    return str(path if path.is_absolute() else (Path(source).parent / path).resolve())
+
+
+@functools.lru_cache(maxsize=8)
+def _cached(bdf: str, results: str, units: str, subcase, stamp) -> NastranModes:
+    return read_modes(bdf, results, units, subcase)
+
+
+def load_modes(sections: dict, source: str = "") -> NastranModes:
+    """The case's NASTRAN modes (its files resolved by `NastranKind.validate_sections`; read once
+    per file version)."""
+    config = sections["nastran"]
+    stamp = tuple(Path(p).stat().st_mtime_ns if Path(p).is_file() else None for p in (config["bdf"], config["results"]))
+    try:
+        return _cached(config["bdf"], config["results"], config["units"], config["subcase"], stamp)
+    except CaseError as error:
+        raise CaseError(f"{source}: {error}" if source else str(error)) from None
+
+
+def _selection(modes: NastranModes, sections: dict, source: str) -> np.ndarray:
+    numbers = sections["modes"]["selection"] or modes.mode_numbers.tolist()
+    return modes.index_of_modes(numbers, source, "[modes] selection")
+
+
+def _spline_rows(modes: NastranModes, sections: dict, source: str) -> np.ndarray:
+    config = sections["nastran"]
+    if config["spline_set"] is not None and config["spline_grids"] is not None:
+        raise CaseError(f"{source}: [nastran] spline_set and spline_grids: give one")
+    if config["spline_set"] is not None:
+        if config["spline_set"] not in modes.sets:
+            raise CaseError(f"{source}: [nastran] spline_set = {config['spline_set']}: {modes.bdf} has no SET1 of "
+                            f"that id (its SET1s: {sorted(modes.sets) or 'none'})")
+        grids, key = modes.sets[config["spline_set"]], f"[nastran] spline_set = {config['spline_set']}"
+    elif config["spline_grids"] is not None:
+        grids, key = config["spline_grids"], "[nastran] spline_grids"
+    else:
+        return np.arange(len(modes.grids))
+    rows = modes.index_of_grids(grids, source, key)
+    xy = modes.positions[rows, :2]
+    if len(np.unique(xy, axis=0)) < len(xy):
+        raise CaseError(f"{source}: {key}: two grids share an (x, y) position: the planar spline needs distinct ones")
+    return rows
+
+
+@dataclass(frozen=True)
+class NastranStructure:
+    """The kept NASTRAN modes as a modal structure, with their shapes at piston theory's points."""
+
+    modes: NastranModes
+    selection: np.ndarray     # 0-based rows of the kept modes
+    spline: np.ndarray        # 0-based rows of the spline's grids
+    origin: np.ndarray        # of the aerodynamic frame in the basic system [m]
+    share: float              # 0.5 with symmetric_half, else 1
+    damping_ratio: float
+    surface: SurfaceModes     # the kept modes on the CAERO1 boxes (piston theory)
+
+    @property
+    def n(self) -> int:
+        return len(self.selection)
+
+    def matrices(self):
+        """M, C, K of the kept modes in SI (halved with symmetric_half)."""
+        mass = self.share * self.modes.generalized_mass[self.selection]
+        omega2 = self.modes.omega_squared[self.selection]
+        omega = np.sqrt(np.clip(omega2, 0.0, None))
+        return np.diag(mass), np.diag(2 * self.damping_ratio * omega * mass), np.diag(omega2 * mass)
+
+    @property
+    def coordinates(self) -> tuple:
+        f = self.modes.frequencies_hz
+        return tuple((f"mode {self.modes.mode_numbers[k]}", "1", "1/s", "N.m",
+                      f"NASTRAN mode {self.modes.mode_numbers[k]} ({f[k]:.4g} Hz), the result's normalization")
+                     for k in self.selection)
+
+    def spline_nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The spline grids' (x, y) in the aerodynamic frame [m] and their T3 of the kept modes."""
+        xy = self.modes.positions[self.spline, :2] - self.origin[:2]
+        return xy, self.modes.shapes[np.ix_(self.spline, self.selection)][:, :, 2]
+
+    def surface_modes(self, points, normals):
+        """The kept modes at surface points of the aerodynamic frame, by the thin-plate spline."""
+        points = np.asarray(points, float)
+        on = transfer_modes(*self.spline_nodes(), dict(points=points, normal=np.asarray(normals, float),
+                                                       area=np.ones(len(points))))
+        return on.phi, on.dnormal
+
+    def piston_surface(self) -> dict[str, np.ndarray]:
+        s = self.surface
+        return dict(area=s.area, normal=s.normal, phi=s.phi, dnormal=s.dnormal)
+
+    def exact_aero(self, mach: float, speed_of_sound: float):
+        """First-order piston theory on the CAERO1 boxes in closed form."""
+        return piston_matrices(self.surface, mach, speed_of_sound)
+
+    def cfd_wall(self, solver):
+        """The kept modes on a CFD half wing's wall (in metres, in the aerodynamic frame)."""
+        phi, dnormal = wall_shapes(*self.spline_nodes(), solver)
+        return phi, dnormal, 1.0
+
+    def __repr__(self) -> str:
+        return f"NastranStructure({self.modes!r}, kept {self.modes.mode_numbers[self.selection].tolist()})"
+
+
+def _surface(modes: NastranModes, origin: np.ndarray, half: bool) -> dict:
+    panels = modes.panels
+    points = panels["centre"] - origin
+    keep = points[:, 1] >= 0 if half else np.ones(len(points), bool)
+    return dict(points=points[keep], normal=panels["normal"][keep], area=panels["area"][keep])
+
+
+class NastranKind:
+    """The registry entry of NASTRAN modes."""
+
+    name = "nastran"
+    sections = tuple(SECTIONS)
+    finite_elements = False  # `aeroarma modes` reports the modes read (structure.modes_files)
+
+    def validate_sections(self, raw: dict, source: str) -> dict:
+        """The sections checked, with the file names resolved against the case's folder."""
+        sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
+        for key in ("bdf", "results"):
+            sections["nastran"][key] = _path(source, sections["nastran"][key])
+        return sections
+
+    def coordinate_count(self, sections: dict) -> int:
+        selection = sections["modes"]["selection"]
+        return len(selection) if selection else len(load_modes(sections).mode_numbers)
+
+    def commanded_count(self, sections: dict) -> int:
+        return 0
+
+    def check(self, sections: dict, source: str) -> None:
+        """The files parse and hold real modes; the selected modes and the spline grids exist; the
+        deck has CAERO1 boxes (piston theory's surface)."""
+        modes = load_modes(sections, source)
+        _selection(modes, sections, source)
+        _spline_rows(modes, sections, source)
+        if not len(modes.panels["area"]):
+            raise CaseError(f"{source}: [nastran] bdf = {sections['nastran']['bdf']!r} has no CAERO1 panels: piston "
+                            "theory (the comparison of every run) needs the aerodynamic surface")
+
+    def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
+        """The kept modes' frequencies, read from the result."""
+        modes = load_modes(sections)
+        return modes.frequencies_hz[_selection(modes, sections, "")]
+
+    def check_cfd_geometry(self, sections: dict, source: str) -> None:
+        """The CFD mesh is a half wing in metres in the aerodynamic frame."""
+        if sections["geometry"]["kind"] != "half_wing":
+            raise CaseError(f"{source}: [geometry] kind = {sections['geometry']['kind']!r}: NASTRAN modes are carried "
+                            "to a 'half_wing' mesh (in metres)")
+
+    def build(self, case) -> NastranStructure:
+        source = str(case.path)
+        modes = load_modes(case.sections, source)
+        config = case["nastran"]
+        origin = np.asarray(config["origin"], float)
+        selection, spline = _selection(modes, case.sections, source), _spline_rows(modes, case.sections, source)
+        xy = modes.positions[spline, :2] - origin[:2]
+        surface = transfer_modes(xy, modes.shapes[np.ix_(spline, selection)][:, :, 2],
+                                 _surface(modes, origin, config["symmetric_half"]))
+        structure = NastranStructure(modes, selection, spline, origin, 0.5 if config["symmetric_half"] else 1.0,
+                                     case["modes"]["damping_ratio"], surface)
+        log.info("step 0: NASTRAN modes %s (%s Hz) of %s; spline on %d grids", modes.mode_numbers[selection].tolist(),
+                 np.round(modes.frequencies_hz[selection], 4).tolist(), modes.results, len(spline))
+        return structure
+
+    def __repr__(self) -> str:
+        return f"NastranKind(sections {list(self.sections)})"
+
+
+NASTRAN = register_structural_model(NastranKind())

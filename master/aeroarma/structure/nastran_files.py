@@ -1,0 +1,314 @@
+"""NASTRAN files read (and written) with pyNastran: a BDF deck's grids and a SOL 103/145 result's
+real eigenvectors, converted to SI.
+
+What is read:
+
+- the BDF (and its INCLUDEs): every GRID's position in the basic system (its CP system resolved by
+  pyNastran), its output (CD) system, the SET1 cards (a spline's grid set), the CAERO1 panels and the
+  EIGRL/EIGR normalization;
+- the OP2: the first subcase (or the one named) with real eigenvectors (OUGV1/BOPHIG), its modes'
+  eigenvalues omega^2, the translations and rotations at every grid, turned from each grid's CD
+  system into the basic system; the generalized masses from the LAMA table when the OP2 has one,
+  otherwise from the normalization of the deck's EIGRL/EIGR (MASS: 1 each; MAX and POINT leave
+  them unknown, an error).
+
+NASTRAN decks carry no units: `UNIT_SYSTEMS` gives the length and force of each system the case may
+declare (time is always the second, so frequencies need no conversion; mass is force s^2 / length).
+On reading, positions and translations are multiplied by the length factor, rotations are kept, and
+the generalized masses (energy s^2 per unit modal coordinate squared) by force x length. The modal
+coordinate q keeps the result's normalization (mass-normalized decks give unit generalized masses
+in the deck's units, force x length in SI); nothing is renormalized, so an SI deck's numbers pass
+through unchanged (the round trip of `write_modes` is bit for bit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CaseError
+
+__all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes", "write_modes"]
+
+LBF = 4.4482216152605  # N: the pound-force, exactly (0.45359237 kg x 9.80665 m/s^2)
+# length [m] and force [N] of a consistent unit system (time in seconds; mass = force s^2 / length)
+UNIT_SYSTEMS = {
+    "m-kg-s": (1.0, 1.0),
+    "mm-t-s": (1e-3, 1.0),        # tonne mm / s^2 = N
+    "cm-g-s": (1e-2, 1e-5),       # dyne
+    "in-lbf-s": (0.0254, LBF),    # mass: lbf s^2/in (the "snail", 175.127 kg)
+    "ft-lbf-s": (0.3048, LBF),    # mass: the slug
+    "ft-slug-s": (0.3048, LBF),
+}
+
+
+@dataclass(frozen=True)
+class NastranModes:
+    """Real modes of a NASTRAN result in SI, in the basic system.
+
+    Attributes
+    ----------
+    grids : (G,) GRID ids with eigenvector data, in the result's order.
+    positions : (G, 3) their positions in the basic system [m].
+    mode_numbers : (R,) the result's mode numbers.
+    omega_squared : (R,) eigenvalues [rad^2/s^2].
+    generalized_mass : (R,) [kg m^2 per unit q^2 in SI: J s^2].
+    shapes : (G, R, 6) translations [m] and rotations [rad] per unit modal coordinate.
+    sets : SET1 id -> its grid ids (the deck's spline sets).
+    panels : CAERO1 boxes: dict of centre (B, 3) [m], area (B,) [m^2], normal (B, 3).
+    bdf, results : the files read.
+    """
+
+    grids: np.ndarray
+    positions: np.ndarray
+    mode_numbers: np.ndarray
+    omega_squared: np.ndarray
+    generalized_mass: np.ndarray
+    shapes: np.ndarray
+    sets: dict
+    panels: dict
+    bdf: Path
+    results: Path
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies [Hz] (zero for rigid-body modes: a negative round-off eigenvalue too)."""
+        return np.sqrt(np.clip(self.omega_squared, 0.0, None)) / (2 * np.pi)
+
+    def index_of_modes(self, numbers, source: str, key: str) -> np.ndarray:
+        """0-based rows of mode numbers; a CaseError naming the missing ones."""
+        where = {int(m): i for i, m in enumerate(self.mode_numbers)}
+        missing = [m for m in numbers if m not in where]
+        if missing:
+            raise CaseError(f"{source}: {key} = {list(numbers)}: mode(s) {missing} are not in {self.results} "
+                            f"(its modes: {self.mode_numbers.tolist()})")
+        return np.array([where[m] for m in numbers], int)
+
+    def index_of_grids(self, grids, source: str, key: str) -> np.ndarray:
+        """0-based rows of GRID ids; a CaseError naming those absent from the deck or the result."""
+        where = {int(g): i for i, g in enumerate(self.grids)}
+        missing = [g for g in grids if g not in where]
+        if missing:
+            shown = missing[:10] + (["..."] if len(missing) > 10 else [])
+            raise CaseError(f"{source}: {key}: grid(s) {shown} are not GRIDs of {self.bdf} with eigenvectors in "
+                            f"{self.results}")
+        return np.array([where[g] for g in grids], int)
+
+    def __repr__(self) -> str:
+        return (f"NastranModes({len(self.grids)} grids, modes {self.mode_numbers.tolist()}, "
+                f"{np.round(self.frequencies_hz, 4).tolist()} Hz)")
+
+
+def _pynastran():
+    try:
+        from pyNastran.bdf.bdf import BDF
+        from pyNastran.op2.op2 import OP2
+    except ImportError:
+        raise CaseError("[structure] model = 'nastran' needs pyNastran: pip install 'aeroarma[nastran]'") from None
+    return BDF, OP2
+
+
+def _read_bdf(path: Path):
+    BDF, _ = _pynastran()
+    if not path.is_file():
+        raise CaseError(f"[nastran] bdf = {str(path)!r}: no such file")
+    model = BDF(debug=None)
+    try:
+        model.read_bdf(str(path), xref=True, punch=False)
+    except Exception as error:  # pyNastran raises many kinds for a bad deck
+        raise CaseError(f"[nastran] bdf = {str(path)!r} does not parse: {type(error).__name__}: {error}") from None
+    return model
+
+
+def _read_op2(path: Path):
+    _, OP2 = _pynastran()
+    if not path.is_file():
+        raise CaseError(f"[nastran] results = {str(path)!r}: no such file")
+    op2 = OP2(debug=None)
+    try:
+        op2.read_op2(str(path), build_dataframe=False, skip_undefined_matrices=True)
+    except Exception as error:
+        raise CaseError(f"[nastran] results = {str(path)!r} does not parse as an OP2: "
+                        f"{type(error).__name__}: {error}") from None
+    return op2
+
+
+def _eigenvectors(op2, path: Path, subcase: int | None):
+    """The first (or the named subcase's) real eigenvector table of an OP2."""
+    tables = [(key, table) for key, table in op2.eigenvectors.items()
+              if type(table).__name__ == "RealEigenvectorArray" and (subcase is None or key[0] == subcase)]
+    if not tables:
+        which = f" for subcase {subcase}" if subcase is not None else ""
+        raise CaseError(f"[nastran] results = {str(path)!r} holds no real eigenvectors{which} (a SOL 103 or 145 "
+                        f"run with DISPLACEMENT or VECTOR output; tables found: {list(op2.eigenvectors) or 'none'})")
+    return tables[0]
+
+
+def _normalization_masses(bdf, path: Path, count: int) -> np.ndarray:
+    """Generalized masses from the deck's eigenvalue method when the OP2 has no LAMA table."""
+    methods = list(bdf.methods.values())
+    norms = {getattr(method, "norm", None) or "MASS" for method in methods}
+    if norms == {"MASS"}:
+        return np.ones(count)
+    raise CaseError(f"[nastran] results: the OP2 has no real eigenvalue (LAMA) table and the deck {str(path)!r} "
+                    f"normalizes the modes by {sorted(norms) or 'no EIGRL/EIGR card'}: the generalized masses are "
+                    f"unknown (use NORM = MASS, or an OP2 with LAMA)")
+
+
+def _real_eigenvalues(op2, subcase: int):
+    for key, table in op2.eigenvalues.items():
+        if type(table).__name__ == "RealEigenvalues" and len(table.mode):
+            return table
+    return None
+
+
+def _to_basic(bdf, grids: np.ndarray, data: np.ndarray, path: Path) -> np.ndarray:
+    """Eigenvector data (modes, grids, 6) from each grid's output system CD into the basic system."""
+    out = np.array(data, float)
+    for j, nid in enumerate(grids):
+        cd = bdf.nodes[int(nid)].cd
+        if cd == 0:
+            continue
+        coord = bdf.coords[cd]
+        if coord.type not in ("CORD2R", "CORD1R"):
+            raise CaseError(f"[nastran] bdf = {str(path)!r}: GRID {nid} gives its output in {coord.type} {cd}: only "
+                            "rectangular output systems are turned into the basic system")
+        beta = coord.beta()  # rows: the local axes in the basic system
+        out[:, j, :3] = out[:, j, :3] @ beta
+        out[:, j, 3:] = out[:, j, 3:] @ beta
+    return out
+
+
+def _panels(bdf, length: float) -> dict:
+    """The CAERO1 boxes (both faces of a flat panel): centre, area and unit normal, in SI."""
+    centres, areas, normals = [], [], []
+    for caero in bdf.caeros.values():
+        if caero.type != "CAERO1":
+            continue
+        points, boxes = caero.panel_points_elements()
+        corners = points[boxes] * length                         # (B, 4, 3)
+        diagonal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+        area = 0.5 * np.linalg.norm(diagonal, axis=1)
+        normal = diagonal / (2 * area[:, None])
+        normal *= np.sign(normal[:, 2:3] + (normal[:, 2:3] == 0))  # the upper face's normal points up
+        for face in (1.0, -1.0):
+            centres.append(corners.mean(axis=1))
+            areas.append(area)
+            normals.append(face * normal)
+    if not centres:
+        return dict(centre=np.zeros((0, 3)), area=np.zeros(0), normal=np.zeros((0, 3)))
+    return dict(centre=np.vstack(centres), area=np.concatenate(areas), normal=np.vstack(normals))
+
+
+def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subcase: int | None = None) -> NastranModes:
+    """Read a BDF and an OP2 with pyNastran and convert the real modes to SI in the basic system.
+
+    Parameters
+    ----------
+    bdf_path : the deck (GRIDs, coordinate systems, INCLUDEs, SET1, CAERO1, EIGRL).
+    results_path : the OP2 of a SOL 103 or 145 run with real eigenvectors.
+    units : a key of `UNIT_SYSTEMS`, the deck's units.
+    subcase : the subcase to read (None: the first with real eigenvectors).
+
+    Returns
+    -------
+    NastranModes
+
+    Raises
+    ------
+    CaseError
+        A file missing or not parsing, no real eigenvectors, unknown units, unknown normalization.
+    """
+    if units not in UNIT_SYSTEMS:
+        raise CaseError(f"[nastran] units = {units!r} must be one of {', '.join(map(repr, UNIT_SYSTEMS))}")
+    length, force = UNIT_SYSTEMS[units]
+    bdf_path, results_path = Path(bdf_path), Path(results_path)
+    if results_path.suffix.lower() != ".op2":
+        raise CaseError(f"[nastran] results = {str(results_path)!r}: only OP2 results are read (an F06's printed "
+                        "eigenvectors are not yet: docs/nastran_status.md)")
+    bdf = _read_bdf(bdf_path)
+    op2 = _read_op2(results_path)
+    key, table = _eigenvectors(op2, results_path, subcase)
+    grid_type = table.node_gridtype
+    points = grid_type[:, 1] == 1                     # GRIDs (SPOINTs and EPOINTs carry no position)
+    grids = grid_type[points, 0].astype(int)
+    absent = [int(g) for g in grids if int(g) not in bdf.nodes]
+    if absent:
+        raise CaseError(f"[nastran] results = {str(results_path)!r} has eigenvectors at grid(s) {absent[:10]} that "
+                        f"{str(bdf_path)!r} does not define: not the same model")
+    data = _to_basic(bdf, grids, table.data[:, points, :], bdf_path)
+    omega2 = np.array(table.eigns, float)
+    modes = np.array(table.modes, int)
+    lama = _real_eigenvalues(op2, key[0])
+    if lama is not None:
+        by_mode = dict(zip(np.asarray(lama.mode, int), np.asarray(lama.generalized_mass, float)))
+        mass = np.array([by_mode.get(int(m), np.nan) for m in modes])
+        if np.isnan(mass).any():
+            mass = _normalization_masses(bdf, bdf_path, len(modes))
+    else:
+        mass = _normalization_masses(bdf, bdf_path, len(modes))
+    positions = np.array([bdf.nodes[int(g)].get_position() for g in grids], float) * length
+    shapes = np.moveaxis(data, 0, 1)                   # (grids, modes, 6)
+    shapes[:, :, :3] *= length
+    sets = {sid: [int(g) for g in card.ids] for sid, card in bdf.sets.items() if card.type == "SET1"}
+    return NastranModes(grids, positions, modes, omega2, mass * (force * length), shapes, sets,
+                        _panels(bdf, length), bdf_path, results_path)
+
+
+def write_modes(path_stem: str | Path, positions: np.ndarray, shapes: np.ndarray, omega_squared: np.ndarray,
+                generalized_mass: np.ndarray, title: str = "aeroarma modes") -> tuple[Path, Path]:
+    """Write real modes as a BDF (GRIDs, EIGRL) and an OP2 (OUGV1 eigenvectors, LAMA) with pyNastran.
+
+    The data are SI (m-kg-s); the OP2 is written in double precision so that reading it back gives
+    the same numbers bit for bit.
+
+    Parameters
+    ----------
+    path_stem : the files are path_stem.bdf and path_stem.op2.
+    positions : (G, 3) grid positions [m]; grids are numbered 1..G.
+    shapes : (G, R, 6) translations and rotations per mode.
+    omega_squared, generalized_mass : (R,) per mode.
+    title : the OP2's title.
+
+    Returns
+    -------
+    The BDF and OP2 paths.
+    """
+    from pyNastran.bdf.bdf import BDF
+    from pyNastran.op2.op2 import OP2
+    from pyNastran.op2.tables.oug.oug_eigenvectors import RealEigenvectorArray
+    from pyNastran.op2.tables.lama_eigenvalues.lama import RealEigenvalues
+    stem = Path(path_stem)
+    bdf_path, op2_path = stem.with_suffix(".bdf"), stem.with_suffix(".op2")
+    positions, shapes = np.asarray(positions, float), np.asarray(shapes, float)
+    omega_squared, generalized_mass = np.asarray(omega_squared, float), np.asarray(generalized_mass, float)
+    count = len(omega_squared)
+    model = BDF(debug=None)
+    model.sol = 103
+    model.add_eigrl(1, nd=count, norm="MASS")
+    for nid, xyz in enumerate(positions, start=1):
+        model.add_grid(nid, list(map(float, xyz)))
+    model.write_bdf(str(bdf_path), size=16, is_double=True)
+
+    op2 = OP2(debug=None)
+    grids = np.arange(1, len(positions) + 1)
+    node_gridtype = np.column_stack([grids, np.ones_like(grids)]).astype("int32")
+    data = np.ascontiguousarray(np.moveaxis(shapes, 1, 0))  # (modes, grids, 6)
+    vectors = RealEigenvectorArray.add_modal_case(
+        "BOPHIG", node_gridtype, data, isubcase=1, modes=np.arange(1, count + 1),
+        eigenvalues=omega_squared, mode_cycles=np.sqrt(np.clip(omega_squared, 0, None)) / (2 * np.pi),
+        is_sort1=True, is_random=False, is_msc=True, random_code=0, title=title, subtitle="", label="")
+    op2.eigenvectors[1] = vectors
+    lama = RealEigenvalues(title, "LAMA", nmodes=count)
+    lama.mode = np.arange(1, count + 1)
+    lama.extraction_order = np.arange(1, count + 1)
+    lama.eigenvalues = omega_squared
+    lama.radians = np.sqrt(np.clip(omega_squared, 0, None))
+    lama.cycles = lama.radians / (2 * np.pi)
+    lama.generalized_mass = generalized_mass
+    lama.generalized_stiffness = omega_squared * generalized_mass
+    op2.eigenvalues[title] = lama
+    op2.write_op2(str(op2_path), post=-1, endian=b"<", skips=None, nastran_format="msc")
+    return bdf_path, op2_path
