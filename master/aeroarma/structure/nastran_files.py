@@ -1,4 +1,4 @@
-"""NASTRAN files read (and written) with pyNastran: a BDF deck's grids and a SOL 103/145 result's
+"""NASTRAN files read with pyNastran: a BDF deck's grids and a SOL 103/145 result's
 real eigenvectors, converted to SI.
 
 What is read:
@@ -18,7 +18,7 @@ On reading, positions and translations are multiplied by the length factor, rota
 the generalized masses (energy s^2 per unit modal coordinate squared) by force x length. The modal
 coordinate q keeps the result's normalization (mass-normalized decks give unit generalized masses
 in the deck's units, force x length in SI); nothing is renormalized, so an SI deck's numbers pass
-through unchanged (the round trip of `write_modes` is bit for bit).
+through unchanged.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ import numpy as np
 
 from ..errors import CaseError
 
-__all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes", "write_modes"]
+__all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes"]
 
 LBF = 4.4482216152605  # N: the pound-force, exactly (0.45359237 kg x 9.80665 m/s^2)
 # length [m] and force [N] of a consistent unit system (time in seconds; mass = force s^2 / length)
@@ -255,60 +255,3 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     sets = {sid: [int(g) for g in card.ids] for sid, card in bdf.sets.items() if card.type == "SET1"}
     return NastranModes(grids, positions, modes, omega2, mass * (force * length), shapes, sets,
                         _panels(bdf, length), bdf_path, results_path)
-
-
-def write_modes(path_stem: str | Path, positions: np.ndarray, shapes: np.ndarray, omega_squared: np.ndarray,
-                generalized_mass: np.ndarray, title: str = "aeroarma modes") -> tuple[Path, Path]:
-    """Write real modes as a BDF (GRIDs, EIGRL) and an OP2 (OUGV1 eigenvectors, LAMA) with pyNastran.
-
-    The data are SI (m-kg-s); the OP2 is written in double precision so that reading it back gives
-    the same numbers bit for bit.
-
-    Parameters
-    ----------
-    path_stem : the files are path_stem.bdf and path_stem.op2.
-    positions : (G, 3) grid positions [m]; grids are numbered 1..G.
-    shapes : (G, R, 6) translations and rotations per mode.
-    omega_squared, generalized_mass : (R,) per mode.
-    title : the OP2's title.
-
-    Returns
-    -------
-    The BDF and OP2 paths.
-    """
-    from pyNastran.bdf.bdf import BDF
-    from pyNastran.op2.op2 import OP2
-    from pyNastran.op2.tables.oug.oug_eigenvectors import RealEigenvectorArray
-    from pyNastran.op2.tables.lama_eigenvalues.lama import RealEigenvalues
-    stem = Path(path_stem)
-    bdf_path, op2_path = stem.with_suffix(".bdf"), stem.with_suffix(".op2")
-    positions, shapes = np.asarray(positions, float), np.asarray(shapes, float)
-    omega_squared, generalized_mass = np.asarray(omega_squared, float), np.asarray(generalized_mass, float)
-    count = len(omega_squared)
-    model = BDF(debug=None)
-    model.sol = 103
-    model.add_eigrl(1, nd=count, norm="MASS")
-    for nid, xyz in enumerate(positions, start=1):
-        model.add_grid(nid, list(map(float, xyz)))
-    model.write_bdf(str(bdf_path), size=16, is_double=True)
-
-    op2 = OP2(debug=None)
-    grids = np.arange(1, len(positions) + 1)
-    node_gridtype = np.column_stack([grids, np.ones_like(grids)]).astype("int32")
-    data = np.ascontiguousarray(np.moveaxis(shapes, 1, 0))  # (modes, grids, 6)
-    vectors = RealEigenvectorArray.add_modal_case(
-        "BOPHIG", node_gridtype, data, isubcase=1, modes=np.arange(1, count + 1),
-        eigenvalues=omega_squared, mode_cycles=np.sqrt(np.clip(omega_squared, 0, None)) / (2 * np.pi),
-        is_sort1=True, is_random=False, is_msc=True, random_code=0, title=title, subtitle="", label="")
-    op2.eigenvectors[1] = vectors
-    lama = RealEigenvalues(title, "LAMA", nmodes=count)
-    lama.mode = np.arange(1, count + 1)
-    lama.extraction_order = np.arange(1, count + 1)
-    lama.eigenvalues = omega_squared
-    lama.radians = np.sqrt(np.clip(omega_squared, 0, None))
-    lama.cycles = lama.radians / (2 * np.pi)
-    lama.generalized_mass = generalized_mass
-    lama.generalized_stiffness = omega_squared * generalized_mass
-    op2.eigenvalues[title] = lama
-    op2.write_op2(str(op2_path), post=-1, endian=b"<", skips=None, nastran_format="msc")
-    return bdf_path, op2_path
