@@ -50,10 +50,12 @@ def main(argv=None) -> None:
               f"f = {c['frequency_hz']:.4f} Hz (Mach {c['mach']:g})")
     if args.run:
         result = json.loads((args.run / "flutter.json").read_text())
-        print(json.dumps({k: result.get(k) for k in ("flutter_density", "flutter_frequency_hz")}, indent=1))
-        rho = result["flutter_density"]["arma"]
+        rho, frequency = result["flutter_density"]["arma"], result["flutter_frequency_hz"]["arma"]
+        case = json.loads((args.run / "run.json").read_text()) if (args.run / "run.json").exists() else {}
+        print(f"run: ARMA flutter density {rho:.5f} kg/m^3 at {frequency:.4f} Hz ({case.get('case', args.run)})")
         for c in references:
-            print(f"  ARMA against {c['f06']}: density {100 * (rho / c['density'] - 1):+.2f}%")
+            print(f"  against {c['f06']}: density {100 * (rho / c['density'] - 1):+.2f}%, "
+                  f"frequency {100 * (frequency / c['frequency_hz'] - 1):+.2f}%")
 
 
 if __name__ == "__main__":

@@ -121,3 +121,23 @@ def test_an_op2_without_real_eigenvectors(tmp_path):
     op2.eigenvectors = {k: v for k, v in op2.eigenvectors.items() if type(v).__name__ != "RealEigenvectorArray"}
     with pytest.raises(CaseError, match="holds no real eigenvectors"):
         nastran_files._eigenvectors(op2, folder / "0012_flutter.op2", None)
+
+
+def test_modes_command_writes_the_nastran_modes(tmp_path):
+    import json
+    import subprocess
+    import sys
+    import meshio
+    out = tmp_path / "modes"
+    run = subprocess.run([sys.executable, "-m", "aeroarma", "modes", str(CASE), "--out", str(out)],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert "frequencies [Hz]: 2.667, 10.628" in run.stdout
+    report = json.loads((out / "modes.json").read_text())
+    np.testing.assert_allclose(report["frequencies_hz"], [2.667090, 10.62820], rtol=1e-6)
+    assert report["selection"] == [1, 2] and len(report["grids"]["spline"]) == 116
+    grids = meshio.read(out / "modes.vtu")
+    assert len(grids.points) == 117
+    np.testing.assert_allclose(grids.point_data["mode2_rotation"][-1], [0.0, 0.18553832, 0.0], rtol=1e-7)
+    surface = meshio.read(out / "surface_modes.vtu")
+    assert len(surface.points) == 100 and (out / "modes.png").stat().st_size > 0

@@ -27,8 +27,9 @@ points, and write modes.json, modes.vtu, surface_modes.vtu and modes.png."""
 
 def require_fe_model(case) -> None:
     """`modes` needs a structural model with finite-element modes (its registry entry says so)."""
-    if not getattr(structural_model(case["structure"]["model"]), "finite_elements", False):
-        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model); this case is "
+    if not getattr(structural_model(case["structure"]["model"]), "finite_elements", False) and \
+            case["structure"]["model"] != "nastran":
+        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model) or 'nastran'; this case is "
                         f"{case['structure']['model']!r}")
 
 
@@ -37,6 +38,12 @@ def run_modes(case, out: Path) -> dict:
     require_fe_model(case)
     wing = structural_model(case["structure"]["model"]).build(case)
     out.mkdir(parents=True, exist_ok=True)
+    if case["structure"]["model"] == "nastran":  # the modes read, not computed
+        from ..structure.nastran_output import nastran_modes_report, write_nastran_modes
+        report = nastran_modes_report(wing)
+        write_json(out / "modes.json", report, indent=None)
+        write_nastran_modes(wing, out)
+        return report
     report = modes_report(wing)
     write_json(out / "modes.json", report, indent=None)
     write_vtu(wing, out)
@@ -51,7 +58,10 @@ def main(args) -> int:
     with run_folder(args, 'modes', case.path) as run:
         report = run_modes(case, run.path)
     print("frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in report["frequencies_hz"]))
-    print(f"kept modes {report['selection']}; M-orthonormal to {report['orthonormality_error']:.1e}, "
-          f"largest eigen-residual {max(report['residual']):.1e}")
+    if "orthonormality_error" in report:  # FE modes computed here (NASTRAN's are read)
+        print(f"kept modes {report['selection']}; M-orthonormal to {report['orthonormality_error']:.1e}, "
+              f"largest eigen-residual {max(report['residual']):.1e}")
+    else:
+        print(f"kept modes {report['selection']} of {report['files']['results']}")
     print(f"results in {args.out}/modes.json, modes.vtu, surface_modes.vtu, modes.png")
     return 0

@@ -14,9 +14,10 @@ import numpy as np
 
 from .plate import DOFS_PER_NODE
 from .plate_wing import WingModes
+from .transfer import SurfaceModes
 from ..atomic import write_mesh
 
-__all__ = ["modes_report", "write_vtu"]
+__all__ = ["modes_report", "write_vtu", "write_surface_vtu", "surface_report"]
 
 
 def modes_report(wing: WingModes) -> dict:
@@ -33,10 +34,7 @@ def modes_report(wing: WingModes) -> dict:
         "structural_nodes": {"xy": wing.mesh.nodes.tolist(), "thickness": wing.mesh.thickness.tolist(),
                              "w": shapes[:, 0].T.tolist(), "bx": shapes[:, 1].T.tolist(),
                              "by": shapes[:, 2].T.tolist()},
-        "surface_points": {"points": wing.surface.points.tolist(), "normal": wing.surface.normal.tolist(),
-                           "area": wing.surface.area.tolist(),
-                           "phi": np.moveaxis(wing.surface.phi, 1, 0).tolist(),
-                           "dnormal": np.moveaxis(wing.surface.dnormal, 1, 0).tolist()},
+        "surface_points": surface_report(wing.surface),
     }
 
 
@@ -49,10 +47,20 @@ def write_vtu(wing: WingModes, out: Path) -> None:
         for d, name in enumerate(("w", "bx", "by")):
             data[f"mode{k + 1}_{name}"] = m.shapes[d::DOFS_PER_NODE, k]
     write_mesh(out / "modes.vtu", meshio.Mesh(points, [("quad", mesh.quads)], point_data=data))
-    s = wing.surface
+    write_surface_vtu(wing.surface, [k + 1 for k in wing.selection], out / "surface_modes.vtu")
+
+
+def write_surface_vtu(s: SurfaceModes, numbers, path: Path) -> None:
+    """The kept modes (numbered `numbers`) at the surface points: displacement and normal change."""
     surface_data = {"normal": s.normal, "area": s.area}
-    for j, k in enumerate(wing.selection):
-        surface_data[f"mode{k + 1}_displacement"] = s.phi[:, j]
-        surface_data[f"mode{k + 1}_dnormal"] = s.dnormal[:, j]
+    for j, number in enumerate(numbers):
+        surface_data[f"mode{number}_displacement"] = s.phi[:, j]
+        surface_data[f"mode{number}_dnormal"] = s.dnormal[:, j]
     vertices = np.arange(len(s.points))[:, None]
-    write_mesh(out / "surface_modes.vtu", meshio.Mesh(s.points, [("vertex", vertices)], point_data=surface_data))
+    write_mesh(path, meshio.Mesh(s.points, [("vertex", vertices)], point_data=surface_data))
+
+
+def surface_report(s: SurfaceModes) -> dict:
+    """modes.json's surface_points: points, normals, areas and the kept modes' phi and dnormal."""
+    return {"points": s.points.tolist(), "normal": s.normal.tolist(), "area": s.area.tolist(),
+            "phi": np.moveaxis(s.phi, 1, 0).tolist(), "dnormal": np.moveaxis(s.dnormal, 1, 0).tolist()}

@@ -1,0 +1,66 @@
+"""The files of `aeroarma modes` on a NASTRAN case: the modes read, as for a plate wing.
+
+DIR/modes.json (frequencies, mode numbers, generalized masses and stiffnesses in SI, the files read,
+the shapes at every grid and at the surface points), DIR/modes.vtu (the grids as vertices with each
+mode's translation and rotation), DIR/surface_modes.vtu (the kept modes at piston theory's points,
+structure.modes_files) and DIR/modes.png (T3 of the first modes over the grids' x, y).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from ..atomic import write_mesh
+from ..plots import save_figure
+from ..plots.flutter import plt
+from .modes_files import surface_report, write_surface_vtu
+from .nastran import NastranStructure
+
+__all__ = ["nastran_modes_report", "write_nastran_modes"]
+
+
+def nastran_modes_report(structure: NastranStructure) -> dict:
+    """modes.json's content for NASTRAN modes (SI, basic system)."""
+    m = structure.modes
+    return {
+        "frequencies_hz": m.frequencies_hz.tolist(),
+        "mode_numbers": m.mode_numbers.tolist(),
+        "selection": m.mode_numbers[structure.selection].tolist(),
+        "generalized_mass": m.generalized_mass.tolist(),
+        "generalized_stiffness": (m.omega_squared * m.generalized_mass).tolist(),
+        "files": {"bdf": str(m.bdf), "results": str(m.results)},
+        "grids": {"id": m.grids.tolist(), "position": m.positions.tolist(),
+                  "spline": m.grids[structure.spline].tolist(),
+                  "translation": np.moveaxis(m.shapes[:, :, :3], 1, 0).tolist(),
+                  "rotation": np.moveaxis(m.shapes[:, :, 3:], 1, 0).tolist()},
+        "surface_points": surface_report(structure.surface),
+    }
+
+
+def write_nastran_modes(structure: NastranStructure, out: Path, count: int = 6) -> None:
+    """modes.vtu, surface_modes.vtu and modes.png of NASTRAN modes in `out`."""
+    m = structure.modes
+    data = {}
+    for k, number in enumerate(m.mode_numbers):
+        data[f"mode{number}_translation"] = m.shapes[:, k, :3]
+        data[f"mode{number}_rotation"] = m.shapes[:, k, 3:]
+    vertices = np.arange(len(m.grids))[:, None]
+    write_mesh(out / "modes.vtu", meshio.Mesh(m.positions, [("vertex", vertices)],
+                                              point_data=dict(data, grid=m.grids.astype(float))))
+    write_surface_vtu(structure.surface, m.mode_numbers[structure.selection].tolist(), out / "surface_modes.vtu")
+    count = min(count, len(m.mode_numbers))
+    fig, axes = plt.subplots(1, count, figsize=(2.6 * count, 4.2), squeeze=False)
+    for k, ax in enumerate(axes[0]):
+        w = m.shapes[:, k, 2]
+        scale = np.abs(w).max() or 1.0
+        ax.scatter(m.positions[:, 0], m.positions[:, 1], c=w / scale, cmap="RdBu_r", vmin=-1, vmax=1, s=12)
+        ax.set_aspect("equal")
+        kept = " (kept)" if k in structure.selection else ""
+        ax.set_title(f"mode {m.mode_numbers[k]}: {m.frequencies_hz[k]:.3f} Hz{kept}", fontsize=8)
+        ax.set_xlabel("x [m]")
+    axes[0, 0].set_ylabel("y [m] (T3, basic system)")
+    fig.tight_layout()
+    save_figure(fig, out / "modes.png", dpi=110)
