@@ -110,29 +110,22 @@ def _pynastran():
     return BDF, OP2
 
 
-def _read_bdf(path: Path):
-    BDF, _ = _pynastran()
+def _read(path: Path, key: str, what: str):
+    """A BDF (what = "deck") or an OP2 ("OP2") read by pyNastran; a CaseError naming the file otherwise."""
+    BDF, OP2 = _pynastran()
     if not path.is_file():
-        raise CaseError(f"[nastran] bdf = {str(path)!r}: no such file")
-    model = BDF(debug=None)
+        raise CaseError(f"[nastran] {key} = {str(path)!r}: no such file")
     try:
-        model.read_bdf(str(path), xref=True, punch=False)
-    except Exception as error:  # pyNastran raises many kinds for a bad deck
-        raise CaseError(f"[nastran] bdf = {str(path)!r} does not parse: {type(error).__name__}: {error}") from None
-    return model
-
-
-def _read_op2(path: Path):
-    _, OP2 = _pynastran()
-    if not path.is_file():
-        raise CaseError(f"[nastran] results = {str(path)!r}: no such file")
-    op2 = OP2(debug=None)
-    try:
-        op2.read_op2(str(path), build_dataframe=False, skip_undefined_matrices=True)
-    except Exception as error:
-        raise CaseError(f"[nastran] results = {str(path)!r} does not parse as an OP2: "
+        if what == "deck":
+            model = BDF(debug=None)
+            model.read_bdf(str(path), xref=True, punch=False)
+        else:
+            model = OP2(debug=None)
+            model.read_op2(str(path), build_dataframe=False, skip_undefined_matrices=True)
+    except Exception as error:  # pyNastran raises many kinds for a bad file
+        raise CaseError(f"[nastran] {key} = {str(path)!r} does not parse as a {what}: "
                         f"{type(error).__name__}: {error}") from None
-    return op2
+    return model
 
 
 def _eigenvectors(op2, path: Path, subcase: int | None):
@@ -228,8 +221,8 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     if results_path.suffix.lower() != ".op2":
         raise CaseError(f"[nastran] results = {str(results_path)!r}: only OP2 results are read (an F06's printed "
                         "eigenvectors are not yet: docs/nastran_status.md)")
-    bdf = _read_bdf(bdf_path)
-    op2 = _read_op2(results_path)
+    bdf = _read(bdf_path, "bdf", "deck")
+    op2 = _read(results_path, "results", "OP2")
     key, table = _eigenvectors(op2, results_path, subcase)
     grid_type = table.node_gridtype
     points = grid_type[:, 1] == 1                     # GRIDs (SPOINTs and EPOINTs carry no position)

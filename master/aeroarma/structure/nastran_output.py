@@ -14,8 +14,7 @@ import meshio
 import numpy as np
 
 from ..atomic import write_mesh
-from ..plots import save_figure
-from ..plots.flutter import plt
+from ..plots.modes import plot_grid_modes
 from .modes_files import surface_report, write_surface_vtu
 from .nastran import NastranStructure
 
@@ -51,16 +50,5 @@ def write_nastran_modes(structure: NastranStructure, out: Path, count: int = 6) 
     write_mesh(out / "modes.vtu", meshio.Mesh(m.positions, [("vertex", vertices)],
                                               point_data=dict(data, grid=m.grids.astype(float))))
     write_surface_vtu(structure.surface, m.mode_numbers[structure.selection].tolist(), out / "surface_modes.vtu")
-    count = min(count, len(m.mode_numbers))
-    fig, axes = plt.subplots(1, count, figsize=(2.6 * count, 4.2), squeeze=False)
-    for k, ax in enumerate(axes[0]):
-        w = m.shapes[:, k, 2]
-        scale = np.abs(w).max() or 1.0
-        ax.scatter(m.positions[:, 0], m.positions[:, 1], c=w / scale, cmap="RdBu_r", vmin=-1, vmax=1, s=12)
-        ax.set_aspect("equal")
-        kept = " (kept)" if k in structure.selection else ""
-        ax.set_title(f"mode {m.mode_numbers[k]}: {m.frequencies_hz[k]:.3f} Hz{kept}", fontsize=8)
-        ax.set_xlabel("x [m]")
-    axes[0, 0].set_ylabel("y [m] (T3, basic system)")
-    fig.tight_layout()
-    save_figure(fig, out / "modes.png", dpi=110)
+    plot_grid_modes(m.positions, m.shapes[:, :, 2], m.mode_numbers, m.frequencies_hz, structure.selection,
+                    out / "modes.png", count)
