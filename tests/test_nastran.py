@@ -141,3 +141,17 @@ def test_modes_command_writes_the_nastran_modes(tmp_path):
     np.testing.assert_allclose(grids.point_data["mode2_rotation"][-1], [0.0, 0.18553832, 0.0], rtol=1e-7)
     surface = meshio.read(out / "surface_modes.vtu")
     assert len(surface.points) == 100 and (out / "modes.png").stat().st_size > 0
+
+
+def test_modal_damping_from_the_decks_sdamping(tmp_path):
+    """A TABDMP1 of type G (g = 2 zeta) named by SDAMPING: zeta interpolated at 2.66709 and 10.6282 Hz."""
+    folder = edited_case(tmp_path, "damping_ratio = 0.0\n", "")
+    deck = folder / "0012_flutter.bdf"
+    text = deck.read_text().replace("   FMETHOD = 50\n", "   FMETHOD = 50\n   SDAMPING = 7\n")
+    deck.write_text(text.replace("include 'geom.inc'", "include 'geom.inc'\nTABDMP1,7,G\n,0.,0.02,20.,0.06,ENDT"))
+    structure = structural_model("nastran").build(load_case(folder))
+    f = np.array([2.667090, 10.62820])
+    np.testing.assert_allclose(structure.damping_ratio, (0.02 + 0.04 * f / 20) / 2, rtol=1e-6)
+    M, C, K = structure.matrices()
+    np.testing.assert_allclose(np.diag(C), 2 * structure.damping_ratio * 2 * np.pi * f * np.diag(M), rtol=1e-6)
+    assert not structural_model("nastran").build(load_case(CASE)).damping_ratio.any()  # 0.0 given

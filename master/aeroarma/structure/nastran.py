@@ -7,7 +7,8 @@ deck, as its SPLINE1 names one, or a list), over their (x, y) in the aerodynamic
 system shifted by ``origin``. Rigid-body modes (zero frequency) and control-surface modes are
 modes like any other: the spline reproduces any affine deflection exactly.
 
-M = diag(generalized masses), K = diag(omega^2 M), C = diag(2 zeta omega M), in SI. With
+M = diag(generalized masses), K = diag(omega^2 M), C = diag(2 zeta omega M), in SI; zeta is
+``[modes] damping_ratio`` if given, else the deck's SDAMPING table's, else 0. With
 ``symmetric_half`` the aerodynamic surfaces (the deck's CAERO1 boxes for piston theory, the CFD half
 wing) cover the +y half of a structure symmetric about the frame's x-z plane, and M, C, K are halved
 to match: the half's share of every symmetric mode.
@@ -48,7 +49,7 @@ SECTIONS = {
     "modes": {
         "selection": (list, None, lambda x: (each(positive_int)(x)[0] and len(set(x)) == len(x) and len(x) > 0,
                                              "must be distinct positive mode numbers")),
-        "damping_ratio": (Number, 0.0, in_range(0.0, 0.99)),
+        "damping_ratio": (Number, None, in_range(0.0, 0.99)),  # None: the deck's SDAMPING, else 0
     },
 }
 
@@ -108,7 +109,7 @@ class NastranStructure:
     spline: np.ndarray        # 0-based rows of the spline's grids
     origin: np.ndarray        # of the aerodynamic frame in the basic system [m]
     share: float              # 0.5 with symmetric_half, else 1
-    damping_ratio: float
+    damping_ratio: np.ndarray  # of the kept modes
     surface: SurfaceModes     # the kept modes on the CAERO1 boxes (piston theory)
 
     @property
@@ -216,8 +217,11 @@ class NastranKind:
         xy = modes.positions[spline, :2] - origin[:2]
         surface = transfer_modes(xy, modes.shapes[np.ix_(spline, selection)][:, :, 2],
                                  _surface(modes, origin, config["symmetric_half"]))
+        given = case["modes"]["damping_ratio"]
+        damping = (np.full(len(selection), given) if given is not None
+                   else np.nan_to_num(modes.damping_ratio[selection], nan=0.0))
         structure = NastranStructure(modes, selection, spline, origin, 0.5 if config["symmetric_half"] else 1.0,
-                                     case["modes"]["damping_ratio"], surface)
+                                     damping, surface)
         log.info("step 0: NASTRAN modes %s (%s Hz) of %s; spline on %d grids", modes.mode_numbers[selection].tolist(),
                  np.round(modes.frequencies_hz[selection], 4).tolist(), modes.results, len(spline))
         return structure

@@ -4,8 +4,8 @@ real eigenvectors, converted to SI.
 What is read:
 
 - the BDF (and its INCLUDEs): every GRID's position in the basic system (its CP system resolved by
-  pyNastran), its output (CD) system, the SET1 cards (a spline's grid set), the CAERO1 panels and the
-  EIGRL/EIGR normalization;
+  pyNastran), its output (CD) system, the SET1 cards (a spline's grid set), the CAERO1 panels, the
+  EIGRL/EIGR normalization and the modal damping of the TABDMP1 its SDAMPING names;
 - the OP2: the first subcase (or the one named) with real eigenvectors (OUGV1/BOPHIG), its modes'
   eigenvalues omega^2, the translations and rotations at every grid, turned from each grid's CD
   system into the basic system; the generalized masses from the LAMA table when the OP2 has one,
@@ -56,6 +56,7 @@ class NastranModes:
     omega_squared : (R,) eigenvalues [rad^2/s^2].
     generalized_mass : (R,) [kg m^2 per unit q^2 in SI: J s^2].
     shapes : (G, R, 6) translations [m] and rotations [rad] per unit modal coordinate.
+    damping_ratio : (R,) modal damping ratios from the deck's SDAMPING table (NaN without one).
     sets : SET1 id -> its grid ids (the deck's spline sets).
     panels : CAERO1 boxes: dict of centre (B, 3) [m], area (B,) [m^2], normal (B, 3).
     bdf, results : the files read.
@@ -67,6 +68,7 @@ class NastranModes:
     omega_squared: np.ndarray
     generalized_mass: np.ndarray
     shapes: np.ndarray
+    damping_ratio: np.ndarray
     sets: dict
     panels: dict
     bdf: Path
@@ -195,6 +197,29 @@ def _panels(bdf, length: float) -> dict:
     return dict(centre=np.vstack(centres), area=np.concatenate(areas), normal=np.vstack(normals))
 
 
+def _modal_damping(bdf, subcase: int, frequencies_hz: np.ndarray, path: Path) -> np.ndarray:
+    """Damping ratios from the TABDMP1 that the subcase's SDAMPING names (NaN without one): CRIT
+    gives zeta, G gives g = 2 zeta, Q gives Q = 1 / (2 zeta); linear in frequency between the
+    table's points, its end values beyond them."""
+    cases = getattr(bdf, "subcases", {}) or {}
+    case = cases.get(subcase) or cases.get(0)
+    if case is None or not case.has_parameter("SDAMPING")[0]:
+        return np.full(len(frequencies_hz), np.nan)
+    tid = int(case["SDAMPING"][0])
+    table = bdf.tables_sdamping.get(tid)
+    if table is None or table.type != "TABDMP1":
+        raise CaseError(f"[nastran] bdf = {str(path)!r}: SDAMPING = {tid} names no TABDMP1")
+    value = np.interp(frequencies_hz, np.asarray(table.x, float), np.asarray(table.y, float))
+    kind = table.Type.upper()
+    if kind == "CRIT":
+        return value
+    if kind == "G":
+        return value / 2
+    if kind == "Q":
+        return 1 / (2 * value)
+    raise CaseError(f"[nastran] bdf = {str(path)!r}: TABDMP1 {tid} of type {table.Type!r}: CRIT, G or Q")
+
+
 def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subcase: int | None = None) -> NastranModes:
     """Read a BDF and an OP2 with pyNastran and convert the real modes to SI in the basic system.
 
@@ -246,5 +271,7 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     shapes = np.moveaxis(data, 0, 1)                   # (grids, modes, 6)
     shapes[:, :, :3] *= length
     sets = {sid: [int(g) for g in card.ids] for sid, card in bdf.sets.items() if card.type == "SET1"}
-    return NastranModes(grids, positions, modes, omega2, mass * (force * length), shapes, sets,
+    frequencies = np.sqrt(np.clip(omega2, 0.0, None)) / (2 * np.pi)
+    damping = _modal_damping(bdf, key[0], frequencies, bdf_path)
+    return NastranModes(grids, positions, modes, omega2, mass * (force * length), shapes, damping, sets,
                         _panels(bdf, length), bdf_path, results_path)
