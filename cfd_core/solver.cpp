@@ -4,15 +4,35 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include <Eigen/Dense>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "krylov.hpp"
 
 namespace cfd {
 
 namespace {
+
+// bfloat16: a float's sign, exponent and upper 7 bits of mantissa (its upper half), rounded to nearest
+// even; the range of a float at 3 significant digits, and widened back by a shift alone.
+inline uint16_t to_bfloat16(float value) {
+    uint32_t bits;
+    std::memcpy(&bits, &value, sizeof bits);
+    bits += 0x7FFFu + ((bits >> 16) & 1u);
+    return (uint16_t)(bits >> 16);
+}
+
+inline float from_bfloat16(uint16_t upper) {
+    const uint32_t bits = (uint32_t)upper << 16;
+    float value;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+}
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -405,9 +425,9 @@ class Solver final : public SteadySolver {
     std::vector<double> base_state_, base_residual_, pseudo_time_, krylov_rhs_, newton_step_, precondition_rhs_;
     KrylovWorkspace krylov_;
     // The upwind operator's off-diagonal blocks in the incidence list's order: entry k of node i (edge
-    // e to node j) holds d R_i / d q_j, in single precision (a preconditioner needs no more, and the
-    // sweeps, which read these blocks in turn, are bound by memory traffic)
-    std::vector<float> neighbour_block_;
+    // e to node j) holds d R_i / d q_j, column-major, in bfloat16 (a preconditioner needs no more,
+    // and the sweeps, which read these blocks in turn, are bound by memory traffic)
+    std::vector<uint16_t> neighbour_block_;
     std::vector<long> edge_entries_;  // per edge: the incidence entries of its first node, then its second's
     std::vector<Mat> own_block_;      // per node: the edges' part of d R_i / d q_i
     bool upwind_jacobian_ = false;    // the operator assembled: the upwind first-order Jacobian (Newton-Krylov's)
@@ -743,7 +763,7 @@ class Solver final : public SteadySolver {
             for (long k = 0; k < (long)incidence_edge_.size(); k++)
                 edge_entries_[2 * incidence_edge_[k] + (incidence_sign_[k] > 0 ? 0 : 1)] = k;
         }
-        neighbour_block_.resize(2 * ne * V * V);
+        std::vector<float> blocks(2 * ne * V * V);  // the assembly's, rounded to bfloat16 at its end
         edges_current_ = true;
 #pragma omp parallel for schedule(static)
         for (long e = 0; e < ne; e++) {
@@ -757,7 +777,7 @@ class Solver final : public SteadySolver {
                                                                 : flux_(wj, w, normal, gas_, config_.entropy_fix); };
                 // d F_e / d q_i enters the row of the other node j: with sign -1 if j is the second
                 // node (side 0), +1 if the first
-                float* block = &neighbour_block_[V * V * edge_entries_[2 * e + 1 - side]];
+                float* block = &blocks[V * V * edge_entries_[2 * e + 1 - side]];
                 const double sign = side == 0 ? -1.0 : 1.0;
                 const S f0 = flux(primitive<D>(q, gas_));
                 for (int c = 0; c < V; c++) {
@@ -776,39 +796,71 @@ class Solver final : public SteadySolver {
             Mat own = Mat::Zero();
             for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
                 const long e = incidence_edge_[k], mirror = edge_entries_[2 * e + (incidence_sign_[k] > 0 ? 1 : 0)];
-                own -= stored_block(mirror).template cast<double>();
+                own -= Eigen::Map<const Eigen::Matrix<float, V, V>>(&blocks[V * V * mirror]).template cast<double>();
             }
             own_block_[i] = own;
         }
+        neighbour_block_.resize(blocks.size());
+#pragma omp parallel for schedule(static)
+        for (long k = 0; k < (long)blocks.size(); k++) neighbour_block_[k] = to_bfloat16(blocks[k]);
     }
 
-    Eigen::Map<Eigen::Matrix<float, V, V>> stored_block(long k) {
-        return Eigen::Map<Eigen::Matrix<float, V, V>>(&neighbour_block_[V * V * k]);
-    }
 
 
     // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2;
     // dq_j is this sweep's value inside node i's block [lo, hi) and the previous sweep's outside it
-    void relax(long i, long lo, long hi, const double* rhs_vector, double sign) {
+    void relax(long i, long lo, long hi, const double* rhs_vector, double sign, long ahead) {
         Eigen::Matrix<double, V, 1> rhs;
         for (int v = 0; v < V; v++) rhs(v) = sign * rhs_vector[V * i + v];
-        for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
-            const long e = incidence_edge_[k], j = incidence_other_[k];
-            const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
-            if (upwind_jacobian_) {  // O_ij = d R_i / d q_j, stored at entry k
-                const Eigen::Map<const Eigen::Matrix<double, V, 1>> dqj(source);
-                rhs -= (Eigen::Map<const Eigen::Matrix<float, V, V>>(&neighbour_block_[V * V * k]) *
-                        dqj.template cast<float>()).template cast<double>();
-                continue;
+        if (upwind_jacobian_)
+            rhs -= stored_neighbour_products(i, lo, hi, ahead);
+        else
+            for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
+                const long e = incidence_edge_[k], j = incidence_other_[k];
+                const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
+                S dqj;
+                for (int v = 0; v < V; v++) dqj[v] = source[v];
+                const S Adq = flux_jacobian_times<D>(node_primitive(j), edge_normal(e), dqj, gas_);
+                const double sign = incidence_sign_[k], lambda = edge_radius_[e];
+                for (int v = 0; v < V; v++) rhs(v) -= 0.5 * (sign * Adq[v] - lambda * dqj[v]);
             }
-            S dqj;
-            for (int v = 0; v < V; v++) dqj[v] = source[v];
-            const S Adq = flux_jacobian_times<D>(node_primitive(j), edge_normal(e), dqj, gas_);
-            const double sign = incidence_sign_[k], lambda = edge_radius_[e];
-            for (int v = 0; v < V; v++) rhs(v) -= 0.5 * (sign * Adq[v] - lambda * dqj[v]);
-        }
         Eigen::Map<Eigen::Matrix<double, V, 1>> update(&dq_[V * i]);
         update = diagonal_[i] * rhs;
+    }
+
+    // sum_j O_ij dq_j with the stored bfloat16 blocks (entry k of node i's incidence list holds
+    // d R_i / d q_j), summed in single precision. Rows 0-3 of a column are one 4-wide packet (the
+    // whole column in 2D, row 4 apart in 3D): these products are most of Newton-Krylov's time.
+    Eigen::Matrix<double, V, 1> stored_neighbour_products(long i, long lo, long hi, long ahead) const {
+        static_assert(V == 4 || V == 5, "the 2D and 3D Euler states");
+        float head[4] = {0.0f, 0.0f, 0.0f, 0.0f}, tail = 0.0f;
+#if defined(__SSE2__)
+        __m128 packet = _mm_setzero_ps();
+#endif
+        for (long k = incidence_start_[i]; k < incidence_start_[i + 1]; k++) {
+            const long j = incidence_other_[k];
+            const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
+            const uint16_t* block = &neighbour_block_[V * V * k];
+            __builtin_prefetch(block + ahead);
+            for (int c = 0; c < V; c++) {
+                const float x = (float)source[c];
+#if defined(__SSE2__)  // a bfloat16 is a float's upper half: widen four of them by interleaving zeros below
+                const __m128i packed = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(block + V * c));
+                const __m128 column = _mm_castsi128_ps(_mm_unpacklo_epi16(_mm_setzero_si128(), packed));
+                packet = _mm_add_ps(packet, _mm_mul_ps(column, _mm_set1_ps(x)));
+#else
+                for (int r = 0; r < 4; r++) head[r] += from_bfloat16(block[V * c + r]) * x;
+#endif
+                if constexpr (V == 5) tail += from_bfloat16(block[V * c + 4]) * x;
+            }
+        }
+#if defined(__SSE2__)
+        _mm_storeu_ps(head, packet);
+#endif
+        Eigen::Matrix<double, V, 1> sum;
+        for (int r = 0; r < 4; r++) sum(r) = head[r];
+        if constexpr (V == 5) sum(4) = tail;
+        return sum;
     }
 
     // Symmetric Gauss-Seidel within each block (forward, then backward, in node order) and Jacobi
@@ -820,15 +872,19 @@ class Solver final : public SteadySolver {
 #pragma omp parallel for schedule(static)
         for (long i = 0; i < n; i++) dq_[i] = dq_previous_[i] = 0.0;
         const long blocks = (long)block_start_.size() - 1;
+        // the stored blocks stream in the sweep's direction; asked for 2 KB (about three nodes' blocks)
+        // ahead, they arrive in time: without it each node's first block stalls on memory
+        // (docs/decisions.md, "The preconditioner's cost")
+        const long prefetch_distance = 1024;
         for (int sweep = 0; sweep < config_.sweeps; sweep++)
             for (int direction = 0; direction < 2; direction++) {
 #pragma omp parallel for schedule(static)
                 for (long b = 0; b < blocks; b++) {
                     const long lo = block_start_[b], hi = block_start_[b + 1];
                     if (direction == 0)
-                        for (long i = lo; i < hi; i++) relax(i, lo, hi, rhs_vector, sign);
+                        for (long i = lo; i < hi; i++) relax(i, lo, hi, rhs_vector, sign, prefetch_distance);
                     else
-                        for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi, rhs_vector, sign);
+                        for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi, rhs_vector, sign, -prefetch_distance);
                 }
 #pragma omp parallel for schedule(static)
                 for (long i = 0; i < n; i++) dq_previous_[i] = dq_[i];
