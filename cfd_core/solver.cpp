@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <stdexcept>
 
 #include <Eigen/Dense>
@@ -12,27 +11,12 @@
 #include <emmintrin.h>
 #endif
 
+#include "bfloat16.hpp"
 #include "krylov.hpp"
 
 namespace cfd {
 
 namespace {
-
-// bfloat16: a float's sign, exponent and upper 7 bits of mantissa (its upper half), rounded to nearest
-// even; the range of a float at 3 significant digits, and widened back by a shift alone.
-inline uint16_t to_bfloat16(float value) {
-    uint32_t bits;
-    std::memcpy(&bits, &value, sizeof bits);
-    bits += 0x7FFFu + ((bits >> 16) & 1u);
-    return (uint16_t)(bits >> 16);
-}
-
-inline float from_bfloat16(uint16_t upper) {
-    const uint32_t bits = (uint32_t)upper << 16;
-    float value;
-    std::memcpy(&value, &bits, sizeof value);
-    return value;
-}
 
 constexpr double kPi = 3.14159265358979323846;
 

@@ -1,9 +1,10 @@
 // Verification of the pointwise kernels against exact answers: consistency of the upwind fluxes,
 // Roe's exact capture of a stationary normal shock (Rankine-Hugoniot), the slip wall's flux, the
-// flux Jacobian against finite differences, and rotation invariance. Exit status 0 when all pass.
+// flux Jacobian against finite differences, rotation invariance, and the rounding to bfloat16. Exit status 0 when all pass.
 #include <cmath>
 #include <cstdio>
 
+#include "bfloat16.hpp"
 #include "boundary.hpp"
 
 using namespace cfd;
@@ -138,6 +139,20 @@ int main() {
             std::snprintf(what, sizeof what, "%s flux rotation invariant", name);
             check(d < 1e-14, what, d, 1e-14);
         }
+    }
+    // bfloat16: exact where 8 bits of mantissa hold the value, ties to even, relative error <= 2^-8
+    {
+        const bool exact = to_bfloat16(1.0f) == 0x3F80 && to_bfloat16(-2.5f) == 0xC020 && from_bfloat16(0x3F80) == 1.0f;
+        check(exact, "bfloat16 of 1 and -2.5 exact", exact ? 0.0 : 1.0, 0.0);
+        const float tie_low = 1.0f + std::ldexp(1.0f, -8), tie_high = 1.0f + 3.0f * std::ldexp(1.0f, -8);
+        const bool even = to_bfloat16(tie_low) == 0x3F80 && to_bfloat16(tie_high) == 0x3F82;
+        check(even, "bfloat16 ties round to even", even ? 0.0 : 1.0, 0.0);
+        double worst = 0.0;
+        for (int k = 0; k < 20000; k++) {  // magnitudes 1e-30 .. 1e30, both signs
+            const float x = (float)((k % 2 ? -1.0 : 1.0) * std::pow(10.0, -30.0 + 60.0 * k / 19999.0));
+            worst = std::fmax(worst, std::fabs(from_bfloat16(to_bfloat16(x)) - x) / std::fabs(x));
+        }
+        check(worst <= std::ldexp(1.0, -8), "bfloat16 relative rounding error <= 2^-8", worst, std::ldexp(1.0, -8));
     }
     return failures == 0 ? 0 : 1;
 }
