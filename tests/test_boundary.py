@@ -94,6 +94,30 @@ def test_flutter_speed_index_and_frequency_ratio_follow_their_definitions(bounda
         assert point["damping_vs_density"] and point["damping_vs_velocity"]
 
 
+def test_the_flutter_mode_is_the_exact_system_s_branch_that_crosses(boundary):
+    """The branch label against the continuous piston-theory system, its roots followed from 5% of
+    the flutter velocity (nearly the structure's own modes) in 400 steps, each to its nearest root.
+    Here the plunge's branch (10 Hz) crosses at about 17.2 Hz, nearer the pitch's 20 Hz: a label by
+    the nearest natural frequency would name the wrong mode."""
+    case, result, _ = boundary
+    for point in result["points"]:
+        mach, rho_t = point["mach"], point["test_density"]
+        model, piston = _exact(case, mach, point["speed_of_sound"])
+        def roots(u):
+            s = np.linalg.eigvals(coupled.continuous_matrix(model.M, model.C, model.K, *piston(u / mach), rho_t,
+                                                            model.force_input))
+            return s[s.imag > 0]
+        u_f = point["flutter_velocity"]
+        start = roots(0.05 * u_f)
+        branches = start[np.argsort(start.imag)][:len(model.M)]
+        for u in np.linspace(0.05 * u_f, u_f, 400)[1:]:
+            candidates = roots(u)
+            branches = np.array([candidates[np.argmin(np.abs(candidates - b))] for b in branches])
+        assert len(set(branches)) == len(branches)  # no two branches on one root
+        assert point["flutter_mode"] == int(np.argmax(branches.real)) + 1
+        assert point["flutter_mode_natural_frequency_hz"] == point["natural_frequencies_hz"][point["flutter_mode"] - 1]
+
+
 def test_the_results_files(boundary):
     _, result, out = boundary
     saved = json.loads((out / "boundary.json").read_text())

@@ -15,11 +15,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import linear_sum_assignment
 
 from ..identification.arx import ArxModel
 from . import coupled
 
-__all__ = ["scaled_arx", "VelocityScaledSurrogate", "VelocityFlutterPoint", "flutter_velocity"]
+__all__ = ["scaled_arx", "VelocityScaledSurrogate", "VelocityFlutterPoint", "flutter_velocity", "flutter_branch"]
 
 
 def scaled_arx(model: ArxModel, ratio: float) -> ArxModel:
@@ -106,3 +107,34 @@ def flutter_velocity(surrogate: VelocityScaledSurrogate, density: float, velocit
                                         "arma: roots of G_sa scaled in velocity", xtol=1e-9 * float(np.max(velocities)),
                                         parameter="velocity", unit="m/s")
     return VelocityFlutterPoint(point.density, float(density), point.frequency_hz, point.method)
+
+
+def flutter_branch(surrogate: VelocityScaledSurrogate, density: float, velocities, flutter_velocity: float,
+                   count: int) -> int:
+    """Which structural mode flutters: the rank (1-based, by frequency) at the lowest velocity of
+    `velocities` [m/s] of the branch whose root loses stability at `flutter_velocity`.
+
+    The `count` least-damped oscillatory roots at the lowest velocity start the branches; each is
+    followed, velocity by velocity up to the flutter velocity, to the root of G_sa nearest it in
+    the s-plane (one assignment for all branches, so two branches never take the same root). At a
+    coalescence the branches may swap, as the modes do; the rank is that of the least-aerodynamic
+    end of the search, which is what a reader of the damping curves compares with the natural
+    frequencies.
+    """
+    def roots(velocity):
+        s = coupled.discrete_to_continuous(np.linalg.eigvals(surrogate.matrix(density, velocity)),
+                                           surrogate.step(velocity))
+        return s[s.imag > 1e-9]
+
+    velocities = np.asarray(velocities, float)
+    path = [*velocities[velocities < flutter_velocity], flutter_velocity]
+    start = roots(path[0])
+    if len(start) < count:
+        raise ValueError(f"{len(start)} oscillatory roots of G_sa at {path[0]:g} m/s, fewer than the {count} modes")
+    start = start[np.argsort(-start.real / np.abs(start))[:count]]  # the least damped: damping ratio -Re s / |s|
+    branches = start[np.argsort(start.imag)]
+    for velocity in path[1:]:
+        candidates = roots(velocity)
+        rows, columns = linear_sum_assignment(np.abs(branches[:, None] - candidates[None, :]))
+        branches = candidates[columns[np.argsort(rows)]]
+    return int(np.argmax(branches.real)) + 1

@@ -28,7 +28,7 @@ from ..aeroelastic.sweep import delete_point_checkpoints
 from ..aeroelastic.model import build_model, make_model
 from ..aeroelastic.resweep import surrogate_of
 from ..aeroelastic.training import identify
-from ..aeroelastic.velocity import VelocityScaledSurrogate, flutter_velocity
+from ..aeroelastic.velocity import VelocityScaledSurrogate, flutter_branch, flutter_velocity
 from ..case import Case
 from ..errors import CaseError
 from ..preflight import check_time_step
@@ -207,6 +207,13 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
     u_f, f_u = attempt(lambda: flutter_velocity(surrogate, density, velocities), notes, "flutter_velocity",
                        value="velocity")
     index = None if u_f is None else flutter_speed_index(u_f, boundary, test_density)
+    natural_hz = (np.sqrt(np.diag(K) / np.diag(model.M)) / (2 * math.pi)).tolist()
+    mode = None
+    if u_f is not None:
+        try:
+            mode = flutter_branch(surrogate, density, velocities, u_f, model.free)
+        except ValueError as reason:
+            notes["flutter_mode"] = str(reason)
     damping_density = [_roots(at_velocity(r), model.dt, model.free) for r in densities]
     damping_velocity = [_roots(surrogate.matrix(density, u), surrogate.step(u), model.free) for u in velocities]
     scale = 1.0 if structure_mass is None else boundary["mass"] / structure_mass
@@ -216,7 +223,8 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
         "flutter_density": rho_f, "flutter_density_frequency_hz": f_rho,
         "flutter_density_test_article": None if rho_f is None else rho_f * scale,
         "flutter_velocity": u_f, "flutter_frequency_hz": f_u,
-        "natural_frequencies_hz": (np.sqrt(np.diag(K) / np.diag(model.M)) / (2 * math.pi)).tolist(),
+        "flutter_mode": mode, "flutter_mode_natural_frequency_hz": None if mode is None else natural_hz[mode - 1],
+        "natural_frequencies_hz": natural_hz,
         "mass_ratio": mass_ratio(boundary, test_density),
         "flutter_speed_index": index,
         "frequency_ratio": None if f_u is None else f_u / boundary["torsion_frequency_hz"],
