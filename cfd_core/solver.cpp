@@ -825,7 +825,8 @@ class Solver final : public SteadySolver {
             const long j = incidence_other_[k];
             const double* source = (j >= lo && j < hi) ? &dq_[V * j] : &dq_previous_[V * j];
             const uint16_t* block = &neighbour_block_[V * V * k];
-            __builtin_prefetch(block + ahead);
+            // the address in integers: near the array's ends it lies outside it, which a prefetch ignores
+            __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(block) + ahead * sizeof *block));
             for (int c = 0; c < V; c++) {
                 const float x = (float)source[c];
 #if defined(__SSE2__)  // a bfloat16 is a float's upper half: widen four of them by interleaving zeros below
