@@ -789,8 +789,6 @@ class Solver final : public SteadySolver {
         for (long k = 0; k < (long)blocks.size(); k++) neighbour_block_[k] = to_bfloat16(blocks[k]);
     }
 
-
-
     // dq_i = D_i^-1 (-R_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2;
     // dq_j is this sweep's value inside node i's block [lo, hi) and the previous sweep's outside it
     void relax(long i, long lo, long hi, const double* rhs_vector, double sign, long ahead) {

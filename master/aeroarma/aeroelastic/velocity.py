@@ -109,32 +109,30 @@ def flutter_velocity(surrogate: VelocityScaledSurrogate, density: float, velocit
     return VelocityFlutterPoint(point.density, float(density), point.frequency_hz, point.method)
 
 
-def flutter_branch(surrogate: VelocityScaledSurrogate, density: float, velocities, flutter_velocity: float,
-                   count: int) -> int:
-    """Which structural mode flutters: the rank (1-based, by frequency) at the lowest velocity of
-    `velocities` [m/s] of the branch whose root loses stability at `flutter_velocity`.
+def flutter_branch(path_roots, count: int) -> int:
+    """Which structural mode flutters: the rank (1-based, by frequency) at the start of a velocity
+    path of the branch whose root loses stability at its end.
 
-    The `count` least-damped oscillatory roots at the lowest velocity start the branches; each is
-    followed, velocity by velocity up to the flutter velocity, to the root of G_sa nearest it in
-    the s-plane (one assignment for all branches, so two branches never take the same root). At a
-    coalescence the branches may swap, as the modes do; the rank is that of the least-aerodynamic
-    end of the search, which is what a reader of the damping curves compares with the natural
-    frequencies.
+    `path_roots` holds the continuous roots s [1/s] of G_sa at each velocity of the search below the
+    flutter velocity, in increasing velocity, and last at the flutter velocity. The `count`
+    least-damped oscillatory roots at the first velocity start the branches; each is followed,
+    velocity by velocity, to the root nearest it in the s-plane (one assignment for all branches,
+    so two branches never take the same root). At a coalescence the branches may swap, as the modes
+    do; the rank is that of the least-aerodynamic end of the search, which is what a reader of the
+    damping curves compares with the natural frequencies.
     """
-    def roots(velocity):
-        s = coupled.discrete_to_continuous(np.linalg.eigvals(surrogate.matrix(density, velocity)),
-                                           surrogate.step(velocity))
+    def oscillatory(s):
+        s = np.asarray(s)
         return s[s.imag > 1e-9]
 
-    velocities = np.asarray(velocities, float)
-    path = [*velocities[velocities < flutter_velocity], flutter_velocity]
-    start = roots(path[0])
+    start = oscillatory(path_roots[0])
     if len(start) < count:
-        raise ValueError(f"{len(start)} oscillatory roots of G_sa at {path[0]:g} m/s, fewer than the {count} modes")
+        raise ValueError(f"{len(start)} oscillatory roots of G_sa at the search's lowest velocity, fewer than the "
+                         f"{count} modes")
     start = start[np.argsort(-start.real / np.abs(start))[:count]]  # the least damped: damping ratio -Re s / |s|
     branches = start[np.argsort(start.imag)]
-    for velocity in path[1:]:
-        candidates = roots(velocity)
-        rows, columns = linear_sum_assignment(np.abs(branches[:, None] - candidates[None, :]))
-        branches = candidates[columns[np.argsort(rows)]]
+    for s in path_roots[1:]:
+        candidates = oscillatory(s)
+        _, columns = linear_sum_assignment(np.abs(branches[:, None] - candidates[None, :]))  # rows come sorted
+        branches = candidates[columns]
     return int(np.argmax(branches.real)) + 1

@@ -73,7 +73,12 @@ def flutter_speed_index(velocity: float, boundary: dict, density: float) -> floa
 
 def _roots(matrix: np.ndarray, dt: float, free: int):
     """(frequencies, damping ratios) of the `free` least-damped roots of a G_sa of step dt."""
-    frequency, damping = coupled.structural_roots(np.linalg.eigvals(matrix), dt, free)
+    return _structural(np.linalg.eigvals(matrix), dt, free)
+
+
+def _structural(z: np.ndarray, dt: float, free: int):
+    """(frequencies, damping ratios) of the `free` least-damped of a G_sa's eigenvalues z, step dt."""
+    frequency, damping = coupled.structural_roots(z, dt, free)
     return frequency.tolist(), damping.tolist()
 
 
@@ -208,14 +213,18 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
                        value="velocity")
     index = None if u_f is None else flutter_speed_index(u_f, boundary, test_density)
     natural_hz = (np.sqrt(np.diag(K) / np.diag(model.M)) / (2 * math.pi)).tolist()
+    damping_density = [_roots(at_velocity(r), model.dt, model.free) for r in densities]
+    # the eigenvalues along the velocities once: the damping curves and the flutter mode's branches read them
+    z_velocity = [np.linalg.eigvals(surrogate.matrix(density, u)) for u in velocities]
+    damping_velocity = [_structural(z, surrogate.step(u), model.free) for z, u in zip(z_velocity, velocities)]
     mode = None
     if u_f is not None:
+        below = [coupled.discrete_to_continuous(z, surrogate.step(u)) for z, u in zip(z_velocity, velocities) if u < u_f]
+        at_flutter = coupled.discrete_to_continuous(np.linalg.eigvals(surrogate.matrix(density, u_f)), surrogate.step(u_f))
         try:
-            mode = flutter_branch(surrogate, density, velocities, u_f, model.free)
+            mode = flutter_branch([*below, at_flutter], model.free)
         except ValueError as reason:
             notes["flutter_mode"] = str(reason)
-    damping_density = [_roots(at_velocity(r), model.dt, model.free) for r in densities]
-    damping_velocity = [_roots(surrogate.matrix(density, u), surrogate.step(u), model.free) for u in velocities]
     scale = 1.0 if structure_mass is None else boundary["mass"] / structure_mass
     point = {
         "mach": float(mach), "speed_of_sound": flow["speed_of_sound"], "velocity": velocity,
