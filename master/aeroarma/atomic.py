@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_open", "write_text", "write_json", "finite", "write_mesh", "write_csv", "fsync_folder"]
+__all__ = ["PARTIAL", "partial_path", "remove_partials", "atomic_path", "atomic_open", "write_text", "write_json", "finite", "write_mesh", "write_csv", "fsync_folder"]
 
 
 def fsync_folder(folder: Path) -> None:
@@ -26,18 +26,58 @@ def fsync_folder(folder: Path) -> None:
         os.close(fd)
 
 
+PARTIAL = ".partial"  # the mark of a temporary file: `.NAME.PID.partial.SUFFIX` here, `NAME.partial` of a checkpoint
+
+
+def partial_path(path: Path) -> Path:
+    """The temporary name of `path` while it is written: hidden, this process's, with its suffix."""
+    return path.with_name(f".{path.stem}.{os.getpid()}{PARTIAL}{path.suffix}")
+
+
+def _is_partial(name: str) -> bool:
+    return name.endswith(PARTIAL) or (name.startswith(".") and f"{PARTIAL}." in name)
+
+
+def remove_partials(folder: Path, prune=None) -> list[Path]:
+    """Delete the temporary files of interrupted writes anywhere below `folder` (a kill -9 between
+    writing and renaming leaves one), except in the subfolders for which `prune(path)` is true;
+    return their paths. Only for a folder no live writer uses."""
+    removed = []
+    for root, folders, files in os.walk(folder):
+        if prune is not None:
+            folders[:] = [f for f in folders if not prune(Path(root) / f)]
+        for name in files:
+            if _is_partial(name):
+                path = Path(root) / name
+                path.unlink(missing_ok=True)
+                removed.append(path)
+    return removed
+
+
+def _named(error: OSError, path: Path) -> OSError:
+    """`error` with the file it was writing, when it names none (a full disk's ENOSPC from write())."""
+    if error.filename is not None or error.errno is None:
+        return error
+    return OSError(error.errno, error.strerror, str(path))
+
+
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside `path`, with its suffix (so that writers that go by the suffix, as
     matplotlib and meshio do, write the right format), renamed onto `path` once the block succeeds."""
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
+    tmp = partial_path(path)
     try:
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.replace(tmp, path)
         fsync_folder(path.parent)
+    except OSError as error:
+        named = _named(error, path)
+        if named is error:
+            raise
+        raise named from error
     finally:
         if tmp.exists():
             tmp.unlink()

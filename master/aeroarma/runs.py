@@ -1,4 +1,5 @@
-"""The output folder of a run: one run at a time, a manifest, and no files of two runs mixed.
+"""The output folder of a run: one run at a time, a manifest, no files of two runs mixed, and no
+complete result ever displaced by an incomplete one.
 
 `RunFolder` is what every command that writes results opens first (docs/results.md, run.json):
 
@@ -6,12 +7,19 @@
   empty, an earlier run's folder (it holds a run.json), never a source tree or any other folder;
 - the run holds an exclusive lock on it (OUT/.lock, flock): a second run into it is refused at once,
   naming the running one's PID and start; the lock of a dead process is taken over with a note;
-- an earlier run's files are moved to OUT/previous/ (its checkpoints stay, for a resume), so the
-  folder holds this run's files only;
+- an earlier run's files are set aside so that the folder holds this run's files only: a finished
+  run's to OUT/previous/ (replacing the finished run before it), an unfinished one's (failed,
+  interrupted, killed) to OUT/unfinished/, so previous/ always keeps the last finished result
+  however many runs die after it; a manifest left "running" by a process that died (it held the
+  lock, which the kernel released) is marked "killed" first; the temporary files of atomic writes
+  that a kill left behind are removed (checkpoints stay, for a resume);
 - run.json (the command, the case and its content hash, the versions, start, end, status running /
-  finished / failed / interrupted) is written first and finished last, atomically;
+  finished / failed / interrupted / killed) is written first and finished last, atomically, and in
+  place when the disk is too full for a temporary copy;
 - the FMUs a run extracts go to OUT/.work/, removed at the end (and at the start of the next run,
   after a kill -9).
+
+`folder_status` reads a folder's state without taking it over (`aeroarma status OUT`).
 """
 
 from __future__ import annotations
@@ -30,14 +38,16 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .atomic import write_json
+from .atomic import finite, fsync_folder, remove_partials, write_json
 from .errors import RunFolderError
 
-__all__ = ["RunFolder", "RunFolderError", "KEPT", "RESULTS", "LAST_OPENED"]
+__all__ = ["RunFolder", "RunFolderError", "FolderStatus", "folder_status", "KEPT", "RESULTS", "LAST_OPENED",
+           "PREVIOUS", "UNFINISHED"]
 
 log = logging.getLogger(__name__)
 
-KEPT = ("checkpoints", "previous", ".lock", ".work", "points")  # what an earlier run leaves in place (points: a boundary's finished Mach points)
+PREVIOUS, UNFINISHED = "previous", "unfinished"  # where the last finished run and the last unfinished one go
+KEPT = ("checkpoints", PREVIOUS, UNFINISHED, ".lock", ".work", "points")  # what an earlier run leaves in place (points: a boundary's finished Mach points)
 # what a run writes (docs/results.md): an earlier run's entries of these names move to previous/;
 # anything else in the folder is left alone (and named in the run's log)
 RESULTS = ("*.json", "*.csv", "*.png", "*.vtu", "*.log", "*.ssp", "fmus", "sweeps")
@@ -97,6 +107,75 @@ def case_hash(path: Path | None) -> str | None:
     for file in case_files(path):
         digest.update(Path(file).read_bytes())
     return digest.hexdigest()
+
+
+def _read_manifest(folder: Path) -> dict:
+    """run.json of a folder as a dict ({} when absent or unreadable)."""
+    try:
+        content = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return content if isinstance(content, dict) else {}
+
+
+def _write_manifest(path: Path, manifest: dict) -> None:
+    """run.json, atomically; on a full disk (no room for the temporary copy) rewritten in place,
+    which reuses the file's own blocks, so that a failed run still says so."""
+    try:
+        write_json(path, manifest)
+    except OSError as error:
+        if error.errno not in (errno.ENOSPC, errno.EDQUOT):
+            raise
+        text = json.dumps(finite(manifest), indent=None, allow_nan=False).encode()
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, text)
+            os.ftruncate(fd, len(text))
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _lock_free(folder: Path) -> bool:
+    """Whether no live process holds the folder's lock (probed with a shared lock, released at once)."""
+    lock = folder / ".lock"
+    if not lock.exists():
+        return True
+    try:
+        fd = os.open(lock, os.O_RDONLY)
+    except OSError:
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except OSError:
+        return False
+    finally:
+        os.close(fd)  # releases the probe's lock too
+    return True
+
+
+def _nested_runs(folder: Path) -> list[Path]:
+    """The run folders below `folder` (a flutter run's sweeps/<name>/, each with its own lock)."""
+    return sorted(lock.parent for lock in folder.glob("*/**/.lock") if lock.parent != folder)
+
+
+def _mark_if_killed(folder: Path, notes: list[str]) -> str:
+    """The status of the earlier run in `folder`, after marking a manifest left "running" as
+    "killed": the caller holds the lock, so the process that wrote "running" has died without
+    closing its run (SIGKILL, a crash in native code, power loss). A folder from before run.json
+    (a run.log beside a result) counts as finished."""
+    manifest = _read_manifest(folder)
+    if not manifest:
+        return "finished" if not (folder / "run.json").exists() else "unknown (run.json unreadable)"
+    status = manifest.get("status", "unknown")
+    if status == "running":
+        manifest.update(status="killed", message=f"the process (pid {manifest.get('pid', '?')}) ended without "
+                        f"closing its run: killed by a signal it cannot catch, or a crash; found {_now()}")
+        _write_manifest(folder / "run.json", manifest)
+        notes.append(f"the earlier run (pid {manifest.get('pid', '?')}, started {manifest.get('start', '?')}) "
+                     "had died without closing run.json: marked killed")
+        status = "killed"
+    return status
 
 
 class RunFolder:
@@ -179,24 +258,35 @@ class RunFolder:
 
     def _set_aside_earlier_run(self) -> None:
         shutil.rmtree(self.work, ignore_errors=True)
+        nested = _nested_runs(self.path)
+        busy = [run for run in nested if not _lock_free(run)]
+        if busy:  # a sweep running in OUT/sweeps/: moving its folder would break it
+            raise RunFolderError(f"--out {self.path}: {busy[0]} is in use by another run "
+                                 f"({self._holder(busy[0] / '.lock')}): wait for it to end")
+        # a kill's leftovers; this run holds the lock, so no writer owns them (a nested run folder
+        # clears its own when it is next opened)
+        removed = remove_partials(self.path, prune=lambda sub: (sub / ".lock").exists())
+        if removed:
+            self.notes.append(f"removed {len(removed)} temporary file(s) of an interrupted write: "
+                              f"{', '.join(sorted(str(p.relative_to(self.path)) for p in removed)[:4])}")
         if not _earlier_run(self.path):
             return
-        try:
-            status = json.loads((self.path / "run.json").read_text()).get("status", "?")
-        except (OSError, ValueError):
-            status = "unknown (no run.json)"
-        previous = self.path / "previous"
-        shutil.rmtree(previous, ignore_errors=True)
-        previous.mkdir()
+        status = _mark_if_killed(self.path, self.notes)
+        # a finished result is displaced only into previous/, and only by the run after it; an
+        # unfinished one never touches previous/, so the last finished result survives any kills
+        target = self.path / (PREVIOUS if status == "finished" else UNFINISHED)
+        shutil.rmtree(target, ignore_errors=True)
+        target.mkdir()
         others = []
         for entry in self.path.iterdir():
             if entry.name in KEPT:
                 continue
             if _is_result(entry.name):
-                entry.rename(previous / entry.name)
+                entry.rename(target / entry.name)
             else:
                 others.append(entry.name)
-        self.notes.append(f"moved the earlier run's files (status {status}) to {previous}")
+        fsync_folder(self.path)
+        self.notes.append(f"moved the earlier run's files (status {status}) to {target}")
         if others:
             self.notes.append(f"left in place, not a result of a run: {', '.join(sorted(others))}")
 
@@ -215,7 +305,7 @@ class RunFolder:
                              "case": None if self.case_path is None else str(Path(self.case_path).resolve()),
                              "case_sha256": digest, "versions": _versions(), "pid": os.getpid(),
                              "start": _now(), "end": None, "status": "running"}
-            write_json(self.path / "run.json", self.manifest)
+            _write_manifest(self.path / "run.json", self.manifest)
         except BaseException:
             self._unlock()
             raise
@@ -225,8 +315,8 @@ class RunFolder:
         """Close the manifest with a status (finished, failed, interrupted) and release the folder."""
         try:
             self.manifest.update(end=_now(), status=status, message=message)
-            write_json(self.path / "run.json", self.manifest)
-        except OSError as error:  # the folder was deleted or the disk filled: say so, release anyway
+            _write_manifest(self.path / "run.json", self.manifest)
+        except OSError as error:  # the folder was deleted: say so, release anyway
             log.error("could not finish %s: %s", self.path / "run.json", error)
         finally:
             from .fmi import cosim
@@ -253,3 +343,55 @@ class RunFolder:
 
     def __repr__(self) -> str:
         return f"RunFolder({self.path}, {self.command}, status {self.manifest.get('status', 'not open')})"
+
+
+class FolderStatus:
+    """What an output folder holds, read without taking it over (`aeroarma status OUT`).
+
+    Attributes
+    ----------
+    path : the folder.
+    status : its latest run's status: running, finished, failed, interrupted, killed (a manifest
+        left "running" whose process no longer holds the lock), or None for no run.
+    manifest : that run's run.json ({} without one).
+    previous, unfinished : the status of the runs set aside in OUT/previous/ and OUT/unfinished/
+        (None where there is none).
+    """
+
+    def __init__(self, path: Path, status: str | None, manifest: dict, previous: str | None,
+                 unfinished: str | None):
+        self.path, self.status, self.manifest = path, status, manifest
+        self.previous, self.unfinished = previous, unfinished
+
+    @property
+    def last_finished(self) -> Path | None:
+        """Where the folder's last complete result is: OUT, OUT/previous/ or nowhere."""
+        if self.status == "finished":
+            return self.path
+        return self.path / PREVIOUS if self.previous == "finished" else None
+
+    def __repr__(self) -> str:
+        return (f"FolderStatus({self.path}: {self.status}, previous {self.previous}, unfinished "
+                f"{self.unfinished}, last finished result {self.last_finished})")
+
+
+def _status_of(folder: Path, live: bool) -> str | None:
+    if not folder.is_dir() or not _earlier_run(folder):
+        return None
+    manifest = _read_manifest(folder)
+    if not manifest:
+        return "finished" if not (folder / "run.json").exists() else "unknown (run.json unreadable)"
+    status = manifest.get("status", "unknown")
+    return "killed" if status == "running" and not live else status
+
+
+def folder_status(out: str | Path) -> FolderStatus:
+    """The state of an output folder and of the runs set aside in it, with a manifest left
+    "running" by a dead process reported as killed (nothing is written)."""
+    path = Path(out)
+    if not path.is_dir():
+        raise RunFolderError(f"{path}: no such folder" if not path.exists() else f"{path}: not a folder")
+    if not _earlier_run(path) and not any((path / name).is_dir() for name in (PREVIOUS, UNFINISHED)):
+        raise RunFolderError(f"{path}: not an aeroarma output folder (no run.json)")
+    return FolderStatus(path, _status_of(path, live=not _lock_free(path)), _read_manifest(path),
+                        _status_of(path / PREVIOUS, live=False), _status_of(path / UNFINISHED, live=False))

@@ -25,7 +25,9 @@ __all__ = ["gmsh_session", "rcm", "wedge", "airfoil_points", "section_points", "
 @contextlib.contextmanager
 def gmsh_session(name: str):
     import gmsh
+    from ..signals import reassert
     gmsh.initialize(interruptible=False)
+    reassert()  # gmsh's initialize installs C handlers of SIGTERM and others in place of Python's
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.option.setNumber("General.Verbosity", 1)
     gmsh.model.add(name)
@@ -33,6 +35,7 @@ def gmsh_session(name: str):
         yield gmsh
     finally:
         gmsh.finalize()
+        reassert()
 
 
 def _extract(gmsh, dim: int, required: tuple[str, ...]) -> Mesh:

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import math
-import signal
 import sys
 import traceback
 from pathlib import Path
 
 from ..enums import HOLDS
-from .. import runs
+from .. import runs, signals
 from ..errors import CaseError, Terminated
 
 __all__ = ["DESCRIPTION", "main"]
@@ -40,7 +40,36 @@ def _case_command(commands, name: str, summary: str, description: str, example: 
 
 
 def main(argv=None) -> int:
-    from . import ase, boundary, check, flutter, modes, pressure, steady, sweep
+    """Run the command line `argv` (default sys.argv[1:]); return the exit code (docs/decisions.md).
+
+    The signal handlers come first, before the commands' heavy imports: SIGINT or SIGTERM at any
+    moment ends with one line and 130 / 143, never a traceback or a silent death.
+    """
+    previous = signals.install()
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as stop:
+        terminated = isinstance(stop, Terminated)
+        print(f"aeroarma: interrupted by {'SIGTERM' if terminated else 'SIGINT'}: {_saved(runs.LAST_OPENED)}",
+              file=sys.stderr)
+        return 143 if terminated else 130
+    finally:
+        signals.restore(previous)
+
+
+def _saved(out: Path | None) -> str:
+    """What an interrupted run leaves, for its last line."""
+    if out is None:
+        return "nothing was written"
+    text = f"the files finished so far are in {out} (run.json: interrupted); rerun the same command to run again"
+    checkpoints = out / "checkpoints"
+    if checkpoints.is_dir() and any(checkpoints.iterdir()):
+        text += f" (the CFD runs resume from {checkpoints})"
+    return text
+
+
+def _main(argv) -> int:
+    from . import ase, boundary, check, flutter, modes, pressure, status, steady, sweep
     from ..executors import add_executor_arguments
     parser = argparse.ArgumentParser(prog="aeroarma", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -96,31 +125,21 @@ def main(argv=None) -> int:
     check_command = commands.add_parser("check", help="validate a case file and exit", description=check.HELP)
     check_command.add_argument("case", type=Path)
     check_command.set_defaults(run=check.main)
+    status_command = commands.add_parser("status", help="what an output folder holds, touching nothing",
+                                         description=status.HELP)
+    status_command.add_argument("out_dir", metavar="OUT", help="an output folder (a command's --out)")
+    status_command.set_defaults(run=status.main)
     args = parser.parse_args(argv)
     if getattr(args, "dt", None) is not None and not (math.isfinite(args.dt) and args.dt > 0):
         parser.error(f"--dt must be a finite number > 0, got {args.dt}")
     if getattr(args, "alpha", None) is not None and not math.isfinite(args.alpha):
         parser.error(f"--alpha must be a finite number of degrees, got {args.alpha}")
-    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.run(args)
-    except KeyboardInterrupt as stop:
-        terminated = isinstance(stop, Terminated)
-        out = runs.LAST_OPENED
-        saved = (f"the files finished so far are in {out} (run.json: interrupted); rerun the same command to run "
-                 f"again (CFD training resumes from {out}/checkpoints)" if out else "nothing was written")
-        print(f"aeroarma: interrupted by {'SIGTERM' if terminated else 'SIGINT'}: {saved}", file=sys.stderr)
-        return 143 if terminated else 130
     except CaseError as error:  # the case or the command line is wrong (RunFolderError too)
         return _report(error, 2, args)
     except Exception as error:  # noqa: BLE001  a failure in the run: one line, the traceback with -v
         return _report(error, 1, args)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
-def _terminate(signum, frame):
-    raise Terminated()
 
 
 def _report(error: BaseException, code: int, args) -> int:
@@ -129,6 +148,8 @@ def _report(error: BaseException, code: int, args) -> int:
     text = str(error) or type(error).__name__
     if isinstance(error, OSError) and error.filename and error.filename not in text:
         text = f"{error.filename}: {text}"
+    if isinstance(error, OSError) and error.errno in (errno.ENOSPC, errno.EDQUOT) and not error.filename:
+        text = f"{text} (while writing below {runs.LAST_OPENED or 'the working folder'}: its disk is full)"
     if isinstance(error, (KeyError, AttributeError, TypeError, IndexError, ZeroDivisionError)):
         text = f"{type(error).__name__}: {text} (an internal error: please report it with the case; -v shows where)"
     print(f"aeroarma: error: {text}", file=sys.stderr)
