@@ -230,3 +230,20 @@ def test_a_signal_during_the_imports_ends_with_one_line(tmp_path, signum, code):
     assert run.returncode == code, stderr
     assert stderr.strip() == f"aeroarma: interrupted by {signal.Signals(signum).name}: nothing was written"
     assert not (tmp_path / "out").exists()
+
+
+# ---- sweeping a run into itself -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("out, message", [
+    ("{run}", "is the run being swept"),
+    ("{run}/..", "holds the run being swept"),
+    ("{run}/previous", "a sweep goes only to"),
+])
+def test_sweep_into_its_own_run_is_refused_before_anything_moves(tmp_path, capsys, out, message):
+    run = tmp_path / "run"
+    finished_run(run, 1)
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    assert main(["sweep", str(run), "--densities", "0.5:0.9:3", "--out", out.format(run=run)]) == 2
+    assert message in capsys.readouterr().err
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+    assert manifest(run)["status"] == "finished"

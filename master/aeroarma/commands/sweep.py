@@ -17,7 +17,7 @@ from ..errors import CaseError
 from .flutter import sweep_csv_writer, write_sweep_results
 from .logs import density_text, executor_of, print_closing, run_folder
 
-__all__ = ["HELP", "run_sweep", "main"]
+__all__ = ["HELP", "run_sweep", "check_out", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -43,9 +43,24 @@ def run_sweep(run_dir: Path, out_dir: Path, densities, hold=None, duration=None,
     return result
 
 
+def check_out(run_dir: Path, out: Path) -> None:
+    """Refuse an --out that would set the swept run's own results aside: RUN itself, a folder
+    holding RUN, or any folder inside RUN but RUN/sweeps/NAME (RUN/previous/ is a finished result)."""
+    run, target = run_dir.resolve(), out.resolve()
+    if target == run or target in run.parents:
+        raise CaseError(f"--out {out}: {'is' if target == run else 'holds'} the run being swept ({run_dir}), whose "
+                        f"results a new run would move aside; give a new folder, or leave --out out "
+                        f"(default {run_dir}/sweeps/LO-HI-N-HOLD)")
+    if run in target.parents and (run / "sweeps") not in target.parents:
+        raise CaseError(f"--out {out}: inside the run being swept ({run_dir}) a sweep goes only to "
+                        f"{run_dir}/sweeps/NAME")
+
+
 def main(args) -> int:
     """`aeroarma sweep RUN --densities SPEC [--hold H] [--duration S] [--refine | --no-refine] [--out DIR]`."""
     densities = parse_densities(args.densities)
+    if args.out is not None:
+        check_out(Path(args.run_dir), Path(args.out))
     case, earlier = finished_run(Path(args.run_dir))  # refused before any folder is touched
     if args.duration is not None and not (args.duration > 0 and args.duration < 1e6):
         raise CaseError(f"--duration {args.duration} must be in (0, 1e6) s")
