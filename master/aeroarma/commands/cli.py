@@ -32,8 +32,9 @@ def _case_command(commands, name: str, summary: str, description: str, example: 
     command = commands.add_parser(name, help=summary, description=description,
                                   formatter_class=argparse.RawDescriptionHelpFormatter)
     command.add_argument("case", type=Path, help=f"case folder (or its case.toml), e.g. {example}")
-    command.add_argument("--out", required=True, help="output folder: new, empty, or an earlier run's (whose files "
-                         "move to OUT/previous/); one run at a time (OUT/.lock)")
+    command.add_argument("--out", required=True, help="output folder: new, empty, or an earlier run's (a finished run's "
+                         "files move to OUT/previous/, an unfinished one's to OUT/unfinished/); one run at a time "
+                         "(OUT/.lock)")
     command.add_argument("-v", "--verbose", action="store_true", help="debug messages, the FMUs' included")
     command.set_defaults(run=run)
     return command
