@@ -6,10 +6,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
+from ..errors import FmuError
+from ..fmi.build import FmuSpec, build_fmu, coordinate_labels, read_data_file
+from ..fmi.integrity import check_fmu
 from ..identification.arx import ArxModel
 
-__all__ = ["arma_fmu", "arma_records", "RHO_TEXT"]
+__all__ = ["arma_fmu", "arma_records", "read_arma", "RHO_TEXT"]
+
+# the integer records of resources/arma.dat and their ranges (fmus/arma/readme.md, as arma.cpp checks them)
+ORDERS = {"N": (1, 10000), "na": (0, 1000), "nb": (1, 1000)}
 
 RHO_TEXT = "free-stream density (the forces scale with it)"
 
@@ -31,3 +36,69 @@ def arma_fmu(model: ArxModel, f0, rho_hat: float, dt: float, coordinates, out_di
                    f"ARX surrogate (na={model.na}, nb={model.nb}) identified at rho = {rho_hat:g} kg/m^3",
                    units, text, variable_step=False)
     return build_fmu(spec, out_dir)
+
+
+def read_arma(fmu: Path) -> tuple[ArxModel, np.ndarray, float, float]:
+    """The ARX model, f0, rho_hat [kg/m^3] and dt [s] of an arma.fmu, the file checked first (check_fmu)
+    and its data file's records checked as the unit checks them.
+
+    Raises
+    ------
+    FmuError
+        Naming the FMU, resources/arma.dat and the record that is missing or wrong (its size against
+        the shape N, na, nb give it, a value out of range), or the FMU's own defect.
+    """
+    fmu = Path(fmu)
+    model = check_fmu(fmu)
+    if model.coSimulation.modelIdentifier != "arma":
+        raise FmuError(f"{fmu}: a '{model.coSimulation.modelIdentifier}' unit, not arma")
+    member = "resources/arma.dat"  # the file the unit reads
+    identifier, guid, records = read_data_file(fmu, member)
+    where = f"{fmu}: {member}"
+    if identifier != "arma":
+        raise FmuError(f"{where}: its header names a '{identifier}' unit, not arma")
+    if guid != model.guid:  # the unit refuses such a pair too: the data of another build
+        raise FmuError(f"{where}: its GUID {guid} is not the one of modelDescription.xml ({model.guid})")
+    n, na, nb = (_order(where, records, name) for name in ORDERS)
+    outputs = sum(v.name.startswith("fa[") for v in model.modelVariables)
+    if outputs != n:  # the variables were declared from the data the unit was built with
+        raise FmuError(f"{where}: record 'N' is {n}, but modelDescription.xml declares {outputs} forces fa[i]")
+    A = _sized(where, records, "A", (na, n, n), "na x N x N")
+    B = _sized(where, records, "B", (nb, n, n), "nb x N x N")
+    f0 = _sized(where, records, "f0", (n,), "N")
+    rho_hat, dt = (float(_sized(where, records, name, (1,), "one")[0]) for name in ("rho_hat", "dt"))
+    for name, value in (("rho_hat", rho_hat), ("dt", dt)):
+        if not value > 0:
+            raise FmuError(f"{where}: record {name!r} is {value:g}; it must be > 0")
+    return ArxModel(A, B), f0, rho_hat, dt
+
+
+def _record(where: str, records: dict, name: str) -> np.ndarray:
+    if name not in records:
+        raise FmuError(f"{where}: has no record {name!r}")
+    if not isinstance(records[name], np.ndarray):
+        raise FmuError(f"{where}: record {name!r} holds words, not numbers")
+    return records[name]
+
+
+def _order(where: str, records: dict, name: str) -> int:
+    """One of N, na, nb: one integer value in its range."""
+    values = _record(where, records, name)
+    lo, hi = ORDERS[name]
+    if values.size != 1 or values[0] != int(values[0]) or not lo <= values[0] <= hi:
+        raise FmuError(f"{where}: record {name!r} must be one integer in [{lo}, {hi}], found {values.tolist()}")
+    return int(values[0])
+
+
+def _sized(where: str, records: dict, name: str, shape: tuple[int, ...], meaning: str) -> np.ndarray:
+    """A record reshaped to `shape`, its size checked first (`meaning` says where the shape comes from)."""
+    values = _record(where, records, name)
+    expected = int(np.prod(shape))
+    if values.size != expected:
+        if shape == (1,):
+            need = "one value"
+        else:
+            dims = " x ".join(str(d) for d in shape)
+            need = f"{meaning} = {dims}{f' = {expected}' if len(shape) > 1 else ''} values (N, na, nb of the same file)"
+        raise FmuError(f"{where}: record {name!r} has {values.size} values, but it needs {need}")
+    return values.reshape(shape)

@@ -18,9 +18,9 @@ from typing import Callable
 
 import numpy as np
 
+from ..aero.arma import read_arma
 from ..case import MAX_DENSITY, load_case
 from ..errors import CaseError
-from ..fmi.build import read_data_file
 from ..identification.arx import ArxModel
 from ..runs import case_hash
 from ..structure.fmu import structure_fmu
@@ -61,7 +61,8 @@ def parse_densities(text: str) -> np.ndarray:
 
 
 def finished_run(run_dir: Path):
-    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise."""
+    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise, and
+    FmuError naming the file and the defect if its fmus/arma.fmu is damaged (aero.arma.read_arma)."""
     run_dir = Path(run_dir)
     try:
         manifest = json.loads((run_dir / "run.json").read_text())
@@ -78,17 +79,16 @@ def finished_run(run_dir: Path):
     if not case_path.exists() or case_hash(case_path) != manifest.get("case_sha256"):
         raise CaseError(f"{run_dir}: the run's case file {manifest['case']} is missing or has changed since the run "
                         "(its sha256 differs): the FMUs were built from the old one; rerun `aeroarma flutter`")
+    # the one FMU a sweep loads from the run (structure.fmu is built again): a damaged one is refused
+    # here, before the sweep's folder is opened, not met as a bus error when its library is loaded
+    surrogate_of(run_dir / "fmus" / "arma.fmu")
     return load_case(case_path), result
 
 
 def surrogate_of(arma_fmu: Path) -> tuple[ArxModel, np.ndarray, float, float]:
-    """The ARX model, f0, rho_hat and dt of an arma.fmu built here (from its data file)."""
-    identifier, _, records = read_data_file(arma_fmu)
-    if identifier != "arma":
-        raise CaseError(f"{arma_fmu}: a '{identifier}' unit, not arma")
-    n, na, nb = (int(records[k][0]) for k in ("N", "na", "nb"))
-    A, B = records["A"].reshape(na, n, n), records["B"].reshape(nb, n, n)
-    return ArxModel(A, B), records["f0"], float(records["rho_hat"][0]), float(records["dt"][0])
+    """The ARX model, f0, rho_hat and dt of an arma.fmu built here (from its data file), the FMU and
+    its records checked (aero.arma.read_arma: FmuError naming the file and the record)."""
+    return read_arma(arma_fmu)
 
 
 @dataclass

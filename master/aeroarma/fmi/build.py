@@ -13,6 +13,7 @@ import shutil
 import tempfile
 import uuid
 import zipfile
+import zlib
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -23,6 +24,7 @@ import numpy as np
 from .. import __version__
 from ..enums import HOLD_DESCRIPTIONS, HOLDS
 from ..atomic import atomic_path
+from ..errors import FmuError
 from .native import PLATFORM, library, unit_library
 
 __all__ = ["SI_UNITS", "Variable", "FmuSpec", "Words", "build_fmu", "describe", "coordinate_labels", "format_data_file",
@@ -117,36 +119,92 @@ def format_data_file(identifier: str, guid: str, records: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def read_data_file(fmu: str | Path) -> tuple[str, str, dict[str, np.ndarray | Words]]:
+def read_data_file(fmu: str | Path, member: str | None = None) -> tuple[str, str, dict[str, np.ndarray | Words]]:
     """The identifier, GUID and records of a unit's data file inside an FMU built here (a text
-    record as its Words).
+    record as its Words), parsed as the units parse it (fmus/common/data_file.c: tokens, '#' comments).
+
+    Parameters
+    ----------
+    fmu : the .fmu file.
+    member : the data file's name in it (resources/<modelIdentifier>.dat, the one the unit reads);
+        by default the one resources/*.dat it holds.
 
     Raises
     ------
-    ValueError
-        Naming the FMU, if it holds no aeroarma data file or one that does not parse.
+    FmuError
+        Naming the FMU, the data file inside it and the record (and its line): no data file, no
+        aeroarma header, a missing or bad value count, a truncated record, a value that is not a
+        finite number, a record that appears twice.
     """
     fmu = Path(fmu)
+    member, text = _data_file_text(fmu, member)
+    where = f"{fmu}: {member}"
+    tokens = _data_tokens(text)
+    header = [token for token, _ in tokens[:4]]
+    if len(header) < 4 or header[:2] != ["aeroarma-data", "1"]:
+        raise FmuError(f"{where}: the first line must be 'aeroarma-data 1 <identifier> <guid>'")
+    records: dict[str, np.ndarray | Words] = {}
+    k = 4
+    while k < len(tokens):
+        name, line = tokens[k]
+        if name in records:
+            raise FmuError(f"{where}: record {name!r} (line {line}) appears twice")
+        is_text = k + 1 < len(tokens) and tokens[k + 1][0] == "text"
+        k += 2 if is_text else 1
+        count = _value_count(where, name, line, tokens[k][0] if k < len(tokens) else "end of file")
+        values = [token for token, _ in tokens[k + 1:k + 1 + count]]
+        if len(values) < count:
+            raise FmuError(f"{where} is truncated: record {name!r} (line {line}) has {len(values)} of its {count} values")
+        records[name] = Words(values) if is_text else _numbers(where, name, values)
+        k += 1 + count
+    return header[2], header[3], records
+
+
+def _data_file_text(fmu: Path, member: str | None) -> tuple[str, str]:
+    """(member name, text) of an FMU's data file: `member`, or the one resources/*.dat."""
     try:
         with zipfile.ZipFile(fmu) as archive:
             names = [n for n in archive.namelist() if n.startswith("resources/") and n.endswith(".dat")]
-            if len(names) != 1:
-                raise ValueError(f"{fmu}: not an aeroarma FMU (resources/ holds {len(names)} data files)")
-            lines = archive.read(names[0]).decode().splitlines()
-    except (OSError, zipfile.BadZipFile) as error:
-        raise ValueError(f"{fmu}: cannot be read as an FMU: {error}") from None
-    header = lines[0].split()
-    if len(header) != 4 or header[0] != "aeroarma-data":
-        raise ValueError(f"{fmu}: its data file has no aeroarma header")
-    records, k = {}, 1
-    while k < len(lines):
-        name, *kind, count = lines[k].split()
-        values, k = [], k + 1
-        while len(values) < int(count):
-            values += lines[k].split() if kind == ["text"] else [float(v) for v in lines[k].split()]
-            k += 1
-        records[name] = Words(values) if kind == ["text"] else np.array(values)
-    return header[2], header[3], records
+            if member is not None and member not in names:
+                raise FmuError(f"{fmu}: has no {member} (the unit's data file)")
+            if member is None and len(names) != 1:
+                raise FmuError(f"{fmu}: not an aeroarma FMU (resources/ holds {len(names)} data files)")
+            member = member or names[0]
+            return member, archive.read(member).decode()
+    except UnicodeDecodeError as error:
+        raise FmuError(f"{fmu}: {member} is not UTF-8 text ({error.reason} at byte {error.start})") from None
+    except (OSError, EOFError, zipfile.BadZipFile, zlib.error) as error:
+        raise FmuError(f"{fmu}: cannot be read as an FMU: {error}") from None
+
+
+def _data_tokens(text: str) -> list[tuple[str, int]]:
+    """(token, line number) of a data file: whitespace-separated, a token starting '#' a comment to the line's end."""
+    tokens = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        for token in line.split():
+            if token.startswith("#"):
+                break
+            tokens.append((token, number))
+    return tokens
+
+
+def _value_count(where: str, name: str, line: int, token: str) -> int:
+    if not (token.isascii() and token.isdigit()):  # a non-negative integer, as the units' strtol demands
+        raise FmuError(f"{where}: record {name!r} (line {line}) needs a non-negative value count, found {token!r}")
+    return int(token)
+
+
+def _numbers(where: str, name: str, values: list[str]) -> np.ndarray:
+    """A numeric record's values, each a finite number (the units refuse others too)."""
+    numbers = np.empty(len(values))
+    for i, token in enumerate(values):
+        try:  # strtod, as the units read it, takes no '_' separators where float() would
+            numbers[i] = np.nan if "_" in token else float(token)
+        except ValueError:
+            numbers[i] = np.nan
+        if not np.isfinite(numbers[i]):
+            raise FmuError(f"{where}: record {name!r} value {i + 1} is {token!r}, not a finite number")
+    return numbers
 
 
 def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, str]]:

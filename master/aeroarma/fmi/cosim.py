@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 from ..enums import COUPLING_ORDERS, MEASUREMENTS
 from ..errors import FmuError
-from fmpy import extract, read_model_description
+from .integrity import check_fmu
+from fmpy import extract
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 
@@ -84,11 +85,15 @@ class CoSimUnit:
         by default when this module's logger is at DEBUG (``aeroarma flutter -v``).
 
     Messages the unit logs are kept in ``messages``; errors raise :class:`FmuError` with the last one.
+    A damaged file (integrity.check_fmu: the zip's CRCs, modelDescription.xml, the binary) is refused
+    with FmuError before anything is extracted or loaded.
     """
 
     def __init__(self, fmu: str | Path, instance_name: str | None = None, logging_on: bool | None = None):
         self.path = Path(fmu)
-        self.model = read_model_description(str(self.path))
+        # the file checked before fmpy extracts it and the loader maps its library (a truncated one
+        # ends the process with SIGBUS); the check's validated model description is the one used
+        self.model = check_fmu(self.path)
         self.identifier = self.model.coSimulation.modelIdentifier
         self.name = instance_name or self.identifier
         experiment = self.model.defaultExperiment
