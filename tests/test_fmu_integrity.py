@@ -191,7 +191,7 @@ def test_sweep_of_a_run_with_a_damaged_arma_fmu_answers_one_line(finished, tmp_p
     result = subprocess.run(_cli() + ["sweep", str(run), "--densities", "0.7:0.9:3"], capture_output=True, text=True,
                             timeout=120, env=dict(os.environ, OMP_NUM_THREADS="1"))
     lines = result.stderr.strip().splitlines()
-    assert result.returncode == 1, result.stderr  # an FmuError: not a signal (SIGBUS: -7)
+    assert result.returncode == 2, result.stderr  # a damaged input named (exit 2), not a signal (SIGBUS: -7)
     assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
     assert re.match(r"aeroarma: error: " + re.escape(str(fmu)) + ": .*" + defect, lines[0]), lines[0]
     # refused before the sweep's folder was opened: nothing written, the run as it was

@@ -247,3 +247,12 @@ def test_sweep_into_its_own_run_is_refused_before_anything_moves(tmp_path, capsy
     assert message in capsys.readouterr().err
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
     assert manifest(run)["status"] == "finished"
+
+
+def test_sweep_of_a_killed_run_points_to_its_last_finished_result(tmp_path, capsys):
+    run = tmp_path / "run"
+    finished_run(run, 1)
+    killed_run(run, 2)
+    assert main(["sweep", str(run), "--densities", "0.5:0.9:3"]) == 2
+    assert (f"status killed: a sweep needs a finished flutter run (its last finished run is in {run / 'previous'}: "
+            "sweep that)") in capsys.readouterr().err

@@ -20,9 +20,9 @@ import numpy as np
 
 from ..aero.arma import read_arma
 from ..case import MAX_DENSITY, load_case
-from ..errors import CaseError
+from ..errors import CaseError, FmuError
 from ..identification.arx import ArxModel
-from ..runs import case_hash
+from ..runs import case_hash, folder_status
 from ..structure.fmu import structure_fmu
 from . import coupled
 from .flutter import response_sweep, surrogate_matrices
@@ -61,17 +61,25 @@ def parse_densities(text: str) -> np.ndarray:
 
 
 def finished_run(run_dir: Path):
-    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise, and
-    FmuError naming the file and the defect if its fmus/arma.fmu is damaged (aero.arma.read_arma)."""
+    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise,
+    naming the file and the defect if its fmus/arma.fmu is damaged (aero.arma.read_arma)."""
     run_dir = Path(run_dir)
     try:
         manifest = json.loads((run_dir / "run.json").read_text())
+    except (OSError, ValueError) as error:
+        raise CaseError(f"{run_dir}: not a finished `aeroarma flutter` run folder ({error})") from None
+    if not isinstance(manifest, dict):
+        raise CaseError(f"{run_dir}/run.json: not an aeroarma manifest (a JSON {type(manifest).__name__})")
+    if manifest.get("command") != "flutter" or manifest.get("status") != "finished":
+        state = folder_status(run_dir)  # a dead run's "running" told as killed
+        last = state.last_finished
+        hint = f" (its last finished run is in {last}: sweep that)" if last not in (None, run_dir) else ""
+        raise CaseError(f"{run_dir}: its run.json says `aeroarma {manifest.get('command')}`, status "
+                        f"{state.status}: a sweep needs a finished flutter run{hint}")
+    try:
         result = json.loads((run_dir / "flutter.json").read_text())
     except (OSError, ValueError) as error:
         raise CaseError(f"{run_dir}: not a finished `aeroarma flutter` run folder ({error})") from None
-    if manifest.get("command") != "flutter" or manifest.get("status") != "finished":
-        raise CaseError(f"{run_dir}: its run.json says `aeroarma {manifest.get('command')}`, status "
-                        f"{manifest.get('status')}: a sweep needs a finished flutter run")
     case_path = Path(manifest["case"])
     if not case_path.is_absolute():  # relative to where the run was started, which may not be here
         candidates = [Path.cwd() / case_path, run_dir.parent / case_path]
@@ -81,7 +89,10 @@ def finished_run(run_dir: Path):
                         "(its sha256 differs): the FMUs were built from the old one; rerun `aeroarma flutter`")
     # the one FMU a sweep loads from the run (structure.fmu is built again): a damaged one is refused
     # here, before the sweep's folder is opened, not met as a bus error when its library is loaded
-    surrogate_of(run_dir / "fmus" / "arma.fmu")
+    try:
+        surrogate_of(run_dir / "fmus" / "arma.fmu")
+    except FmuError as error:  # a damaged file in the folder the command line names: bad input, exit 2
+        raise CaseError(str(error)) from None
     return load_case(case_path), result
 
 
