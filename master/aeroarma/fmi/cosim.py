@@ -103,7 +103,13 @@ class CoSimUnit:
         self._extracted = not self.path.is_dir()
         if self._extracted:
             root = None if EXTRACTION_ROOT is None else tempfile.mkdtemp(prefix=f"{self.path.stem}-", dir=EXTRACTION_ROOT)
-            self.directory = str(Path(extract(str(self.path), unzipdir=root)).resolve())  # fmpy needs it absolute
+            try:
+                self.directory = str(Path(extract(str(self.path), unzipdir=root)).resolve())  # fmpy needs it absolute
+            except OSError as error:  # a full disk: zipfile's ENOSPC names no file
+                if root is not None:
+                    shutil.rmtree(root, ignore_errors=True)
+                raise OSError(error.errno, f"{error.strerror} (extracting {self.path})",
+                              error.filename or root or tempfile.gettempdir()) from error
         else:
             self.directory = str(self.path)
         self.messages: list[tuple[int, str, str]] = []
