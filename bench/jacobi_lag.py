@@ -7,7 +7,7 @@ that shifts the coupled roots. aeroelastic.fmu couples the two inside by the exa
 feedthrough, so the same master steps it exactly. This bench runs the default case (`aeroarma
 flutter`), then from the impulse [1, 1] at densities 0.3 to 0.8 kg/m^3 (the flutter density is 0.82):
 
-- the pair in the project's order (run_coupled, Gauss-Seidel: DESIGN.md, exact) and in the Jacobi
+- the pair in the project's order (run_coupled, Gauss-Seidel: docs/design.md, exact) and in the Jacobi
   order (run_coupled(order="jacobi"));
 - the run's aeroelastic.ssp in libcosim (CosimExecution.from_ssp_file, its default fixed-step
   algorithm; the impulse through an override of structure.f over the first step);

@@ -48,7 +48,7 @@ def main(docs: Path = ROOT / "docs"):
              "moves: the force lags by half a step on average, which acts as negative damping, so the "
              "flutter density comes out low and the error is first order in dt. The first-order hold "
              "extrapolates the force along the line through f(k-1) and f(k) and integrates that exactly "
-             "(DESIGN.md), leaving a second-order error. ARMA and TM agree within 0.3% of "
+             "(docs/design.md), leaving a second-order error. ARMA and TM agree within 0.3% of "
              "the exact value at 2e-3 s and within 0.01% from 1e-3 s down: the surrogate adds almost nothing to the discretization error; the small "
              "difference is the BDF2 velocity the surrogate learns in training (docs/decisions.md).", "",
              "| dt [s] | ZOH, TM | ZOH, ARMA | FOH, TM | FOH, ARMA |", "|---|---|---|---|---|"]

@@ -3,7 +3,7 @@ gust, modelled as an external generalized force, with the tip deflection plotted
 
 The gust is a vertical air velocity w_g(t) = (U_g / 2) (1 - cos(2 pi t / T)) over T = L / V (gust
 length L at the flight speed V = Mach a_inf), uniform over the structure (no penetration delay). In
-first-order piston theory (the aerodynamics of piston.fmu, DESIGN.md) the surface's normal velocity
+first-order piston theory (the aerodynamics of piston.fmu, docs/design.md) the surface's normal velocity
 relative to the air gains -w_g (z . n0), so the gust adds to each generalized force
 
     f_ext,k(t) = rho a_inf w_g(t) sum_p A_p (z . n0_p)(n0_p . phi_k,p)

@@ -1,6 +1,6 @@
 """aeroelastic.fmu (issue 17) run by masters nobody here wrote: fmpy.simulate_fmu and libcosim's
 default (fixed-step, Jacobi) algorithm give the project's two-unit co-simulation, structure.fmu +
-arma.fmu stepped by run_coupled in DESIGN.md's feedthrough order, to 1e-10 of the response's size:
+arma.fmu stepped by run_coupled in docs/design.md's feedthrough order, to 1e-10 of the response's size:
 at every density of the default case with either hold, and on the flap case with its command input
 (the ase law's, closed through controller.fmu in libcosim, or replayed as an input by fmpy).
 

@@ -1,4 +1,4 @@
-"""Co-simulation through the FMUs reproduces the coupled matrix recursion of DESIGN.md exactly."""
+"""Co-simulation through the FMUs reproduces the coupled matrix recursion of docs/design.md exactly."""
 
 import numpy as np
 import pytest

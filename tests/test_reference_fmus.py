@@ -3,7 +3,7 @@
 Each folder of tests/reference holds a fixed model definition (model.json), an input (input.csv: time
 and input columns) and the expected outputs (output.csv), computed independently of the FMUs by
 tests/reference/make_reference.py (tests/reference/README.md). Here each unit's FMU is built from the
-stored definition through the package's builders, driven by the input as the master of DESIGN.md
+stored definition through the package's builders, driven by the input as the master of docs/design.md
 does (set the inputs at t_k, read the outputs at t_k, step to t_{k+1}), and compared with the stored
 answer to 1e-10 of each output's largest value.
 """

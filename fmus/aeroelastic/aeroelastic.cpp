@@ -1,5 +1,5 @@
 // aeroelastic.fmu: the identified aeroelastic system as one unit, the modal structure and the ARX
-// surrogate of the aerodynamics coupled inside by the exact feedthrough order of DESIGN.md
+// surrogate of the aerodynamics coupled inside by the exact feedthrough order of docs/design.md
 // ("Co-simulation timing"), so that any master, a Jacobi one included, gets the two-unit answer.
 //
 // At t_k the outputs are functions of the state alone (no direct feedthrough from any input):
@@ -11,7 +11,7 @@
 // and doStep(t_k, dt) takes the structure from x_s(k) to x_s(k+1) under f(k) = fa(k) + f_ext(k) with the
 // hold of the case (zoh, or foh through f(k-1) and f(k)) and the commands delta_cmd(k), then shifts the
 // ARX history with q(k) and fhat(k): exactly what structure.fmu and arma.fmu do when a master steps them
-// in the order of DESIGN.md. The structure and the surrogate are modal_structure.hpp's and
+// in the order of docs/design.md. The structure and the surrogate are modal_structure.hpp's and
 // arx_surrogate.hpp's, the code of those two units. Tied to the identification step dt.
 #include <cmath>
 #include <cstring>

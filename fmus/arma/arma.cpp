@@ -1,4 +1,4 @@
-// arma.fmu: the identified ARX surrogate of the aerodynamics (DESIGN.md, "ARMA").
+// arma.fmu: the identified ARX surrogate of the aerodynamics (docs/design.md, "The surrogate (ARX)").
 //
 //   fhat(k) = sum_{i=1..na} A_i fhat(k-i) + sum_{i=0..nb-1} B_i q(k-i),   fa(k) = rho (fhat(k) + f0 / rho_hat)
 //

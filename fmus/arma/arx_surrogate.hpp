@@ -1,4 +1,4 @@
-// arx_surrogate.hpp: the identified ARX surrogate of the aerodynamics (DESIGN.md, "ARMA"), shared by
+// arx_surrogate.hpp: the identified ARX surrogate of the aerodynamics (docs/design.md, "The surrogate (ARX)"), shared by
 // arma.fmu (fmus/arma/arma.cpp) and aeroelastic.fmu (fmus/aeroelastic/aeroelastic.cpp), so that both
 // compute the force and advance the recursion with the same code.
 //

@@ -1,4 +1,4 @@
-/* aero_interface.h: the variables every aerodynamic unit shares (DESIGN.md, "Units and parts" and
+/* aero_interface.h: the variables every aerodynamic unit shares (docs/design.md, "Units and parts" and
  * "FMU conventions"), declared once for arma, piston, cfd and the aero role of null:
  *
  *     q[1..N]     input, continuous      generalized displacements

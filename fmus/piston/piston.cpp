@@ -4,7 +4,7 @@
 // At each surface point p (outward normal n0 into the fluid, area A, mode shapes phi_k, normal changes
 // dn_k, free-stream direction e):
 //     p - p_inf = rho a_inf ( sum_k qdot_k (phi_k . n0) - V sum_k q_k (e . dn_k) ),   V = Mach a_inf
-// (the normal velocity of the moving, turning wall, DESIGN.md "Transpiration wall"), and
+// (the normal velocity of the moving, turning wall, docs/design.md "Transpiration wall"), and
 //     fa_k = - sum_p (p - p_inf) A (n0 . phi_k)
 // which is fa = rho a_inf (V S q - W qdot), S_kj = sum A (n0.phi_k)(e.dn_j), W_kj = sum A (n0.phi_k)(n0.phi_j).
 // Inputs q[i], qdot[i]; output fa[i]; parameters rho (tunable), mach and a_inf. No internal state.

@@ -27,7 +27,7 @@ PRECONDITIONERS = {"upwind": 0, "rusanov": 1}
 BOUNDARY_KINDS = {"wall": 0, "farfield": 1, "symmetry": 2}
 # what the mesh of a [geometry] section is
 GEOMETRY_KINDS = ("airfoil", "biconvex", "wedge", "half_wing")
-# how the master orders a coupled step (DESIGN.md, co-simulation timing)
+# how the master orders a coupled step (docs/design.md, co-simulation timing)
 COUPLING_ORDERS = ("gauss-seidel", "jacobi")
 # what a controller measures: q and qdot, or q alone
 MEASUREMENTS = ("q_qdot", "q")

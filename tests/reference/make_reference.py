@@ -1,7 +1,7 @@
 """Write the reference cases of tests/test_reference_fmus.py: per folder a fixed model definition
 (model.json), an input (input.csv) and the expected outputs (output.csv).
 
-The expected outputs are computed here from DESIGN.md's equations with numpy and scipy only, without
+The expected outputs are computed here from docs/design.md's equations with numpy and scipy only, without
 the aeroarma package or its units, so that they are an independent answer for the FMUs:
 
 - structure, structure_zoh: M q'' + C q' + K q = f, exact discretization through scipy.linalg.expm of
@@ -13,10 +13,10 @@ the aeroarma package or its units, so that they are an independent answer for th
   quadrature integrates S and W exactly before it writes anything);
 - controller: u(k) = C x + D y while on (enable and t >= switch_on_time), else 0;
   x(k+1) = A x + B y + E u(k);
-- aeroelastic: the structure's discretization and the ARX recursion above, coupled in DESIGN.md's
+- aeroelastic: the structure's discretization and the ARX recursion above, coupled in docs/design.md's
   order (fa(k) from q(k), then the structure's step under fa(k) + f_ext(k)), y = Y q.
 
-Timing is the master's of DESIGN.md: row k of input.csv is set at t_k = k dt, row k of output.csv is
+Timing is the master's of docs/design.md: row k of input.csv is set at t_k = k dt, row k of output.csv is
 read after it (direct feedthrough), then the unit steps to t_{k+1}.
 
 Run from the repository root:  .venv/bin/python tests/reference/make_reference.py
@@ -109,7 +109,7 @@ def discretization(M, C, K, dt, hold):
 
 
 def structure_response(M, C, K, dt, hold, x0, f):
-    """x_s(k) = [q; qdot] at t_k for the force rows f(k) (DESIGN.md, "Equations")."""
+    """x_s(k) = [q; qdot] at t_k for the force rows f(k) (docs/design.md, "Equations")."""
     n = len(M)
     G, H, R = discretization(M, C, K, dt, hold)
     x = np.empty((len(f), 2 * n))
@@ -160,7 +160,7 @@ def make_arma() -> None:
 # ---- aeroelastic ---------------------------------------------------------------------------------------
 
 def make_aeroelastic() -> None:
-    """The structure of make_structure and an ARX surrogate coupled in DESIGN.md's order: at t_k
+    """The structure of make_structure and an ARX surrogate coupled in docs/design.md's order: at t_k
     fhat(k) from the history and q(k), fa(k) = rho (fhat(k) + f0 / rho_hat), the structure stepped under
     f(k) = fa(k) + f_ext(k) (first-order hold), y(k) = Y q(k)."""
     n, na, nb, dt, steps = 3, 2, 3, 1e-3, 400

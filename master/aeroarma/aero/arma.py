@@ -1,4 +1,4 @@
-"""arma.fmu: the identified ARX surrogate as an aerodynamic unit (DESIGN.md, ARMA)."""
+"""arma.fmu: the identified ARX surrogate as an aerodynamic unit (docs/design.md, ARMA)."""
 
 from __future__ import annotations
 

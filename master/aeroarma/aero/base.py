@@ -1,6 +1,6 @@
 """The aerodynamic-unit seam: what an aerodynamic unit tells the procedure, and the registry.
 
-Every aerodynamic unit has the one FMU interface of DESIGN.md (inputs q[i], qdot[i], output fa[i],
+Every aerodynamic unit has the one FMU interface of docs/design.md (inputs q[i], qdot[i], output fa[i],
 tunable rho) and is what steps 1a and 2 and the time-marched reference drive. A unit registers an
 `AeroUnit` under its name, the case's ``[aerodynamics] unit``: the case sections it owns, its checks,
 how its FMU is built from the case's model, whether its runs checkpoint, and whether its forces have

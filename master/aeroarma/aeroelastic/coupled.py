@@ -1,6 +1,6 @@
 """Coupled aeroelastic matrices, built from the same data as the FMUs but independently of them.
 
-Structure (DESIGN.md): x_s = [q; qdot], x_s(k+1) = G x_s(k) + H0 f(k) + H1 f(k-1) + Hu u(k) (H1 = 0
+Structure (docs/design.md): x_s = [q; qdot], x_s(k+1) = G x_s(k) + H0 f(k) + H1 f(k-1) + Hu u(k) (H1 = 0
 for the zero-order hold; Hu the commanded coordinates' input, u held over the step), discretized with scipy's matrix exponential (a second path to the Eigen one in
 structure.fmu). An aerodynamic model in discrete state space (x_a(k+1) = Ga x_a + Ha u, fhat = Ca x_a +
 Da u, fa = rho fhat) with input u = T x_s (q for the ARMA surrogate, [q; qdot] for a quasi-steady unit

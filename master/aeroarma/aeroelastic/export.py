@@ -2,11 +2,11 @@
 coupled units as an SSP package.
 
 - ``fmus/aeroelastic.fmu`` (fmus/aeroelastic): the structure and the ARX surrogate coupled inside one
-  unit by the exact feedthrough order of DESIGN.md, with the case's hold; its outputs depend on its
+  unit by the exact feedthrough order of docs/design.md, with the case's hold; its outputs depend on its
   state only, so any master, a Jacobi one included, gets the project's two-unit answer. Inputs
   f_ext[i] (external generalized forces) and, with a flap, delta_cmd[j]; outputs q[i], qdot[i],
   fa[i] and the physical outputs of the case's [outputs] (structure/outputs.py).
-- ``aeroelastic.ssp`` (fmi/ssp.py): structure.fmu, arma.fmu (and controller.fmu) wired as DESIGN.md
+- ``aeroelastic.ssp`` (fmi/ssp.py): structure.fmu, arma.fmu (and controller.fmu) wired as docs/design.md
   says, their parameters in .ssv files. A generic master steps it in its own order: a Jacobi one
   lags the loop by a step (README, "Using the FMUs elsewhere").
 """

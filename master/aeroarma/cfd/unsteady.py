@@ -1,5 +1,5 @@
 """Physical time steps of the Euler solver (dual time stepping, BDF2) and the modal wall that drives
-them: the transpiration wall of DESIGN.md from generalized coordinates, and the generalized forces.
+them: the transpiration wall of docs/design.md from generalized coordinates, and the generalized forces.
 
 Non-dimensional, as the solver: free-stream density 1, speed of sound 1, the mesh's lengths; so a
 time in seconds is t a_inf / L for a mesh length unit of L metres.

@@ -1,6 +1,6 @@
 """The co-simulation master on fmpy: FMU instances and the stepping loops.
 
-Timing (DESIGN.md, "Co-simulation timing"). One Gauss-Seidel step at t_k::
+Timing (docs/design.md, "Co-simulation timing"). One Gauss-Seidel step at t_k::
 
     q, qdot <- structure           (state x_s(k))
     aero.set(q, qdot); fa <- aero   (direct feedthrough: fa(k))
@@ -314,7 +314,7 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
     Parameters
     ----------
     forcing : optional external generalized force fI, shape (m, N) with m <= n_steps (zero after).
-    order : "gauss-seidel" (DESIGN.md timing, reproduces the G_sa recursion) or "jacobi".
+    order : "gauss-seidel" (docs/design.md timing, reproduces the G_sa recursion) or "jacobi".
     initial_transfer : Jacobi only. Before the first step, pass the structure's outputs to the
         aerodynamic unit's inputs, as generic masters (libcosim) do while initializing, so that at t_0
         the feedthrough sees q(0); pass False when continuing a run.

@@ -6,7 +6,7 @@ eigenvalues of the pencil formed by the signal subspace of a Hankel matrix of th
 one-sample shift; the residues ``r_m`` follow by least squares. Several channels that share their
 poles (the generalized displacements of one response) are fitted together by stacking their Hankel
 matrices. A discrete pole maps to ``s = ln(z) / dt``, with damping ratio ``-Re(s) / |s|`` and
-frequency ``|Im s| / (2 pi)``, as in the design note (DESIGN.md).
+frequency ``|Im s| / (2 pi)``, as in the design note (docs/design.md).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ point (x, y, z) of a face at height z above the mid-plane, with w and its slopes
 
     displacement   u = (-z w_x, -z w_y, w)        (the section turns with the mid-surface normal)
     rotation       theta = (w_y, -w_x, 0)
-    normal change  dn = theta x n0                 (DESIGN.md, transpiration wall)
+    normal change  dn = theta x n0                 (docs/design.md, transpiration wall)
 
 The slopes are central differences of the spline (step 1e-6 of the planform size), exact for affine w
 to round-off.
