@@ -193,7 +193,7 @@ def test_a_scheduler_that_does_not_answer_is_a_clear_error_within_seconds(tmp_pa
                    "--scheduler", "tcp://127.0.0.1:9"], timeout=60)
     elapsed = time.monotonic() - start
     assert result.returncode == 2, result.stderr
-    assert "--scheduler tcp://127.0.0.1:9: no Dask scheduler answered within" in result.stderr
+    assert "--scheduler tcp://127.0.0.1:9: nothing listens on 127.0.0.1 port 9 (connection refused)" in result.stderr
     assert elapsed < 30
     assert not (tmp_path / "out").exists()  # refused before the run's folder is touched
 

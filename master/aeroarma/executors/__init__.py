@@ -37,7 +37,9 @@ def make_executor(workers: int | None = None, scheduler: str | None = None,
     ------
     ExecutorError
         A worker or thread count below 1, both workers and a scheduler, threads without workers,
-        Dask not installed, or a scheduler that does not answer.
+        more workers than the machine holds (executors/limits.py), a malformed scheduler address,
+        Dask not installed, or a scheduler that does not answer as Dask within CONNECT_TIMEOUT
+        (executors/address.py).
     """
     from ..errors import ExecutorError
     for name, value in (("--workers", workers), ("--threads-per-worker", threads_per_worker)):
@@ -50,6 +52,13 @@ def make_executor(workers: int | None = None, scheduler: str | None = None,
         raise ExecutorError("--threads-per-worker needs --workers (a running cluster's workers have theirs)")
     if workers is None and scheduler is None:
         return SerialExecutor()
+    # refused here, at once and before Dask is imported: a malformed address, too many workers
+    if scheduler is not None:
+        from .address import parse_scheduler_address
+        parse_scheduler_address(scheduler)
+    if workers is not None:
+        from .limits import check_worker_count
+        check_worker_count(workers, threads_per_worker or 1)
     from .dask_cluster import DaskExecutor
     return DaskExecutor(workers=workers, scheduler=scheduler, threads_per_worker=threads_per_worker or 1)
 
@@ -58,8 +67,10 @@ def add_executor_arguments(command) -> None:
     """--workers, --threads-per-worker and --scheduler on an argparse command that sweeps."""
     group = command.add_argument_group("where the sweep's points run (default: this process, one after another)")
     group.add_argument("--workers", type=int, metavar="N", help="run the points as Dask tasks on a LocalCluster of N "
-                       "worker processes on this machine (needs the dask extra: pip install 'aeroarma[dask]')")
+                       "worker processes on this machine (needs the dask extra: pip install 'aeroarma[dask]'; at "
+                       "most what the cores, the memory and the process limit hold)")
     group.add_argument("--threads-per-worker", type=int, metavar="T", help="OpenMP threads of each worker's CFD "
-                       "solver (default 1; N x T should not exceed the cores)")
+                       "solver (default 1; N x T should not exceed the cores, and may not exceed 4 a core)")
     group.add_argument("--scheduler", metavar="ADDRESS", help="run the points on a running Dask cluster, e.g. "
-                       "tcp://10.0.0.5:8786 (its workers need aeroarma installed, nothing else)")
+                       "tcp://10.0.0.5:8786, or tls:// with certificates in Dask's configuration (its workers need "
+                       "aeroarma installed, nothing else)")

@@ -10,6 +10,8 @@ its arguments only); results come back as plain data, as each finishes.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import logging
 import os
 import sys
@@ -20,12 +22,16 @@ from typing import Callable, Iterable, Iterator
 
 from ..errors import ExecutorError
 from ..progress import PointsBar
+from .address import SchedulerAddress, parse_scheduler_address, probe_scheduler
 
 __all__ = ["CONNECT_TIMEOUT", "DaskExecutor", "unpacked_fmu"]
 
 log = logging.getLogger(__name__)
 
 CONNECT_TIMEOUT = 5.0  # s: a scheduler that has not answered by then is reported, not waited for
+# s: the least the client is given after the probe (which shares CONNECT_TIMEOUT with it), so that a
+# scheduler that greeted late is not refused for the probe's sake
+CLIENT_LEAST_TIME = 1.0
 
 
 def _distributed():
@@ -52,11 +58,8 @@ class DaskExecutor:
         distributed = _distributed()
         self.cluster, self.address, self._shipped = None, scheduler, {}
         if scheduler is not None:
-            try:
-                self.client = distributed.Client(scheduler, timeout=f"{connect_timeout}s", set_as_default=False)
-            except (OSError, TimeoutError, ValueError) as error:
-                raise ExecutorError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                                    f"{connect_timeout:g} s ({type(error).__name__}: {error})") from error
+            address = parse_scheduler_address(scheduler)
+            self.client, self.address = _scheduler_client(distributed, address, connect_timeout), address.url
         else:
             import dask
             threads = str(threads_per_worker)
@@ -118,6 +121,77 @@ class DaskExecutor:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _scheduler_client(distributed, address: SchedulerAddress, timeout: float):
+    """A Client of the scheduler at the address, once a probe has seen it greet as Dask.
+
+    The probe (executors/address.py) answers for silent, web and other non-Dask servers within
+    `timeout`; the client is given the time left, at least CLIENT_LEAST_TIME.
+    """
+    start = time.monotonic()
+    probe_scheduler(address, timeout, _tls_context(distributed, address))
+    left = max(timeout - (time.monotonic() - start), CLIENT_LEAST_TIME)
+    failure = None
+    try:
+        return _quiet_client(distributed)(address.url, timeout=f"{left:.3f}s", set_as_default=False)
+    except Exception as error:  # whatever registering raised: a timeout, a closed comm, a version refused
+        failure = (f"--scheduler {address.url}: {address.where} greeted as a Dask scheduler but did not register "
+                   f"this client within {timeout:g} s ({_described(error)})")
+    # raised outside the handler, so that no traceback keeps the failed connection's objects alive
+    # and the collection below finds them
+    _collect_quietly()
+    raise ExecutorError(failure)
+
+
+def _described(error: BaseException) -> str:
+    text = str(error)
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _tls_context(distributed, address: SchedulerAddress):
+    """The client's TLS context for a tls:// address, from Dask's configuration (as Client takes it)."""
+    if address.scheme != "tls":
+        return None
+    context = distributed.Security().get_connection_args("client").get("ssl_context")
+    if context is None:
+        raise ExecutorError(f"--scheduler {address.url}: a tls:// scheduler needs this client's certificates in "
+                            "Dask's configuration (distributed.comm.tls.ca-file, distributed.comm.tls.client.cert "
+                            "and .key); none are set")
+    return context
+
+
+def _quiet_client(distributed):
+    """distributed.Client, closed at once when its construction fails.
+
+    A half-built Client is otherwise closed by its __del__, which waits up to twice its timeout on
+    a connection that is not there and prints the TimeoutError's traceback, at exit at the latest.
+    """
+    class QuietClient(distributed.Client):
+        def __init__(self, *args, **kwargs):
+            try:
+                super().__init__(*args, **kwargs)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    self.close(timeout=CLIENT_LEAST_TIME)
+                self.status = "closed"  # whatever the close achieved: __del__ is not to try again
+                raise
+    return QuietClient
+
+
+def _collect_quietly() -> None:
+    """Collect the objects of a failed connection now, their warnings muted.
+
+    The comm a failed registration leaves open warns "Closing dangling stream" when it is collected
+    (at exit otherwise): nothing the user can act on once the failure is reported.
+    """
+    dask_log = logging.getLogger("distributed")
+    level = dask_log.level
+    dask_log.setLevel(logging.CRITICAL)
+    try:
+        gc.collect()
+    finally:
+        dask_log.setLevel(level)
 
 
 def unpacked_fmu(guid: str, name: str, data: bytes) -> Path:
