@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "boundary.hpp"
 #include "solver.hpp"
 #include "unsteady.hpp"
 
@@ -32,7 +33,7 @@ int guarded(char* error, size_t size, Body&& body) {
 
 }  // namespace
 
-// kinds[tag] = 0 wall, 1 far field, 2 symmetry; config strings flux ("roe"/"hllc"), gradient, inner_solver.
+// kinds[tag]: the code of the tag's boundary condition (boundary.hpp: 0 wall, 1 far field, 2 symmetry); config strings flux ("roe"/"hllc"), gradient, inner_solver.
 CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
                        const long* faces, const int* face_tags, int n_tags, const int* kinds, const char* flux,
                        const char* gradient, int order, double entropy_fix, double venkatakrishnan_k, double gamma,
@@ -44,10 +45,12 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
         if (!flux || !gradient || !inner_solver || !krylov_preconditioner || !x || !elements || !faces || !face_tags || !kinds)
             throw std::invalid_argument("a null pointer was passed to cfd_create");
         cfd::DualMesh mesh = cfd::build_dual_mesh(dim, n_nodes, x, n_elements, elements, n_faces, faces, face_tags);
-        std::vector<cfd::BoundaryKind> tag_kinds;
+        const std::vector<std::string> names = cfd::boundary_condition_names();
+        std::vector<std::string> tag_conditions;
         for (int t = 0; t < n_tags; t++) {
-            if (kinds[t] < 0 || kinds[t] > 2) throw std::invalid_argument("boundary kind " + std::to_string(kinds[t]));
-            tag_kinds.push_back(static_cast<cfd::BoundaryKind>(kinds[t]));
+            if (kinds[t] < 0 || kinds[t] >= (int)names.size())
+                throw std::invalid_argument("boundary kind " + std::to_string(kinds[t]));
+            tag_conditions.push_back(names[kinds[t]]);
         }
         cfd::Config config;
         config.flux = flux;
@@ -64,7 +67,7 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
         config.krylov_dimension = krylov_dimension;
         config.krylov_forcing = krylov_forcing;
         config.krylov_preconditioner = krylov_preconditioner;
-        *solver = cfd::make_solver(std::move(mesh), tag_kinds, config).release();
+        *solver = cfd::make_solver(std::move(mesh), tag_conditions, config).release();
     });
 }
 

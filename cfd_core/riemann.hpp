@@ -1,136 +1,45 @@
-// riemann.hpp: upwind fluxes across a face of area-weighted normal n between states wL and wR
-// (primitive), pure functions selected by name (flux_by_name).
+// riemann.hpp: the Riemann solvers by name. A solver is a pure function of the two primitive states
+// and the face's area-weighted normal (riemann/*.hpp, one per file); a new one is a new file and a
+// line appended to the table.
 #pragma once
 
-#include <algorithm>
-#include <cmath>
+#include <array>
 #include <string>
+#include <vector>
 
-#include "gas.hpp"
+#include "registry.hpp"
+#include "riemann/hllc.hpp"
+#include "riemann/roe.hpp"
 
 namespace cfd {
 
-// Roe's approximate Riemann solver with Harten's entropy fix: |lambda| < delta becomes
-// (lambda^2 + delta^2) / (2 delta), delta = entropy_fix * (|u_n| + c) at the Roe average.
+// the upwind flux across n from wL to wR; the last argument is Roe's entropy fix (the others ignore it)
 template <int D>
-State<D> roe_flux(const State<D>& wL, const State<D>& wR, const Vec<D>& n, const Gas& gas, double entropy_fix) {
-    constexpr int V = D + 2;
-    const double area = norm<D>(n);
-    Vec<D> e;
-    for (int k = 0; k < D; k++) e[k] = n[k] / area;
-    const State<D> fL = euler_flux<D>(wL, n, gas), fR = euler_flux<D>(wR, n, gas);
-    const double g = gas.gamma, g1 = g - 1.0;
-    const double sL = std::sqrt(wL[0]), sR = std::sqrt(wR[0]), s = sL + sR;
-    double kinL = 0.0, kinR = 0.0;
-    for (int k = 0; k < D; k++) {
-        kinL += wL[1 + k] * wL[1 + k];
-        kinR += wR[1 + k] * wR[1 + k];
-    }
-    const double HL = g / g1 * wL[V - 1] / wL[0] + 0.5 * kinL, HR = g / g1 * wR[V - 1] / wR[0] + 0.5 * kinR;
-    Vec<D> u;
-    double kin = 0.0, un = 0.0;
-    for (int k = 0; k < D; k++) {
-        u[k] = (sL * wL[1 + k] + sR * wR[1 + k]) / s;
-        kin += u[k] * u[k];
-        un += u[k] * e[k];
-    }
-    const double H = (sL * HL + sR * HR) / s;
-    const double c = std::sqrt(std::max(g1 * (H - 0.5 * kin), 1e-300));
-    const double rho = sL * sR;
-    // jumps
-    const double drho = wR[0] - wL[0], dp = wR[V - 1] - wL[V - 1];
-    Vec<D> du;
-    double dun = 0.0;
-    for (int k = 0; k < D; k++) {
-        du[k] = wR[1 + k] - wL[1 + k];
-        dun += du[k] * e[k];
-    }
-    auto fixed = [&](double lambda) {
-        const double delta = entropy_fix * (std::fabs(un) + c), a = std::fabs(lambda);
-        return (a < delta && delta > 0.0) ? 0.5 * (lambda * lambda + delta * delta) / delta : a;
-    };
-    const double l1 = fixed(un - c), l2 = fixed(un), l3 = fixed(un + c);
-    // wave strengths: the acoustic waves, the entropy wave, the shear waves
-    const double a1 = (dp - rho * c * dun) / (2.0 * c * c);
-    const double a3 = (dp + rho * c * dun) / (2.0 * c * c);
-    const double a2 = drho - dp / (c * c);
-    State<D> dissipation{};
-    // acoustic waves: r = [1, u -+ c e, H -+ c un]
-    for (int side = 0; side < 2; side++) {
-        const double sign = side == 0 ? -1.0 : 1.0, amplitude = (side == 0 ? l1 * a1 : l3 * a3);
-        dissipation[0] += amplitude;
-        for (int k = 0; k < D; k++) dissipation[1 + k] += amplitude * (u[k] + sign * c * e[k]);
-        dissipation[V - 1] += amplitude * (H + sign * c * un);
-    }
-    // entropy wave r = [1, u, |u|^2/2] and shear r = [0, du - dun e, u . (du - dun e)] times rho
-    dissipation[0] += l2 * a2;
-    double shear_energy = 0.0;
-    for (int k = 0; k < D; k++) {
-        const double shear = du[k] - dun * e[k];
-        dissipation[1 + k] += l2 * (a2 * u[k] + rho * shear);
-        shear_energy += u[k] * shear;
-    }
-    dissipation[V - 1] += l2 * (a2 * 0.5 * kin + rho * shear_energy);
-    State<D> f;
-    for (int i = 0; i < V; i++) f[i] = 0.5 * (fL[i] + fR[i]) - 0.5 * area * dissipation[i];
-    return f;
-}
-
-// HLLC (Toro, Spruce & Speares 1994) with Einfeldt's (Roe-averaged) wave speed estimates.
-template <int D>
-State<D> hllc_flux(const State<D>& wL, const State<D>& wR, const Vec<D>& n, const Gas& gas, double) {
-    constexpr int V = D + 2;
-    const double area = norm<D>(n);
-    Vec<D> e;
-    for (int k = 0; k < D; k++) e[k] = n[k] / area;
-    const double g = gas.gamma, g1 = g - 1.0;
-    double unL = 0.0, unR = 0.0, kinL = 0.0, kinR = 0.0;
-    for (int k = 0; k < D; k++) {
-        unL += wL[1 + k] * e[k];
-        unR += wR[1 + k] * e[k];
-        kinL += wL[1 + k] * wL[1 + k];
-        kinR += wR[1 + k] * wR[1 + k];
-    }
-    const double cL = sound_speed<D>(wL, gas), cR = sound_speed<D>(wR, gas);
-    const double sL_ = std::sqrt(wL[0]), sR_ = std::sqrt(wR[0]), s = sL_ + sR_;
-    const double HL = g / g1 * wL[V - 1] / wL[0] + 0.5 * kinL, HR = g / g1 * wR[V - 1] / wR[0] + 0.5 * kinR;
-    double kin = 0.0, un = 0.0;
-    for (int k = 0; k < D; k++) {
-        const double uk = (sL_ * wL[1 + k] + sR_ * wR[1 + k]) / s;
-        kin += uk * uk;
-        un += uk * e[k];
-    }
-    const double c = std::sqrt(std::max(g1 * ((sL_ * HL + sR_ * HR) / s - 0.5 * kin), 1e-300));
-    const double SL = std::min(unL - cL, un - c), SR = std::max(unR + cR, un + c);
-    const State<D> qL = conservative<D>(wL, gas), qR = conservative<D>(wR, gas);
-    if (SL >= 0.0) return euler_flux<D>(wL, n, gas);
-    if (SR <= 0.0) return euler_flux<D>(wR, n, gas);
-    const double pL = wL[V - 1], pR = wR[V - 1];
-    const double SM = (pR - pL + wL[0] * unL * (SL - unL) - wR[0] * unR * (SR - unR)) /
-                      (wL[0] * (SL - unL) - wR[0] * (SR - unR));
-    const bool left = SM >= 0.0;
-    const State<D>& w = left ? wL : wR;
-    const State<D>& q = left ? qL : qR;
-    const double S = left ? SL : SR, unK = left ? unL : unR;
-    const double factor = w[0] * (S - unK) / (S - SM);
-    State<D> star;
-    star[0] = factor;
-    for (int k = 0; k < D; k++) star[1 + k] = factor * (w[1 + k] + (SM - unK) * e[k]);
-    star[V - 1] = factor * (q[V - 1] / w[0] + (SM - unK) * (SM + w[V - 1] / (w[0] * (S - unK))));
-    State<D> f = euler_flux<D>(w, n, gas);
-    for (int i = 0; i < V; i++) f[i] += area * S * (star[i] - q[i]);
-    return f;
-}
+using RiemannSolver = State<D> (*)(const State<D>& wL, const State<D>& wR, const Vec<D>& n, const Gas& gas,
+                                   double entropy_fix);
 
 template <int D>
-using FluxFunction = State<D> (*)(const State<D>&, const State<D>&, const Vec<D>&, const Gas&, double);
+struct RiemannEntry {
+    const char* name;
+    RiemannSolver<D> flux;
+};
 
-// The flux scheme named in the configuration ("roe" or "hllc"), or nullptr.
 template <int D>
-FluxFunction<D> flux_by_name(const std::string& name) {
-    if (name == "roe") return &roe_flux<D>;
-    if (name == "hllc") return &hllc_flux<D>;
-    return nullptr;
+const std::array<RiemannEntry<D>, 2>& riemann_solvers() {
+    static const std::array<RiemannEntry<D>, 2> table{{
+        {"roe", &roe_flux<D>},
+        {"hllc", &hllc_flux<D>},
+    }};
+    return table;
 }
+
+// The solver called `name`, or nullptr.
+template <int D>
+RiemannSolver<D> riemann_solver(const std::string& name) {
+    const RiemannEntry<D>* entry = find_by_name(riemann_solvers<D>(), name);
+    return entry ? entry->flux : nullptr;
+}
+
+inline std::vector<std::string> riemann_solver_names() { return names_of(riemann_solvers<2>()); }
 
 }  // namespace cfd

@@ -34,11 +34,16 @@ class Solver final : public SteadySolver {
     using Mat = Eigen::Matrix<double, V, V, Eigen::RowMajor>;
 
   public:
-    Solver(DualMesh mesh, std::vector<BoundaryKind> kinds, const Config& config)
-        : mesh_(std::move(mesh)), kinds_(std::move(kinds)), config_(config) {
+    Solver(DualMesh mesh, const std::vector<std::string>& tag_conditions, const Config& config)
+        : mesh_(std::move(mesh)), config_(config) {
         gas_.gamma = config.gamma;
-        flux_ = flux_by_name<D>(config.flux);
-        if (!flux_) throw std::invalid_argument("flux = '" + config.flux + "': must be 'roe' or 'hllc'");
+        flux_ = riemann_solver<D>(config.flux);
+        if (!flux_) throw std::invalid_argument("flux = '" + config.flux + "': must be " + one_of(riemann_solver_names()));
+        for (const std::string& name : tag_conditions) {
+            conditions_.push_back(boundary_condition<D>(name));
+            if (!conditions_.back())
+                throw std::invalid_argument("boundary condition '" + name + "': must be " + one_of(boundary_condition_names()));
+        }
         if (config.gradient != "least_squares" && config.gradient != "green_gauss")
             throw std::invalid_argument("gradient = '" + config.gradient + "': must be 'least_squares' or 'green_gauss'");
         if (config.order != 1 && config.order != 2)
@@ -64,7 +69,7 @@ class Solver final : public SteadySolver {
         if (!(config.krylov_forcing > 0.0 && config.krylov_forcing < 1.0))
             throw std::invalid_argument("krylov_forcing = " + std::to_string(config.krylov_forcing) + ": must be in (0, 1)");
         for (const BoundaryNode& b : mesh_.boundary)
-            if (b.tag < 0 || b.tag >= (int)kinds_.size())
+            if (b.tag < 0 || b.tag >= (int)conditions_.size())
                 throw std::invalid_argument("boundary tag " + std::to_string(b.tag) + " has no kind");
         const long n = mesh_.n_nodes, ne = mesh_.n_edges();
         // free stream: rho = 1, p = 1/gamma (so a = 1), velocity mach at alpha in the x-y (2D) or x-z (3D) plane
@@ -397,10 +402,10 @@ class Solver final : public SteadySolver {
 
   private:
     DualMesh mesh_;
-    std::vector<BoundaryKind> kinds_;
+    std::vector<BoundaryCondition<D>> conditions_;  // per boundary tag
     Config config_;
     Gas gas_;
-    FluxFunction<D> flux_ = nullptr;
+    RiemannSolver<D> flux_ = nullptr;
     bool limiter_frozen_ = false;
     bool residual_current_ = false;  // residual_ belongs to q_ (and the wall, limiter and time levels)
     long residual_evaluations_ = 0;
@@ -630,16 +635,11 @@ class Solver final : public SteadySolver {
     S boundary_flux(long k, const S& w) const {
         const BoundaryNode& b = mesh_.boundary[k];
         const Vec<D> n = boundary_normal(b);
-        switch (kinds_[b.tag]) {
-            case BoundaryKind::wall: {
-                if (wall_normal_.empty()) return slip_wall_flux<D>(w, n, n, Vec<D>{}, gas_);
-                Vec<D> turned, velocity;
-                for (int a = 0; a < D; a++) turned[a] = wall_normal_[D * k + a], velocity[a] = wall_velocity_[D * k + a];
-                return slip_wall_flux<D>(w, n, turned, velocity, gas_);
-            }
-            case BoundaryKind::symmetry: return symmetry_flux<D>(w, n, gas_);
-            default: return farfield_flux<D>(w, w_inf_, n, gas_, flux_, config_.entropy_fix);
-        }
+        const BoundaryData<D> data{gas_, w_inf_, flux_, config_.entropy_fix};
+        if (wall_normal_.empty()) return conditions_[b.tag](w, n, nullptr, data);
+        WallMotion<D> motion;
+        for (int a = 0; a < D; a++) motion.normal[a] = wall_normal_[D * k + a], motion.velocity[a] = wall_velocity_[D * k + a];
+        return conditions_[b.tag](w, n, &motion, data);
     }
 
     // the boundary fluxes in parallel, then added in the fixed order of the boundary list (a node
@@ -877,9 +877,9 @@ class Solver final : public SteadySolver {
 
 }  // namespace
 
-std::unique_ptr<SteadySolver> make_solver(DualMesh mesh, const std::vector<BoundaryKind>& tag_kinds, const Config& config) {
-    if (mesh.dim == 2) return std::make_unique<Solver<2>>(std::move(mesh), tag_kinds, config);
-    return std::make_unique<Solver<3>>(std::move(mesh), tag_kinds, config);
+std::unique_ptr<SteadySolver> make_solver(DualMesh mesh, const std::vector<std::string>& tag_conditions, const Config& config) {
+    if (mesh.dim == 2) return std::make_unique<Solver<2>>(std::move(mesh), tag_conditions, config);
+    return std::make_unique<Solver<3>>(std::move(mesh), tag_conditions, config);
 }
 
 }  // namespace cfd

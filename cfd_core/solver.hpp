@@ -23,8 +23,6 @@
 
 namespace cfd {
 
-enum class BoundaryKind { wall = 0, farfield = 1, symmetry = 2 };
-
 struct Config {
     std::string flux = "roe";             // "roe" or "hllc"
     std::string gradient = "least_squares";  // "least_squares" or "green_gauss"
@@ -96,7 +94,9 @@ class SteadySolver {
     virtual void set_linearization(const double* q) = 0;
 };
 
-// Throws std::invalid_argument naming the bad configuration value.
-std::unique_ptr<SteadySolver> make_solver(DualMesh mesh, const std::vector<BoundaryKind>& tag_kinds, const Config& config);
+// tag_conditions: per boundary tag, the name of its condition (boundary.hpp). Throws
+// std::invalid_argument naming the bad configuration value.
+std::unique_ptr<SteadySolver> make_solver(DualMesh mesh, const std::vector<std::string>& tag_conditions,
+                                          const Config& config);
 
 }  // namespace cfd

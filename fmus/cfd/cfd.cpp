@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "aero_interface.h"
+#include "boundary.hpp"
 #include "solver.hpp"
 #include "unit.h"
 #include "unit_data.hpp"
@@ -96,17 +97,20 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
     for (long i = 0; i < (long)face_index.size(); i++) face_index[i] = std::lround(face_nodes[i]);
     std::vector<int> tag_of_face(faces);
     for (long i = 0; i < faces; i++) tag_of_face[i] = (int)std::lround(face_tags[i]);
-    std::vector<cfd::BoundaryKind> tag_kinds;
+    const std::vector<std::string> conditions = cfd::boundary_condition_names();
+    std::vector<std::string> tag_conditions;
     std::vector<int> wall_tags;
     for (long t = 0; t < tags; t++) {
         const long kind = std::lround(kinds[t]);
-        if (kind < 0 || kind > 2) {
-            log_error(log, "data file '%s': kinds[%ld] = %g is not 0 (wall), 1 (far field) or 2 (symmetry)",
-                      data_file_path(data), t, kinds[t]);
+        if (kind < 0 || kind >= (long)conditions.size()) {
+            std::string known;
+            for (size_t c = 0; c < conditions.size(); c++)
+                known += (c ? (c + 1 == conditions.size() ? " or " : ", ") : "") + std::to_string(c) + " (" + conditions[c] + ")";
+            log_error(log, "data file '%s': kinds[%ld] = %g is not %s", data_file_path(data), t, kinds[t], known.c_str());
             return false;
         }
-        tag_kinds.push_back(static_cast<cfd::BoundaryKind>(kind));
-        if (kind == 0) wall_tags.push_back((int)t);
+        tag_conditions.push_back(conditions[kind]);
+        if (conditions[kind] == "wall") wall_tags.push_back((int)t);
     }
     cfd::Config config;
     config.flux = kFluxes[flux];
@@ -121,7 +125,7 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
     self.solver = cfd::make_solver(
         cfd::build_dual_mesh((int)dim, nodes, x.data(), elements, element_index.data(), faces, face_index.data(),
                              tag_of_face.data()),
-        tag_kinds, config);
+        tag_conditions, config);
     self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
     self.mach = config.mach;
     self.inner_solver = kInnerSolvers[inner_solver];
