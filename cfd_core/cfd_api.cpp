@@ -33,7 +33,8 @@ int guarded(char* error, size_t size, Body&& body) {
 
 }  // namespace
 
-// kinds[tag]: the code of the tag's boundary condition (boundary.hpp: 0 wall, 1 far field, 2 symmetry); config strings flux ("roe"/"hllc"), gradient, inner_solver.
+// kinds[tag]: the code of the tag's boundary condition (boundary.hpp: 0 wall, 1 far field, 2 symmetry);
+// the options by their names in config.hpp (flux, gradient, inner_solver, krylov_preconditioner: names).
 CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
                        const long* faces, const int* face_tags, int n_tags, const int* kinds, const char* flux,
                        const char* gradient, int order, double entropy_fix, double venkatakrishnan_k, double gamma,
@@ -52,21 +53,12 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
                 throw std::invalid_argument("boundary kind " + std::to_string(kinds[t]));
             tag_conditions.push_back(names[kinds[t]]);
         }
-        cfd::Config config;
-        config.flux = flux;
-        config.gradient = gradient;
-        config.order = order;
-        config.entropy_fix = entropy_fix;
-        config.venkatakrishnan_k = venkatakrishnan_k;
-        config.gamma = gamma;
-        config.mach = mach;
-        config.alpha_deg = alpha_deg;
-        config.sweeps = sweeps;
-        config.sweep_blocks = sweep_blocks;
-        config.inner_solver = inner_solver;
-        config.krylov_dimension = krylov_dimension;
-        config.krylov_forcing = krylov_forcing;
-        config.krylov_preconditioner = krylov_preconditioner;
+        const cfd::Config config = cfd::make_config({
+            {"flux", flux}, {"gradient", gradient}, {"order", (double)order}, {"entropy_fix", entropy_fix},
+            {"venkatakrishnan_k", venkatakrishnan_k}, {"gamma", gamma}, {"mach", mach}, {"alpha_deg", alpha_deg},
+            {"sweeps", (double)sweeps}, {"sweep_blocks", (double)sweep_blocks}, {"inner_solver", inner_solver},
+            {"krylov_dimension", (double)krylov_dimension}, {"krylov_forcing", krylov_forcing},
+            {"krylov_preconditioner", krylov_preconditioner}});
         *solver = cfd::make_solver(std::move(mesh), tag_conditions, config).release();
     });
 }

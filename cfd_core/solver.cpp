@@ -12,6 +12,7 @@
 #endif
 
 #include "bfloat16.hpp"
+#include "boundary.hpp"
 #include "krylov.hpp"
 
 namespace cfd {
@@ -37,37 +38,13 @@ class Solver final : public SteadySolver {
     Solver(DualMesh mesh, const std::vector<std::string>& tag_conditions, const Config& config)
         : mesh_(std::move(mesh)), config_(config) {
         gas_.gamma = config.gamma;
+        check_config(config);
         flux_ = riemann_solver<D>(config.flux);
-        if (!flux_) throw std::invalid_argument("flux = '" + config.flux + "': must be " + one_of(riemann_solver_names()));
         for (const std::string& name : tag_conditions) {
             conditions_.push_back(boundary_condition<D>(name));
             if (!conditions_.back())
                 throw std::invalid_argument("boundary condition '" + name + "': must be " + one_of(boundary_condition_names()));
         }
-        if (config.gradient != "least_squares" && config.gradient != "green_gauss")
-            throw std::invalid_argument("gradient = '" + config.gradient + "': must be 'least_squares' or 'green_gauss'");
-        if (config.order != 1 && config.order != 2)
-            throw std::invalid_argument("order = " + std::to_string(config.order) + ": must be 1 or 2");
-        if (!(config.mach > 0.0) || !std::isfinite(config.mach))
-            throw std::invalid_argument("mach = " + std::to_string(config.mach) + ": must be > 0");
-        if (!(config.gamma > 1.0) || !std::isfinite(config.gamma))
-            throw std::invalid_argument("gamma = " + std::to_string(config.gamma) + ": must be > 1");
-        if (!(config.venkatakrishnan_k > 0.0) || !std::isfinite(config.venkatakrishnan_k))
-            throw std::invalid_argument("venkatakrishnan_k = " + std::to_string(config.venkatakrishnan_k) + ": must be > 0");
-        if (!(config.entropy_fix >= 0.0) || !std::isfinite(config.entropy_fix))
-            throw std::invalid_argument("entropy_fix = " + std::to_string(config.entropy_fix) + ": must be >= 0");
-        if (config.sweeps < 1) throw std::invalid_argument("sweeps = " + std::to_string(config.sweeps) + ": must be >= 1");
-        if (config.sweep_blocks < 1)
-            throw std::invalid_argument("sweep_blocks = " + std::to_string(config.sweep_blocks) + ": must be >= 1");
-        if (config.inner_solver != "gauss_seidel" && config.inner_solver != "newton_krylov")
-            throw std::invalid_argument("inner_solver = '" + config.inner_solver + "': must be 'gauss_seidel' or 'newton_krylov'");
-        if (config.krylov_preconditioner != "upwind" && config.krylov_preconditioner != "rusanov")
-            throw std::invalid_argument("krylov_preconditioner = '" + config.krylov_preconditioner +
-                                        "': must be 'upwind' or 'rusanov'");
-        if (config.krylov_dimension < 1 || config.krylov_dimension > 1000)
-            throw std::invalid_argument("krylov_dimension = " + std::to_string(config.krylov_dimension) + ": must be in [1, 1000]");
-        if (!(config.krylov_forcing > 0.0 && config.krylov_forcing < 1.0))
-            throw std::invalid_argument("krylov_forcing = " + std::to_string(config.krylov_forcing) + ": must be in (0, 1)");
         for (const BoundaryNode& b : mesh_.boundary)
             if (b.tag < 0 || b.tag >= (int)conditions_.size())
                 throw std::invalid_argument("boundary tag " + std::to_string(b.tag) + " has no kind");

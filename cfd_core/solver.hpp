@@ -18,28 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "boundary.hpp"
+#include "config.hpp"
 #include "dual_mesh.hpp"
 
 namespace cfd {
-
-struct Config {
-    std::string flux = "roe";             // "roe" or "hllc"
-    std::string gradient = "least_squares";  // "least_squares" or "green_gauss"
-    int order = 2;                        // 1 or 2
-    double entropy_fix = 0.05;            // Harten's delta as a fraction of |u_n| + c (Roe)
-    double venkatakrishnan_k = 20.0;      // the limiter's K; epsilon^2 = (K h)^3
-    double gamma = 1.4;
-    double mach = 0.5, alpha_deg = 0.0;   // free stream: rho = 1, p = 1 / gamma, |u| = mach
-    int sweeps = 4;                       // symmetric Gauss-Seidel sweeps per implicit iteration
-    int sweep_blocks = 8;                 // blocks of consecutive nodes relaxed in parallel (Jacobi between)
-    std::string inner_solver = "gauss_seidel";  // "gauss_seidel" (the sweeps alone) or "newton_krylov"
-    int krylov_dimension = 20;            // newton_krylov: FGMRES iterations (and basis vectors) at most
-    double krylov_forcing = 0.1;          // newton_krylov: the first and largest forcing term (linear tolerance)
-    // newton_krylov: the first-order Jacobian the sweeps invert, "upwind" (the case's flux, by
-    // differences, stored per edge) or "rusanov" (the sweeps' own, formed on the fly)
-    std::string krylov_preconditioner = "upwind";
-};
 
 struct IterationReport {
     double residual = 0.0;  // L2 norm of the density residual per unit volume
@@ -95,7 +77,7 @@ class SteadySolver {
 };
 
 // tag_conditions: per boundary tag, the name of its condition (boundary.hpp). Throws
-// std::invalid_argument naming the bad configuration value.
+// std::invalid_argument naming the bad configuration value (check_config) or condition.
 std::unique_ptr<SteadySolver> make_solver(DualMesh mesh, const std::vector<std::string>& tag_conditions,
                                           const Config& config);
 

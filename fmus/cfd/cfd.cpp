@@ -42,7 +42,7 @@ struct Cfd {
     int vr_a_inf = 0, vr_length = 0, vr_step = 0;
     int vr_cfl = 0, vr_tolerance = 0, vr_max_inner = 0, vr_renormalize = 0, vr_inner = 0, vr_drop = 0, vr_evaluations = 0;
     bool warned_cap = false;
-    const char* inner_solver = "";
+    std::string inner_solver;
     int krylov_lag = 1;
     long flow_size() const { return vars * nodes; }
     // internal layout
@@ -53,44 +53,59 @@ struct Cfd {
     double* steps_since_linearization(UnitState* s) const { return s->internal + 4 * flow_size(); }
 };
 
-const char* const kFluxes[] = {"roe", "hllc"};
-const char* const kGradients[] = {"least_squares", "green_gauss"};
-const char* const kInnerSolvers[] = {"gauss_seidel", "newton_krylov"};
-const char* const kPreconditioners[] = {"upwind", "rusanov"};
+// The solver's options in the data file: the choices by their codes (cfd::option_choices), the
+// integers in the ranges the unit accepts, the free stream and the scheme's constants in `flow`.
+bool read_options(const DataFile* data, const Logger* log, cfd::NamedOptions& options) {
+    for (const char* name : {"flux", "gradient", "inner_solver", "krylov_preconditioner"}) {
+        const std::vector<std::string> choices = cfd::option_choices(name);
+        long code;
+        if (data_file_integer(data, name, 0, (long)choices.size() - 1, &code, log) != 0) return false;
+        options.emplace_back(name, choices[code]);
+    }
+    const struct {
+        const char* name;
+        long min, max;
+    } integers[] = {{"order", 1, 2}, {"sweeps", 1, 100}, {"sweep_blocks", 1, 1000000}, {"krylov_dimension", 1, 1000}};
+    for (const auto& entry : integers) {
+        long value;
+        if (data_file_integer(data, entry.name, entry.min, entry.max, &value, log) != 0) return false;
+        options.emplace_back(entry.name, (double)value);
+    }
+    double krylov_forcing, flow[5];
+    if (data_file_reals(data, "krylov_forcing", 1, &krylov_forcing, log) != 0 || data_file_reals(data, "flow", 5, flow, log) != 0)
+        return false;
+    options.emplace_back("krylov_forcing", krylov_forcing);
+    const char* const flow_names[] = {"mach", "alpha_deg", "gamma", "entropy_fix", "venkatakrishnan_k"};
+    for (int k = 0; k < 5; k++) options.emplace_back(flow_names[k], flow[k]);
+    return true;
+}
 
 // The mesh, the numerics and the steady flow from the data file; the solver is built here.
 bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
-    long dim, nodes, elements, faces, tags, flux, gradient, order, sweeps, blocks, inner_solver, krylov_dimension, preconditioner,
-        krylov_lag;
-    double krylov_forcing;
+    long dim, nodes, elements, faces, tags, krylov_lag;
+    cfd::NamedOptions options;
     if (data_file_integer(data, "dim", 2, 3, &dim, log) != 0 ||
         data_file_integer(data, "nodes", 3, 100000000, &nodes, log) != 0 ||
         data_file_integer(data, "elements", 1, 1000000000, &elements, log) != 0 ||
         data_file_integer(data, "faces", 1, 100000000, &faces, log) != 0 ||
-        data_file_integer(data, "tags", 1, 64, &tags, log) != 0 || data_file_integer(data, "flux", 0, 1, &flux, log) != 0 ||
-        data_file_integer(data, "gradient", 0, 1, &gradient, log) != 0 ||
-        data_file_integer(data, "order", 1, 2, &order, log) != 0 ||
-        data_file_integer(data, "sweeps", 1, 100, &sweeps, log) != 0 ||
-        data_file_integer(data, "sweep_blocks", 1, 1000000, &blocks, log) != 0 ||
-        data_file_integer(data, "inner_solver", 0, 1, &inner_solver, log) != 0 ||
-        data_file_integer(data, "krylov_dimension", 1, 1000, &krylov_dimension, log) != 0 ||
-        data_file_integer(data, "krylov_preconditioner", 0, 1, &preconditioner, log) != 0 ||
-        data_file_integer(data, "krylov_lag", 1, 1000000, &krylov_lag, log) != 0 ||
-        data_file_reals(data, "krylov_forcing", 1, &krylov_forcing, log) != 0)
+        data_file_integer(data, "tags", 1, 64, &tags, log) != 0 || !read_options(data, log, options) ||
+        data_file_integer(data, "krylov_lag", 1, 1000000, &krylov_lag, log) != 0)
         return false;
-    if (!(krylov_forcing > 0.0 && krylov_forcing < 1.0)) {
-        log_error(log, "data file '%s': krylov_forcing = %g must be in (0, 1)", data_file_path(data), krylov_forcing);
+    cfd::Config config;
+    try {
+        config = cfd::make_config(options);
+    } catch (const std::invalid_argument& e) {
+        log_error(log, "data file '%s': %s", data_file_path(data), e.what());
         return false;
     }
-    Eigen::VectorXd x, element_nodes, face_nodes, face_tags, kinds, steady, limiter, numbers;
+    Eigen::VectorXd x, element_nodes, face_nodes, face_tags, kinds, steady, limiter;
     if (!aeroarma::read_record(data, "points", dim * nodes, x, log) ||
         !aeroarma::read_record(data, "element_nodes", (dim + 1) * elements, element_nodes, log) ||
         !aeroarma::read_record(data, "face_nodes", dim * faces, face_nodes, log) ||
         !aeroarma::read_record(data, "face_tags", faces, face_tags, log) ||
         !aeroarma::read_record(data, "kinds", tags, kinds, log) ||
         !aeroarma::read_record(data, "steady_state", (dim + 2) * nodes, steady, log) ||
-        !aeroarma::read_record(data, "limiter", (dim + 2) * nodes, limiter, log) ||
-        !aeroarma::read_record(data, "flow", 5, numbers, log))  // mach, alpha_deg, gamma, entropy_fix, K
+        !aeroarma::read_record(data, "limiter", (dim + 2) * nodes, limiter, log))
         return false;
     std::vector<long> element_index(element_nodes.size()), face_index(face_nodes.size());
     for (long i = 0; i < (long)element_index.size(); i++) element_index[i] = std::lround(element_nodes[i]);
@@ -112,23 +127,13 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         tag_conditions.push_back(conditions[kind]);
         if (conditions[kind] == "wall") wall_tags.push_back((int)t);
     }
-    cfd::Config config;
-    config.flux = kFluxes[flux];
-    config.gradient = kGradients[gradient];
-    config.order = (int)order;
-    config.mach = numbers[0], config.alpha_deg = numbers[1], config.gamma = numbers[2];
-    config.entropy_fix = numbers[3], config.venkatakrishnan_k = numbers[4];
-    config.sweeps = (int)sweeps, config.sweep_blocks = (int)blocks;
-    config.inner_solver = kInnerSolvers[inner_solver];
-    config.krylov_dimension = (int)krylov_dimension, config.krylov_forcing = krylov_forcing;
-    config.krylov_preconditioner = kPreconditioners[preconditioner];
     self.solver = cfd::make_solver(
         cfd::build_dual_mesh((int)dim, nodes, x.data(), elements, element_index.data(), faces, face_index.data(),
                              tag_of_face.data()),
         tag_conditions, config);
     self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
     self.mach = config.mach;
-    self.inner_solver = kInnerSolvers[inner_solver];
+    self.inner_solver = config.inner_solver;
     self.krylov_lag = (int)krylov_lag;
     self.steady.assign(steady.data(), steady.data() + steady.size());
     self.solver->set_limiter(limiter.data());  // frozen: the steady flow's limiter, so the scheme stays fixed
@@ -214,7 +219,7 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
               "(%g flow times), inner (%s): cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
               self->mach, v[self->aero.rho], v[self->vr_a_inf], v[self->vr_length],
-              v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], self->inner_solver, v[self->vr_cfl],
+              v[self->vr_step], v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length], self->inner_solver.c_str(), v[self->vr_cfl],
               v[self->vr_tolerance], (int)v[self->vr_max_inner]);
     return 0;
 }
