@@ -118,7 +118,7 @@ def case_text(**identification):
     ("f0", '"flat"', r"\[identification\] f0 = 'flat' must be one of 'steady', 'clamped'"),
     ("evaluation", '"tail"', r"\[identification\] evaluation = 'tail' must be one of 'kfold', 'separate'"),
     ("folds", "1", r"\[identification\] folds = 1 must be in \[2, 1000\]"),
-    ("folds", "true", r"\[identification\] folds = True must be a int"),
+    ("folds", "true", r"\[identification\] folds = True must be an integer"),
     ("folds", "4", r"\[identification\] folds = 4: fold 1 holds 100% of coordinate 1's training excitation"),
     ("folds", "300", r"\[identification\] folds = 300 is more than half the 310 training samples"),
     ("evaluation", '"separate"', r"\[evaluation\] required key 'base_duration' is missing"),

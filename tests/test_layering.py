@@ -43,7 +43,6 @@ KNOWN: set[str] = {
     "upward aeroarma.cfd.steady -> aeroarma.case",
     "upward aeroarma.cfd.steady -> aeroarma.structure.wing",
     "upward aeroarma.fmi.null -> aeroarma.structure.base",
-    "upward aeroarma.preflight -> aeroarma.aeroelastic.coupled",
     "upward aeroarma.structure.nastran_output -> aeroarma.plots.modes",
     "upward aeroarma.structure.section_model -> aeroarma.ase.procedure",
     "circle aeroarma.cfd.airfoils <-> aeroarma.structure.wing",

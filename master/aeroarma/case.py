@@ -9,6 +9,8 @@ docs/cases.md documents every key.
 
 from __future__ import annotations
 
+import errno
+import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -168,9 +170,23 @@ def check_sizes(sections: dict, source: str) -> None:
 MAX_EXTENDS = 8  # a chain of case files longer than this is taken for a mistake
 
 
+def _missing(path: Path) -> str:
+    """Why `path`, which does not exist, is not there: a symbolic link loop, a link to nothing, or absent."""
+    if not path.is_symlink():
+        return "does not exist"
+    try:
+        path.resolve(strict=True)
+    except RuntimeError:  # Python 3.11 names a loop so; later versions raise OSError (ELOOP)
+        return "is a loop of symbolic links"
+    except OSError as error:
+        if error.errno == errno.ELOOP:
+            return "is a loop of symbolic links"
+    return f"is a symbolic link to {os.readlink(path)}, which does not exist"
+
+
 def _parse_toml(path: Path) -> dict:
     if not path.exists():
-        raise CaseError(f"case file {path} does not exist")
+        raise CaseError(f"case file {path} {_missing(path)}")
     if not path.is_file():
         raise CaseError(f"case file {path} is not a file")
     try:
@@ -180,6 +196,9 @@ def _parse_toml(path: Path) -> dict:
             from None
     except OSError as error:
         raise CaseError(f"{path}: cannot be read: {error.strerror}") from None
+    # editors on Windows start UTF-8 files with a byte-order mark, which TOML does not allow: it
+    # carries nothing, so it is dropped
+    text = text.removeprefix("\ufeff")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -204,13 +223,13 @@ def _case_chain(path: str | Path) -> list[tuple[Path, dict]]:
         base = file.parent / base if not base.is_absolute() else base
         base = base / "case.toml" if base.is_dir() else base
         files = [f for f, _ in chain]
+        if not base.exists():  # first: a link loop cannot be resolved to compare
+            raise CaseError(f"{file}: [case] extends = {extends!r}: {base} {_missing(base)}")
         if any(base.resolve() == f.resolve() for f in files):
             raise CaseError(f"{file}: [case] extends = {extends!r} makes a loop of case files "
                             f"({' -> '.join(map(str, files + [base]))})")
         if len(files) > MAX_EXTENDS:
             raise CaseError(f"{files[0]}: more than {MAX_EXTENDS} case files extend one another")
-        if not base.exists():
-            raise CaseError(f"{file}: [case] extends = {extends!r}: {base} does not exist")
         chain.append((base, None))
 
 

@@ -74,11 +74,22 @@ def is_number(x) -> bool:
 
 
 def finite_number(check=None):
-    """An element check: a finite number (not a boolean), and `check` if given."""
+    """An element check: a finite number (not a boolean), `check` if given, and at most MAX_INTEGER
+    in magnitude (beyond, a value is taken for a typo)."""
     def check_element(x):
-        if not is_number(x) or abs(x) > MAX_INTEGER or not math.isfinite(x):
+        if not is_number(x):
             return False, "must be a finite number"
-        return (True, "") if check is None else check(x)
+        if isinstance(x, int) and abs(x) > MAX_INTEGER:  # before isfinite, which overflows on 10**400
+            return False, f"must be at most {MAX_INTEGER:.0e} in magnitude"
+        if not math.isfinite(x):
+            return False, "must be a finite number"
+        if check is not None:  # its own range, first: it says what the real limit is
+            ok, why = check(x)
+            if not ok:
+                return False, why
+        if abs(x) > MAX_INTEGER:
+            return False, f"must be at most {MAX_INTEGER:.0e} in magnitude"
+        return True, ""
     return check_element
 
 
@@ -123,8 +134,15 @@ def _type_ok(value, expected) -> bool:
     return isinstance(value, expected)
 
 
+# what a TOML value of each type is called in a message
+_TYPE_NAMES = {int: "an integer", float: "a number", str: "a string", bool: "true or false", list: "a list",
+               dict: "a table"}
+
+
 def _type_name(expected) -> str:
-    return "a number" if expected is Number else f"a {expected.__name__}"
+    if expected is Number:
+        return "a number"
+    return _TYPE_NAMES.get(expected, f"of type {expected.__name__}")
 
 
 def validate_section(name: str, keys: dict[str, Key], given, source: str) -> dict[str, Any]:

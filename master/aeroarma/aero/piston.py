@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import CaseError
 from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from .base import AeroUnit, register_aero_unit
 
@@ -37,5 +38,18 @@ def case_piston_fmu(model, out_dir: Path) -> Path:
                       flow["training_density"], model.dt, model.coordinates, Path(out_dir) / "fmus", model.case.name)
 
 
-PISTON = register_aero_unit(AeroUnit("piston", case_piston_fmu, closed_form=True,
+def check_case(sections: dict, source: str, structure_kind) -> None:
+    """Piston theory is a supersonic theory: the pressure follows the local normal velocity only
+    where disturbances cannot travel upstream, M > 1 (piston.fmu declares Mach >= 1 and refuses
+    less). Every Mach number of the case is checked, those of a [boundary] too."""
+    machs = [("[flow] mach", sections["flow"]["mach"])]
+    if sections.get("boundary") is not None:
+        machs += [("[boundary] mach", m) for m in sections["boundary"]["mach"]]
+    for key, mach in machs:
+        if not mach > 1.0:
+            raise CaseError(f"{source}: {key} = {mach:g} with [aerodynamics] unit = \"piston\": piston theory needs a "
+                            "supersonic flow, M > 1 (about 1.2 or more to be accurate); below, use unit = \"cfd\"")
+
+
+PISTON = register_aero_unit(AeroUnit("piston", case_piston_fmu, check=check_case, closed_form=True,
                                      description="first-order piston theory on the wetted surface"))

@@ -97,6 +97,13 @@ def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine
     ordered = [sweep.points[float(rho)].modes for rho in densities]
     rows_f = [modes.frequency_hz.tolist() for modes in ordered]
     rows_d = [modes.damping_ratio.tolist() for modes in ordered]
+    unresolved = [float(rho) for rho, modes in zip(densities, ordered) if np.isnan(modes.damping_ratio).any()]
+    if unresolved:  # past flutter a strongly damped mode dies out under the growing one (sweep.unresolved_padded)
+        notes[f"{label}_unresolved_modes"] = (
+            f"at densities {', '.join(f'{r:g}' for r in unresolved)} kg/m^3 the responses hold fewer modes than the "
+            f"{sweep.config.mode_count} coordinates: the others decayed below the matrix pencil's resolution under a "
+            "growing one; their damping and frequency are null (not measured)")
+        log.warning("%s: %s", label, notes[f"{label}_unresolved_modes"])
     crossing = attempt(lambda: damping_crossing(sweep, densities, np.array(rows_d), refine), notes, note_key)
     histories = {float(r): sweep.responses[float(r)] for r in (densities[0], densities[-1])}
     return ResponseSweep(rows_d, rows_f, crossing, histories, time.perf_counter() - t0, sweep.steps_run, sweep.work)

@@ -25,8 +25,8 @@ from .coupled import FlutterPoint
 
 __all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "PointTask", "point_checkpoint",
            "delete_point_checkpoints",
-           "ImpulseSweep", "free_response", "fit_modes", "linear_part", "refine_crossing", "damping_crossing",
-           "model_sweep"]
+           "ImpulseSweep", "free_response", "fit_modes", "unresolved_padded", "least_damped", "linear_part",
+           "refine_crossing", "damping_crossing", "model_sweep"]
 
 
 @dataclass(frozen=True)
@@ -144,7 +144,34 @@ def fit_modes(response: Response, config: SweepConfig) -> ModalEstimate:
     # one BLAS thread: the SVD's rounding then does not depend on the threads of the process it runs
     # in, so a point fitted on a Dask worker equals the serial run's bit for bit
     with threadpool_limits(limits=1, user_api="blas"):
-        return dominant_modes(matrix_pencil(q / np.abs(q).max(axis=0), m * config.dt), config.mode_count)
+        estimate = matrix_pencil(q / np.abs(q).max(axis=0), m * config.dt)
+    return dominant_modes(estimate, config.mode_count) if len(estimate) >= config.mode_count else \
+        unresolved_padded(estimate, config.mode_count)
+
+
+def unresolved_padded(estimate: ModalEstimate, count: int) -> ModalEstimate:
+    """The modes of an estimate that holds fewer than `count`, and NaN (not measured) for the rest.
+
+    Past flutter the growing mode swamps a strongly damped one (on the typical section with pitch
+    below plunge, a damping ratio of 0.7 against -0.6): within a cycle it falls below the matrix
+    pencil's resolution (1e-6 of the largest singular value), so the response holds one mode. Its
+    damping cannot be measured and is not needed (the least damping is the growing mode's); it is
+    reported as NaN (null in the JSON), never as a made-up number (docs/decisions.md).
+    """
+    missing = count - len(estimate)
+    frequency = np.r_[estimate.frequency_hz, np.full(missing, np.nan)]
+    damping = np.r_[estimate.damping_ratio, np.full(missing, np.nan)]
+    fields = [estimate.poles.astype(complex).tolist() + [complex(np.nan, np.nan)] * missing, frequency, damping,
+              np.r_[estimate.amplitude, np.zeros(missing)]]
+    fields = [np.array(a) for a in fields]
+    for a in fields:
+        a.flags.writeable = False
+    return ModalEstimate(*fields, dt=estimate.dt)
+
+
+def least_damped(modes: ModalEstimate) -> int:
+    """The index of the least-damped measured mode (NaN ones, unresolved, left out)."""
+    return int(np.nanargmin(modes.damping_ratio))
 
 
 def point_checkpoint(folder: Path, config: SweepConfig, rho: float) -> Checkpoint:
@@ -277,7 +304,7 @@ class ImpulseSweep:
         return self.point(rho).modes
 
     def least_damping(self, rho: float) -> float:
-        return float(self.modes(rho).damping_ratio.min())
+        return float(np.nanmin(self.modes(rho).damping_ratio))
 
     def limited(self) -> list[float]:
         """The densities whose response hit an actuator limit (and so is not the linear one after it)."""
@@ -381,7 +408,7 @@ def damping_crossing(sweep: ImpulseSweep, densities, damping, refine: bool) -> F
     RuntimeError
         If the least damping does not go from positive to negative inside the densities.
     """
-    least = np.min(damping, axis=1)
+    least = np.nanmin(damping, axis=1)  # NaN: a mode the response did not hold (unresolved_padded)
     unstable = np.nonzero(least < 0)[0]
     if unstable.size == 0 or unstable[0] == 0:
         raise RuntimeError(f"{sweep.label}: damping does not cross zero inside the densities "
@@ -391,13 +418,13 @@ def damping_crossing(sweep: ImpulseSweep, densities, damping, refine: bool) -> F
     if refine:
         def evaluate(xs):
             points = {point.density: point for point in sweep.run(xs)}
-            return [float(points[float(x)].modes.damping_ratio.min()) for x in xs]
+            return [float(np.nanmin(points[float(x)].modes.damping_ratio)) for x in xs]
         rho = refine_crossing(evaluate, float(lo), float(hi), float(least[i - 1]), float(least[i]),
                               defaults.REFINE_XTOL * hi)
     else:
         rho = lo + (hi - lo) * least[i - 1] / (least[i - 1] - least[i])
     modes = sweep.modes(rho)
-    return FlutterPoint(float(rho), float(modes.frequency_hz[np.argmin(modes.damping_ratio)]),
+    return FlutterPoint(float(rho), float(modes.frequency_hz[least_damped(modes)]),
                         f"{sweep.label}: zero damping of the impulse responses")
 
 

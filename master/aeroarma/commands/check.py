@@ -7,7 +7,9 @@ from ..cfd.steady import load_steady_case
 
 __all__ = ["HELP", "main"]
 
-HELP = "Validate a case file: every key, type and value, and the checks across sections."
+HELP = ("Validate a case file: every key, type and value, the checks across sections and the pre-flight "
+        "checks every run makes before it starts (the same functions: what a run would refuse up front, check "
+        "refuses with the same line). No signal and no FMU is built: an answer within seconds.")
 
 
 def main(args) -> int:

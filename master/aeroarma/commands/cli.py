@@ -27,6 +27,44 @@ TM_HELP = ("time-march through the case's aerodynamic unit (TM, the reference) a
            "avoid it; --tm asks for the reference)")
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser whose errors are one line, like every other error of aeroarma (argparse
+    prints the usage first: -h shows it)."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (`{self.prog} -h` shows the usage)\n")
+
+
+class ExclusiveBooleanAction(argparse.BooleanOptionalAction):
+    """--X / --no-X (default None: the case's or the unit's choice), refused when both are given:
+    argparse alone lets the last one win without a word."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        value = not option_string.startswith("--no-")
+        given = getattr(namespace, self.dest, None)
+        if given is not None and given != value:
+            raise argparse.ArgumentError(self, f"{self.option_strings[0]} and {self.option_strings[1]} were given "
+                                               "together: they exclude each other, give one")
+        setattr(namespace, self.dest, value)
+
+
+# options whose value may begin with "-" (a density range -1:1:5 is not an option): argparse takes
+# such a word for an option unless it is a plain negative number, and says only "expected one argument"
+_TEXT_OPTIONS = ("--densities",)
+
+
+def _option_values(argv: list[str]) -> list[str]:
+    """argv with each `_TEXT_OPTIONS` option and a following word that begins with "-" and a digit,
+    a point or a colon written as --option=word, so that the value reaches its own check."""
+    argv, out = list(argv), []
+    while argv:
+        word = argv.pop(0)
+        if word in _TEXT_OPTIONS and argv and argv[0][:1] == "-" and argv[0][1:2] in tuple("0123456789.:"):
+            word = f"{word}={argv.pop(0)}"
+        out.append(word)
+    return out
+
+
 def _case_command(commands, name: str, summary: str, description: str, example: str, run):
     """A command on a case folder with --out and -v."""
     command = commands.add_parser(name, help=summary, description=description,
@@ -72,19 +110,19 @@ def _saved(out: Path | None) -> str:
 def _main(argv) -> int:
     from . import ase, boundary, check, flutter, modes, pressure, status, steady, sweep
     from ..executors import add_executor_arguments
-    parser = argparse.ArgumentParser(prog="aeroarma", description=DESCRIPTION,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = OneLineParser(prog="aeroarma", description=DESCRIPTION,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     flutter_command = _case_command(commands, "flutter", "the whole ARMA flutter procedure and the TM reference",
                                     flutter.HELP, "models/typical_section", flutter.main)
     flutter_command.add_argument("--dt", type=float, help="override [time] dt of the case, in seconds")
-    flutter_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None, help=TM_HELP)
+    flutter_command.add_argument("--tm", action=ExclusiveBooleanAction, default=None, help=TM_HELP)
     flutter_command.add_argument("--hold", choices=tuple(HOLDS), help="override [time] hold: zoh (the paper's "
                                  "zero-order hold) or foh (first-order hold, second order in dt)")
     add_executor_arguments(flutter_command)
     ase_command = _case_command(commands, "ase", "flutter suppression: control law on G_sa, closed loop through FMI",
                                 ase.HELP, "models/typical_section_flap (it needs a [flap] section)", ase.main)
-    ase_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None, help=TM_HELP)
+    ase_command.add_argument("--tm", action=ExclusiveBooleanAction, default=None, help=TM_HELP)
     add_executor_arguments(ase_command)
     sweep_command = commands.add_parser("sweep", help="sweep a finished run's surrogate again, no CFD",
                                         description=sweep.HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -92,7 +130,7 @@ def _main(argv) -> int:
     sweep_command.add_argument("--densities", required=True, help="LO:HI:N (N densities, ends included) or r1,r2,...")
     sweep_command.add_argument("--hold", choices=tuple(HOLDS), help="the structure's hold (default: the run's)")
     sweep_command.add_argument("--duration", type=float, help="[s] of impulse response per density (default: the case's)")
-    sweep_command.add_argument("--refine", action=argparse.BooleanOptionalAction, default=None,
+    sweep_command.add_argument("--refine", action=ExclusiveBooleanAction, default=None,
                                help="refine the zero-damping crossing by rounds of new responses (default: the case's)")
     sweep_command.add_argument("--out", help="output folder (default RUN/sweeps/LO-HI-N-HOLD)")
     sweep_command.add_argument("-v", "--verbose", action="store_true", help="debug messages, the FMUs' included")
@@ -102,7 +140,7 @@ def _main(argv) -> int:
                                      boundary.HELP, "a case with a [boundary] section", boundary.main)
     boundary_command.add_argument("--mach", type=float, nargs="+", metavar="M",
                                   help="only these of the case's Mach numbers (default: all)")
-    boundary_command.add_argument("--tm", action=argparse.BooleanOptionalAction, default=None,
+    boundary_command.add_argument("--tm", action=ExclusiveBooleanAction, default=None,
                                   help="time-march at each Mach number's tested velocity at the surrogate's flutter "
                                   "density -+10%%, the reference beside it; by default yes for piston theory, no for "
                                   "cfd.fmu (about 2 x [sweep] duration / dt CFD steps a Mach number)")
@@ -125,12 +163,13 @@ def _main(argv) -> int:
                   modes.main)
     check_command = commands.add_parser("check", help="validate a case file and exit", description=check.HELP)
     check_command.add_argument("case", type=Path)
+    check_command.add_argument("-v", "--verbose", action="store_true", help="the traceback of an error too")
     check_command.set_defaults(run=check.main)
     status_command = commands.add_parser("status", help="what an output folder holds, touching nothing",
                                          description=status.HELP)
     status_command.add_argument("out_dir", metavar="OUT", help="an output folder (a command's --out)")
     status_command.set_defaults(run=status.main)
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_option_values(sys.argv[1:] if argv is None else argv))
     if getattr(args, "dt", None) is not None and not (math.isfinite(args.dt) and args.dt > 0):
         parser.error(f"--dt must be a finite number > 0, got {args.dt}")
     if getattr(args, "alpha", None) is not None and not math.isfinite(args.alpha):

@@ -14,6 +14,8 @@ from pathlib import Path
 from ..aeroelastic.resweep import finished_run, parse_densities, resweep
 from ..atomic import write_json
 from ..errors import CaseError
+from ..preflight import check_sweep
+from ..structure.base import structural_model
 from .flutter import sweep_csv_writer, write_sweep_results
 from .logs import density_text, executor_of, print_closing, run_folder
 
@@ -64,6 +66,12 @@ def main(args) -> int:
     case, earlier = finished_run(Path(args.run_dir))  # refused before any folder is touched
     if args.duration is not None and not (args.duration > 0 and args.duration < 1e6):
         raise CaseError(f"--duration {args.duration} must be in (0, 1e6) s")
+    # the pre-flight of the case's [sweep], on what replaces it (the run's step, --duration, --densities)
+    for warning in check_sweep(case.sections, f"{args.run_dir} (case {case.path})",
+                               structural_model(case["structure"]["model"]), earlier["dt"], "the run's dt",
+                               args.duration, "--duration" if args.duration else "[sweep] duration", densities,
+                               "--densities"):
+        log.warning("%s", warning)
     hold = args.hold or earlier["hold"]
     if args.out is None:
         args.out = str(Path(args.run_dir) / "sweeps" / f"{densities[0]:g}-{densities[-1]:g}-{len(densities)}-{hold}")

@@ -16,7 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Actuators"]
+__all__ = ["Actuators", "MIN_STEPS_PER_CYCLE"]
+
+# steps a cycle an actuator needs: its command is held over each step (preflight.check_actuator)
+MIN_STEPS_PER_CYCLE = 8
 
 
 @dataclass(frozen=True)
@@ -85,9 +88,10 @@ class Actuators:
     def check_resolved(self, dt: float) -> None:
         """The command is held over a step: an actuator needs several steps a cycle."""
         steps = 1.0 / (self.frequency_hz.max() * dt)
-        if steps < 8:
+        if steps < MIN_STEPS_PER_CYCLE:
             raise ValueError(f"actuator frequency {self.frequency_hz.max():g} Hz gives {steps:.1f} steps a cycle at "
-                             f"dt = {dt:g} s; at least 8 are needed: lower [actuator] frequency_hz or [time] dt")
+                             f"dt = {dt:g} s; at least {MIN_STEPS_PER_CYCLE} are needed: lower [actuator] "
+                             "frequency_hz or [time] dt")
 
     def __repr__(self) -> str:
         return (f"Actuators({self.count} on coordinates {(self.commanded + 1).tolist()}, "

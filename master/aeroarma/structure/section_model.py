@@ -176,15 +176,52 @@ class TypicalSectionKind:
         return None
 
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
-        """The coupled natural frequencies of the section in vacuum (known before any computation)."""
+        """The coupled natural frequencies of the section in vacuum (known before any computation).
+        They do not depend on the mass, which is taken as 1 kg/m here so that a mass of 1e-300
+        kg/m does not underflow (check_coupled_roots judges the mass against the air)."""
         s = sections["typical_section"]
         section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
-                                 s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"])
+                                 s["plunge_frequency_hz"], s["pitch_frequency_hz"], 1.0)
         M, _, K = section.matrices()
         try:
             return np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)))) / (2 * np.pi)
         except np.linalg.LinAlgError as error:  # check() has refused a singular mass matrix already
             raise CaseError(f"[typical_section]: the section's frequencies cannot be computed: {error}") from None
+
+    def closed_form_system(self, sections: dict):
+        """(M, C, K, E, D, P) of the case's open loop before step 0, as step 0 builds them
+        (aeroelastic.model.make_model: the section, the flap's actuator rows, piston theory's
+        fa = rho (E q + D qdot) at [flow] and P the force input): for preflight.check_coupled_roots."""
+        from .actuators import Actuators
+        s, flow = sections["typical_section"], sections["flow"]
+        section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
+                                 s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"],
+                                 tuple(s["damping_ratios"]))
+        hinge = section.hinge_position(sections["flap"]["hinge"]) if "flap" in sections else None
+        M, C, K = section.matrices()
+        E, D = piston_matrices(section, flow["mach"], flow["speed_of_sound"], hinge)
+        P = np.eye(len(M))
+        if "actuator" in sections:
+            a = sections["actuator"]
+            actuators = Actuators(len(M), a["frequency_hz"], a["damping_ratio"], a["stroke"], a["rate_limit"])
+            M, C, K = actuators.augment(M, C, K)
+            P = actuators.force_input
+        return M, C, K, E, D, P
+
+    def density_note(self, sections: dict, rho: float) -> str:
+        """What a density means for the section: its mass ratio m / (pi rho b^2) (for messages)."""
+        s = sections["typical_section"]
+        mass_ratio = s["mass_per_span"] / (math.pi * rho * s["semichord"] ** 2)
+        return (f" ([typical_section] mass_per_span = {s['mass_per_span']:g} kg/m is a mass ratio m / (pi rho b^2) = "
+                f"{mass_ratio:.3g} there; wings in air have about 10 to a few hundred)")
+
+    def flutter_note(self, sections: dict, rho: float) -> str:
+        """What sets where the section flutters: its frequency and mass ratios (for messages)."""
+        s = sections["typical_section"]
+        mass_ratio = s["mass_per_span"] / (math.pi * rho * s["semichord"] ** 2)
+        return (f" (the flutter density follows [typical_section] pitch_frequency_hz / plunge_frequency_hz = "
+                f"{s['pitch_frequency_hz']:g} / {s['plunge_frequency_hz']:g} Hz and the mass ratio m / (pi rho b^2), "
+                f"{mass_ratio:.3g} at {rho:g} kg/m^3)")
 
     def check_cfd_geometry(self, sections: dict, source: str) -> None:
         """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""
