@@ -1,6 +1,8 @@
 # cfd_core: the edge-based Euler solver, and its C interface for the master (cfd_core.so).
 find_package(OpenMP COMPONENTS CXX)
-add_library(cfd_solver STATIC config.cpp dual_mesh.cpp solver.cpp unsteady.cpp)
+add_library(cfd_solver STATIC
+  config.cpp dual_mesh.cpp gradients.cpp limiter.cpp residual.cpp inviscid_flux.cpp boundary_fluxes.cpp
+  implicit_operator.cpp newton_krylov.cpp solver.cpp unsteady.cpp)
 target_include_directories(cfd_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cfd_solver PUBLIC Eigen3::Eigen)
 if(OpenMP_CXX_FOUND)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "gradients.hpp"
 #include "registry.hpp"
 #include "riemann.hpp"
 
@@ -10,7 +11,7 @@ namespace cfd {
 
 namespace {
 
-std::vector<std::string> gradient_names() { return {"least_squares", "green_gauss"}; }
+// the solver's own choices (solver.cpp): the inner solver, and Newton-Krylov's preconditioner
 std::vector<std::string> inner_solver_names() { return {"gauss_seidel", "newton_krylov"}; }
 std::vector<std::string> preconditioner_names() { return {"upwind", "rusanov"}; }
 

@@ -12,7 +12,7 @@ namespace cfd {
 
 struct Config {
     std::string flux = "roe";             // a Riemann solver of riemann.hpp
-    std::string gradient = "least_squares";  // "least_squares" or "green_gauss"
+    std::string gradient = "least_squares";  // a method of gradients.hpp
     int order = 2;                        // 1 or 2
     double entropy_fix = 0.05;            // Harten's delta as a fraction of |u_n| + c (Roe)
     double venkatakrishnan_k = 20.0;      // the limiter's K; epsilon^2 = (K h)^3

@@ -59,6 +59,15 @@ inline State<D> conservative(const State<D>& w, const Gas& gas) {
 template <int D>
 inline double sound_speed(const State<D>& w, const Gas& gas) { return std::sqrt(gas.gamma * w[D + 1] / w[0]); }
 
+// |u.n| + c |n| at the average of the states a and b: the fastest wave through the face, times its area.
+template <int D>
+inline double spectral_radius(const State<D>& a, const State<D>& b, const Vec<D>& n, const Gas& gas) {
+    double un = 0.0;
+    for (int k = 0; k < D; k++) un += 0.5 * (a[1 + k] + b[1 + k]) * n[k];
+    const double c = 0.5 * (sound_speed<D>(a, gas) + sound_speed<D>(b, gas));
+    return std::fabs(un) + c * norm<D>(n);
+}
+
 // F(q) . n for the primitive state w, with the face moving at normal speed vn_face (0 for a fixed face).
 template <int D>
 inline State<D> euler_flux(const State<D>& w, const Vec<D>& n, const Gas& gas, double vn_face = 0.0) {

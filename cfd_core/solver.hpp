@@ -1,7 +1,8 @@
 // solver.hpp: the steady Euler solver, vertex-centred and edge-based on the median dual.
 //
 //   residual   R_i = sum over edges of the upwind flux at the edge midpoint (MUSCL: primitive
-//              variables reconstructed with limited gradients) + the boundary fluxes
+//              variables reconstructed with limited gradients) + the boundary fluxes (+ the time
+//              derivative in dual time stepping): a sum of terms (residual.hpp)
 //   implicit   (V_i / dt_i + dR/dq) dq = -R, the Jacobian of the first-order scheme (Rusanov form
 //              on edges, finite differences of the pure boundary functions), solved by symmetric
 //              block Gauss-Seidel sweeps; local time steps dt_i = CFL V_i / sum of spectral radii
@@ -13,27 +14,15 @@
 // results do not depend on the number of threads.
 #pragma once
 
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "config.hpp"
 #include "dual_mesh.hpp"
+#include "iteration_report.hpp"
 
 namespace cfd {
-
-struct IterationReport {
-    double residual = 0.0;  // L2 norm of the density residual per unit volume
-    int status = 0;         // 0 ok; 1 non-finite or non-physical state (the previous state is kept)
-    long bad_node = -1;
-    // newton_krylov: the residual after the update (evaluated, and kept for the next iteration), the
-    // FGMRES iterations and the forcing term; NaN and 0 for gauss_seidel
-    double residual_after = std::numeric_limits<double>::quiet_NaN();
-    int linear_iterations = 0;
-    double forcing = 0.0;
-    double relaxation = 1.0;  // the fraction of the Newton step taken
-};
 
 class SteadySolver {
   public:
@@ -42,7 +31,9 @@ class SteadySolver {
     // one explicit (forward Euler) step with local time steps, for comparison with the implicit one
     virtual IterationReport explicit_step(double cfl) = 0;
     virtual void residual_norms(double* out) const = 0;  // L2 per variable of the last residual
-    virtual const std::vector<double>& state() const = 0;  // conservative, n_nodes x (dim + 2)
+    // the equations per node (dim + 2 for the Euler equations), the stride of every nodal array
+    virtual int variables() const = 0;
+    virtual const std::vector<double>& state() const = 0;  // conservative, n_nodes x variables()
     virtual void set_state(const double* q) = 0;
     virtual void evaluate_residual() = 0;  // R of the current state (no update)
     virtual const std::vector<double>& residual() const = 0;
@@ -59,7 +50,7 @@ class SteadySolver {
     // (BDF1: 1, -1, 0; BDF2: 3/2, -2, 1/2) and the implicit operator gains c[0] V / dt. The levels are
     // copied. dt = 0 goes back to the steady residual.
     virtual void set_time_derivative(double dt, const double* c, const double* q_n, const double* q_nm1) = 0;
-    // Limiter values per node and variable (n_nodes x (dim + 2)): read, and set (then frozen).
+    // Limiter values per node and variable (n_nodes x variables()): read, and set (then frozen).
     virtual const std::vector<double>& limiter() const = 0;
     virtual void set_limiter(const double* phi) = 0;
     // Residual evaluations since the solver was made (every one: iterations, products, checks), the

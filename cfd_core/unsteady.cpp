@@ -9,13 +9,12 @@ namespace cfd {
 
 namespace {
 
-// positive density and pressure at every node, finite values
-bool physical(int dim, const std::vector<double>& q) {
-    const int V = dim + 2;
+// positive density and pressure at every node (V values each), finite values
+bool physical(int dim, int V, const std::vector<double>& q) {
     for (size_t i = 0; i < q.size(); i += V) {
         double kinetic = 0.0;
         for (int a = 0; a < dim; a++) kinetic += q[i + 1 + a] * q[i + 1 + a];
-        const double energy = q[i + V - 1] - 0.5 * kinetic / q[i];  // p / (gamma - 1)
+        const double energy = q[i + dim + 1] - 0.5 * kinetic / q[i];  // p / (gamma - 1)
         if (!(q[i] > 0.0) || !(energy > 0.0) || !std::isfinite(energy)) return false;
     }
     return true;
@@ -37,7 +36,7 @@ StepReport dual_time_step(SteadySolver& solver, double dt, const double* q_n, co
     if (q_nm1) {  // the linear extrapolation 2 q_n - q_nm1 as the first guess, if it is physical
         std::vector<double> guess(solver.state().size());
         for (size_t i = 0; i < guess.size(); i++) guess[i] = 2.0 * q_n[i] - q_nm1[i];
-        if (physical(solver.mesh().dim, guess)) solver.set_state(guess.data());
+        if (physical(solver.mesh().dim, solver.variables(), guess)) solver.set_state(guess.data());
     }
     StepReport report;
     const long evaluations = solver.residual_evaluations();
@@ -136,7 +135,7 @@ void wall_motion(const ModalWall& wall, const double* q, const double* qdot, dou
 }
 
 void generalized_forces(const ModalWall& wall, const SteadySolver& solver, double gamma, double* fa) {
-    const int D = wall.dim, N = wall.modes, V = D + 2;
+    const int D = wall.dim, N = wall.modes, V = solver.variables();
     const DualMesh& mesh = solver.mesh();
     const std::vector<double>& q = solver.state();
     for (int m = 0; m < N; m++) fa[m] = 0.0;
@@ -145,7 +144,7 @@ void generalized_forces(const ModalWall& wall, const SteadySolver& solver, doubl
         const double* s = &q[V * mesh.boundary[k].node];
         double kinetic = 0.0;
         for (int a = 0; a < D; a++) kinetic += s[1 + a] * s[1 + a];
-        const double gauge = (gamma - 1.0) * (s[V - 1] - 0.5 * kinetic / s[0]) - 1.0 / gamma;
+        const double gauge = (gamma - 1.0) * (s[D + 1] - 0.5 * kinetic / s[0]) - 1.0 / gamma;
         for (int m = 0; m < N; m++) {
             double normal_shape = 0.0;
             for (int a = 0; a < D; a++) normal_shape += wall.normal[D * k + a] * wall.phi[(k * N + m) * D + a];

@@ -103,9 +103,7 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         !aeroarma::read_record(data, "element_nodes", (dim + 1) * elements, element_nodes, log) ||
         !aeroarma::read_record(data, "face_nodes", dim * faces, face_nodes, log) ||
         !aeroarma::read_record(data, "face_tags", faces, face_tags, log) ||
-        !aeroarma::read_record(data, "kinds", tags, kinds, log) ||
-        !aeroarma::read_record(data, "steady_state", (dim + 2) * nodes, steady, log) ||
-        !aeroarma::read_record(data, "limiter", (dim + 2) * nodes, limiter, log))
+        !aeroarma::read_record(data, "kinds", tags, kinds, log))
         return false;
     std::vector<long> element_index(element_nodes.size()), face_index(face_nodes.size());
     for (long i = 0; i < (long)element_index.size(); i++) element_index[i] = std::lround(element_nodes[i]);
@@ -131,7 +129,10 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         cfd::build_dual_mesh((int)dim, nodes, x.data(), elements, element_index.data(), faces, face_index.data(),
                              tag_of_face.data()),
         tag_conditions, config);
-    self.dim = (int)dim, self.vars = (int)dim + 2, self.nodes = nodes, self.gamma = config.gamma;
+    self.dim = (int)dim, self.vars = self.solver->variables(), self.nodes = nodes, self.gamma = config.gamma;
+    if (!aeroarma::read_record(data, "steady_state", self.flow_size(), steady, log) ||
+        !aeroarma::read_record(data, "limiter", self.flow_size(), limiter, log))
+        return false;
     self.mach = config.mach;
     self.inner_solver = config.inner_solver;
     self.krylov_lag = (int)krylov_lag;

@@ -1,0 +1,47 @@
+#include "inviscid_flux.hpp"
+
+#include <cmath>
+
+namespace cfd {
+
+// the state at the midpoint of edge (i, j), reconstructed from node i (half = (x_j - x_i) / 2)
+template <int D, int V>
+State<D> InviscidFlux<D, V>::reconstruct(const Flow<D, V>& flow, long i, const Vec<D>& half) const {
+    State<D> w = flow.primitive(i);
+    if (order_ == 2)
+        for (int v = 0; v < D + 2; v++) {
+            double change = 0.0;
+            for (int a = 0; a < D; a++) change += flow.gradient[(V * i + v) * D + a] * half[a];
+            w[v] += flow.limiter[V * i + v] * change;
+        }
+    return w;
+}
+
+template <int D, int V>
+void InviscidFlux<D, V>::add_edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius) const {
+    constexpr int P = D + 1;  // the pressure's index
+    const DualMesh& mesh = flow.mesh;
+    const long ne = mesh.n_edges();
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < ne; e++) {
+        const long i = mesh.edges[2 * e], j = mesh.edges[2 * e + 1];
+        const Vec<D> n = edge_normal<D>(mesh, e);
+        Vec<D> half = node_delta<D>(mesh, i, j), back;
+        for (int k = 0; k < D; k++) half[k] *= 0.5, back[k] = -half[k];
+        State<D> wL = reconstruct(flow, i, half), wR = reconstruct(flow, j, back);
+        if (!(wL[0] > 0.0 && wL[P] > 0.0 && wR[0] > 0.0 && wR[P] > 0.0)) {
+            wL = flow.primitive(i);
+            wR = flow.primitive(j);
+        }
+        const State<D> f = riemann_(wL, wR, n, flow.gas, entropy_fix_);
+        for (int v = 0; v < D + 2; v++) flux[V * e + v] += f[v];
+        double un = 0.0;
+        for (int k = 0; k < D; k++) un += 0.5 * (flow.w[V * i + 1 + k] + flow.w[V * j + 1 + k]) * n[k];
+        radius[e] += std::fabs(un) + 0.5 * (flow.sound[i] + flow.sound[j]) * norm<D>(n);
+    }
+}
+
+template class InviscidFlux<2, 4>;
+template class InviscidFlux<3, 5>;
+
+}  // namespace cfd

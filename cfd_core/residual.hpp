@@ -1,0 +1,54 @@
+// residual.hpp: the spatial residual as a sum of terms. R_i = sum over node i's edges of the terms'
+// edge fluxes + its boundary entries' fluxes + the node terms (sources, the time derivative of dual
+// time stepping); per node also the sum of the terms' spectral radii, for the local time step.
+//
+// A term is a part that adds its own contributions (the inviscid flux, the boundary conditions, the
+// time derivative; later a viscous flux, a turbulence model's transport and sources): a new one is
+// a new class, added to the list, and nothing else changes. The edge and boundary contributions are
+// computed in parallel into arrays and gathered in a fixed order, so the results do not depend on
+// the number of threads.
+#pragma once
+
+#include <vector>
+
+#include "flow.hpp"
+
+namespace cfd {
+
+template <int D, int V>
+class Term {
+  public:
+    virtual ~Term() = default;
+    // Adds per edge e its flux from the edge's first node to its second (flux[V e + v]) and its
+    // spectral radius (radius[e]).
+    virtual void add_edge_fluxes(const Flow<D, V>&, double* /*flux*/, double* /*radius*/) const {}
+    // Adds per boundary entry k the flux out of its node through the boundary face
+    // (flux[(V + 1) k + v]) and its spectral radius (flux[(V + 1) k + V]).
+    virtual void add_boundary_fluxes(const Flow<D, V>&, double* /*flux*/) const {}
+    // Adds its part of each node's residual (residual[V i + v]).
+    virtual void add_node_residual(const Flow<D, V>&, double* /*residual*/) const {}
+    virtual size_t memory_bytes() const { return 0; }
+};
+
+template <int D, int V>
+class Residual {
+  public:
+    explicit Residual(const DualMesh& mesh);
+    void add_term(const Term<D, V>* term) { terms_.push_back(term); }
+    // R and the spectral radii of the flow: the edge contributions gathered per node in the edge
+    // graph's order, then the boundary entries added in the boundary list's order (a node may have
+    // entries under several tags), then the node terms
+    void evaluate(const Flow<D, V>& flow);
+    size_t memory_bytes() const;
+
+    std::vector<double> residual;     // per node, V
+    std::vector<double> radius;       // per node: the sum of the spectral radii of its faces
+    std::vector<double> edge_flux;    // per edge, V
+    std::vector<double> edge_radius;  // per edge
+    std::vector<double> boundary_flux;  // per boundary entry, V and the spectral radius
+
+  private:
+    std::vector<const Term<D, V>*> terms_;
+};
+
+}  // namespace cfd
