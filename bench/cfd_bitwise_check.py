@@ -71,7 +71,8 @@ mach = 0.85
 
 
 def make_meshes():
-    from aeroarma.cfd.steady import build_mesh, load_steady_case
+    from aeroarma.cfd.steady import build_mesh
+    from aeroarma.case import load_steady_case
     meshes = {"mesh2d": build_mesh(load_steady_case(ROOT / "models/naca0012_transonic")["geometry"])}
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "wing" / "case.toml"

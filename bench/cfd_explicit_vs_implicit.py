@@ -15,7 +15,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
 
 from aeroarma.cfd.solver import CflRamp, SolverConfig, EulerSolver, run  # noqa: E402
-from aeroarma.cfd.steady import build_mesh, load_steady_case  # noqa: E402
+from aeroarma.cfd.steady import build_mesh  # noqa: E402
+from aeroarma.case import load_steady_case  # noqa: E402
 
 
 def main() -> None:

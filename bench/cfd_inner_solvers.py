@@ -30,7 +30,8 @@ from aeroarma.case import load_case
 from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run
 from aeroarma.aero.cfd import steady_flow
 from aeroarma.cfd.unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
-from aeroarma.structure.wing import Planform, airfoil_thickness
+from aeroarma.geometry.airfoils import airfoil_thickness
+from aeroarma.geometry.planform import Planform
 
 kind, inner_solver, preconditioner = sys.argv[1], sys.argv[2], sys.argv[3]
 if kind == "2d":
@@ -82,7 +83,7 @@ STEADY = r"""
 import json, sys, time
 from aeroarma.cfd import mesh as cfd_mesh
 from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run
-from aeroarma.structure.wing import airfoil_thickness
+from aeroarma.geometry.airfoils import airfoil_thickness
 mesh = cfd_mesh.airfoil(airfoil_thickness("NACA 0012"), 401, 0.0022, 0.0008, 0.0008, 25.0, 2.0, 1.08)
 solver = EulerSolver(mesh, SolverConfig(mach=0.8, alpha_deg=1.25, inner_solver=sys.argv[1]))
 start = time.perf_counter()

@@ -26,7 +26,8 @@ import json, resource, sys, time
 import numpy as np
 from aeroarma.cfd import mesh as cfd_mesh
 from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run
-from aeroarma.structure.wing import Planform, airfoil_thickness
+from aeroarma.geometry.airfoils import airfoil_thickness
+from aeroarma.geometry.planform import Planform
 
 def rss_mb():
     with open("/proc/self/statm") as f:

@@ -12,7 +12,8 @@ ratios of the lift and quarter-chord moment changes, and the centre of pressure 
 from __future__ import annotations
 
 from aeroarma.cfd.solver import CflRamp, EulerSolver, SolverConfig, run
-from aeroarma.cfd.steady import build_mesh, load_steady_case, pitch_by_transpiration, wall_forces
+from aeroarma.cfd.steady import build_mesh, pitch_by_transpiration, wall_forces
+from aeroarma.case import load_steady_case
 
 PITCH = 0.5  # deg
 

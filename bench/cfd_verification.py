@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
 
 from aeroarma.case import Case  # noqa: E402
-from aeroarma.cfd.steady import load_steady_case  # noqa: E402
+from aeroarma.case import load_steady_case  # noqa: E402
 from aeroarma.commands.steady import run_steady  # noqa: E402
 
 # wall size, leading/trailing-edge size, surface points per side, growth: each level refines the

@@ -12,7 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from aeroarma.structure.plate import Material, assemble, clamped_dofs, rectangular_mesh, solve_modes
-from aeroarma.structure.wing import Planform, airfoil_thickness, wing_mesh
+from aeroarma.geometry.airfoils import airfoil_thickness
+from aeroarma.geometry.planform import Planform
+from aeroarma.structure.wing_mesh import wing_mesh
 
 ROOT = Path(__file__).parents[1]
 LEISSA = np.array([3.492, 8.525, 21.43, 27.33, 31.11])

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from aeroarma.structure.wing import naca4_thickness
+from aeroarma.geometry.thickness import naca4_thickness
 
 PANELS = 400
 ANGLE = math.radians(0.05)

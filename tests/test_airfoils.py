@@ -1,4 +1,4 @@
-"""Airfoil coordinate files (cfd/airfoils.py): NACA 65A004 against its tabulated ordinates, Selig and
+"""Airfoil coordinate files (geometry/coordinate_files.py): NACA 65A004 against its tabulated ordinates, Selig and
 Lednicer of the same section in either ordering, the resampling against the 4-digit formula, the
 meshes of a file section (2D and half wing), and each malformed file refused by line and value."""
 
@@ -14,9 +14,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 from aeroarma.case import CaseError, load_case
-from aeroarma.cfd.airfoils import CLOSURE_LENGTH, SectionFileError, cosine_stations, read_section
-from aeroarma.cfd.steady import build_mesh, load_steady_case
-from aeroarma.structure.wing import naca4_thickness
+from aeroarma.geometry.coordinate_files import CLOSURE_LENGTH, SectionFileError, cosine_stations, read_section
+from aeroarma.cfd.steady import build_mesh
+from aeroarma.case import load_steady_case
+from aeroarma.geometry.thickness import naca4_thickness
 
 ROOT = Path(__file__).resolve().parents[1]
 NACA65A004 = ROOT / "models" / "sections" / "naca65a004.dat"

@@ -12,7 +12,8 @@ import pytest
 from aeroarma.cfd import mesh as cfd_mesh
 from aeroarma.case import CaseError
 from aeroarma.cfd.solver import CfdError, CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run
-from aeroarma.cfd.steady import build_mesh, load_steady_case, wall_forces
+from aeroarma.cfd.steady import build_mesh, wall_forces
+from aeroarma.case import load_steady_case
 from aeroarma.commands.steady import run_steady
 
 GAMMA = 1.4
@@ -164,7 +165,7 @@ def test_3d_wing_converges_and_is_symmetric_at_zero_incidence(tmp_path):
 
 def test_results_do_not_depend_on_the_thread_count(tmp_path):
     script = ("import sys, numpy as np\n"
-              "from aeroarma.cfd.steady import load_steady_case, build_mesh\n"
+              "from aeroarma.case import load_steady_case\nfrom aeroarma.cfd.steady import build_mesh\n"
               "from aeroarma.cfd.solver import EulerSolver, SolverConfig, CflRamp, run\n"
               "mesh = build_mesh(load_steady_case('models/wedge_m2')['geometry'])\n"
               "s = EulerSolver(mesh, SolverConfig(mach=2.0))\n"

@@ -12,7 +12,8 @@ from aeroarma.cfd.solver import CfdError, CflRamp, EulerSolver, SolverConfig, ru
 from aeroarma.cfd.unsteady import InnerControls, ModalWall, TimeMarching, section_shapes
 from aeroarma.cfd.harmonic import first_harmonic, harmonic_pressure
 from aeroarma.cfd.linear_theory import section_forces_first_order, upper_pressure_first_order
-from aeroarma.cfd.steady import build_mesh, load_steady_case
+from aeroarma.cfd.steady import build_mesh
+from aeroarma.case import load_steady_case
 
 MACH, PIVOT = 2.0, 0.25  # pitch about the quarter chord
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from aeroarma.enums import GEOMETRY_KINDS
+from aeroarma.geometry.kinds import geometry_kinds
 
 PACKAGE = Path(__file__).parents[1] / "master" / "aeroarma"
 
@@ -23,7 +23,7 @@ LAYERS = [
     {"cfd"},
     {"structure"},
     {"aero"},
-    {"case", "preflight", "runs"},
+    {"case", "preflight", "runs", "manifest", "set_aside"},
     {"aeroelastic"},
     {"ase", "boundary"},
     {"plots"},
@@ -32,31 +32,18 @@ LAYERS = [
 LAYER = {part: rank for rank, parts in enumerate(LAYERS) for part in parts}
 
 # the names the registries hold; a comparison with one belongs to the registering module
-REGISTERED_NAMES = {"piston", "cfd", "typical_section", "plate_wing", "nastran", *GEOMETRY_KINDS}
-REGISTRIES = {"aeroarma.aero.base", "aeroarma.structure.base", "aeroarma.registry", "aeroarma.enums"}
+REGISTERED_NAMES = {"piston", "cfd", "typical_section", "plate_wing", "nastran", *geometry_kinds()}
+REGISTRIES = {"aeroarma.aero.base", "aeroarma.structure.base", "aeroarma.geometry.kinds", "aeroarma.registry",
+              "aeroarma.enums"}
 
 # measured before the restructuring of the package into rooms (docs/architecture.md, "Layers")
 KNOWN: set[str] = {
     "upward aeroarma.case -> aeroarma.boundary.schema",
-    "upward aeroarma.cfd.airfoils -> aeroarma.structure.wing",
-    "upward aeroarma.cfd.sections -> aeroarma.structure.wing",
-    "upward aeroarma.cfd.steady -> aeroarma.case",
-    "upward aeroarma.cfd.steady -> aeroarma.structure.wing",
     "upward aeroarma.fmi.null -> aeroarma.structure.base",
     "upward aeroarma.structure.nastran_output -> aeroarma.plots.modes",
     "upward aeroarma.structure.section_model -> aeroarma.ase.procedure",
-    "circle aeroarma.cfd.airfoils <-> aeroarma.structure.wing",
-    "name aeroarma.cfd.airfoils 'airfoil' x1",
-    "name aeroarma.cfd.airfoils 'half_wing' x1",
-    "name aeroarma.cfd.steady 'biconvex' x1",
-    "name aeroarma.cfd.steady 'half_wing' x2",
-    "name aeroarma.cfd.steady 'wedge' x1",
     "name aeroarma.commands.modes 'nastran' x2",
     "name aeroarma.commands.pressure 'cfd' x1",
-    "name aeroarma.commands.pressure 'half_wing' x2",
-    "name aeroarma.commands.pressure 'typical_section' x1",
-    "name aeroarma.commands.steady 'airfoil' x1",
-    "name aeroarma.commands.steady 'half_wing' x1",
     "name aeroarma.structure.nastran 'half_wing' x1",
     "name aeroarma.structure.plate_wing 'airfoil' x1",
     "name aeroarma.structure.plate_wing 'half_wing' x1",

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from aeroarma.case import load_case, read_toml
-from aeroarma.cfd.steady import load_steady_case
+from aeroarma.case import load_steady_case
 
 MODELS = Path(__file__).parents[1] / "models"
 CASES = sorted(p.parent.name for p in MODELS.glob("*/case.toml"))

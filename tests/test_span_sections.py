@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from aeroarma.cfd.sections import span_section
-from aeroarma.structure.wing import Planform
+from aeroarma.geometry.planform import Planform
 
 PLANFORM = Planform(0.558, 0.368, 0.762, 45.0)  # AGARD 445.6's planform [m]
 
@@ -78,7 +78,7 @@ def test_the_steady_command_writes_a_half_wing_s_span_sections(tmp_path):
     from the leading to the trailing edge, and at alpha 0 the two sides alike (the unstructured
     mesh is not symmetric: they agree to its resolution)."""
     import csv
-    from aeroarma.cfd.steady import load_steady_case
+    from aeroarma.case import load_steady_case
     from aeroarma.commands.steady import run_steady
     case = load_steady_case("models/cantilever_wing_steady")
     run_steady(case, tmp_path)

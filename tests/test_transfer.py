@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from aeroarma.structure.transfer import piston_matrices, transfer_modes
-from aeroarma.structure.wing import Planform, airfoil_thickness, surface_points, wing_mesh
+from aeroarma.geometry.airfoils import airfoil_thickness
+from aeroarma.geometry.planform import Planform, surface_points
+from aeroarma.structure.wing_mesh import wing_mesh
 
 PLANFORM = Planform(0.5587, 0.3682, 0.762, 45.0)
 THICKNESS = airfoil_thickness("NACA 65A004")

@@ -1,7 +1,7 @@
 """Case files: models/<case>/case.toml, validated up front.
 
 The generic sections (the flow, the time step, training, identification, the sweep) are declared
-here; the structural model's sections come from its registry entry (structure.base) and the
+here, and the sections of a steady CFD case (`load_steady_case`); the structural model's sections come from its registry entry (structure.base) and the
 aerodynamic unit's from its own (aero.base). An unknown key, a missing required key or a bad value
 stops the run before any work with a message naming the file, the section, the key and the value.
 docs/cases.md documents every key.
@@ -18,6 +18,8 @@ from typing import Any
 
 from .enums import ARRANGEMENTS, EVALUATIONS, F0_SOURCES, HOLDS, MULTISTEP_PATTERNS
 from .errors import CaseError
+from .cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
+from .geometry.kinds import check_geometry
 from .preflight import preflight
 from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
                      one_of, positive, positive_at_most, positive_int, refuse_unknown, validate_section)
@@ -281,3 +283,36 @@ def load_case(path: str | Path, dt: float | None = None) -> Case:
     check_sizes(sections, source)
     warnings = preflight(sections, source, kind, dt)
     return Case(path.parent.name, path, sections, tuple(warnings))
+
+
+# a steady CFD case (`aeroarma steady`): a [geometry], the free stream, the numerics and the iterations
+STEADY_SCHEMA = {
+    "case": CASE_SECTION,
+    "geometry": CFD_GEOMETRY,
+    "flow": {
+        "mach": (Number, REQUIRED, positive),
+        "alpha_deg": (Number, 0.0, in_range(-20.0, 20.0)),
+        "gamma": (Number, 1.4, lambda x: (1.0 < x <= 5.0 / 3.0, "must be in (1, 5/3]")),
+        "pressure": (Number, 101325.0, positive),  # [Pa] for dimensional values only
+        "density": (Number, 1.225, positive),      # [kg/m^3]
+    },
+    "numerics": CFD_NUMERICS,
+    "iterations": CFD_ITERATIONS,
+}
+
+
+def load_steady_case(path) -> Case:
+    """Read and validate a steady case ([geometry], [flow], [numerics], [iterations]).
+
+    Raises
+    ------
+    CaseError
+        Naming the file, section, key and value of the first problem found.
+    """
+    path, raw = read_toml(path)
+    if "geometry" not in raw:
+        raise CaseError(f"{path}: a steady case needs a [geometry] section (see docs/cases.md)")
+    refuse_unknown(raw, STEADY_SCHEMA, str(path))
+    sections = {name: validate_section(name, keys, raw.get(name, {}), str(path)) for name, keys in STEADY_SCHEMA.items()}
+    check_geometry(sections["geometry"], str(path))
+    return Case(path.parent.name, path, sections)

@@ -8,7 +8,7 @@ side alone.
 
 from __future__ import annotations
 
-__all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "INNER_SOLVERS", "PRECONDITIONERS", "BOUNDARY_KINDS", "GEOMETRY_KINDS",
+__all__ = ["HOLDS", "HOLD_DESCRIPTIONS", "FLUXES", "GRADIENTS", "INNER_SOLVERS", "PRECONDITIONERS", "BOUNDARY_KINDS",
            "COUPLING_ORDERS", "MEASUREMENTS", "MULTISTEP_PATTERNS", "ARRANGEMENTS", "F0_SOURCES", "EVALUATIONS", "FIBRES"]
 
 # how structure.fmu holds the force over a step (its `hold` parameter, an FMI Enumeration)
@@ -25,8 +25,6 @@ INNER_SOLVERS = {"gauss_seidel": 0, "newton_krylov": 1}
 PRECONDITIONERS = {"upwind": 0, "rusanov": 1}
 # a mesh boundary's condition, by the name of its gmsh physical group
 BOUNDARY_KINDS = {"wall": 0, "farfield": 1, "symmetry": 2}
-# what the mesh of a [geometry] section is
-GEOMETRY_KINDS = ("airfoil", "biconvex", "wedge", "half_wing")
 # how the master orders a coupled step (docs/design.md, co-simulation timing)
 COUPLING_ORDERS = ("gauss-seidel", "jacobi")
 # what a controller measures: q and qdot, or q alone

@@ -139,8 +139,8 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
 def check_case(sections: dict, source: str, structure_kind) -> None:
     """The [geometry] airfoil is known (a coordinate file read, its path resolved in place), and the
     [geometry] must be a mesh of the case's structure (the structural model decides)."""
-    from ..cfd.airfoils import check_airfoil
-    check_airfoil(sections["geometry"], source)
+    from ..geometry.kinds import check_geometry
+    check_geometry(sections["geometry"], source)
     structure_kind.check_cfd_geometry(sections, source)
 
 

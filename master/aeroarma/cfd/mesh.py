@@ -15,7 +15,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from ..enums import BOUNDARY_KINDS
-from .airfoils import Section, cosine_stations
+from ..geometry.coordinate_files import Section, cosine_stations
 from .solver import Mesh
 
 __all__ = ["gmsh_session", "rcm", "wedge", "airfoil_points", "section_points", "airfoil", "half_wing"]

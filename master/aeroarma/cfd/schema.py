@@ -3,7 +3,8 @@ iterations, shared by steady cases (cfd.steady) and by flutter cases through cfd
 
 from __future__ import annotations
 
-from ..enums import FLUXES, GEOMETRY_KINDS, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
+from ..enums import FLUXES, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
+from ..geometry.kinds import known_geometry_kind
 from ..schema import REQUIRED, Key, Number, in_range, non_negative, one_of, positive, positive_int
 
 __all__ = ["CFD_GEOMETRY", "CFD_NUMERICS", "CFD_ITERATIONS"]
@@ -11,7 +12,7 @@ __all__ = ["CFD_GEOMETRY", "CFD_NUMERICS", "CFD_ITERATIONS"]
 # The CFD sections, shared by steady cases (aeroarma steady) and by flutter cases whose aerodynamic
 # unit is cfd.fmu.
 CFD_GEOMETRY: dict[str, Key] = {
-    "kind": (str, REQUIRED, one_of(*GEOMETRY_KINDS)),
+    "kind": (str, REQUIRED, known_geometry_kind),   # a registered kind (geometry.kinds)
     "airfoil": (str, "NACA 0012", None),              # airfoil, half_wing: the section
     "root_chord": (Number, 1.0, positive),            # half_wing [m]
     "tip_chord": (Number, 1.0, positive),

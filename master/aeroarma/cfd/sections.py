@@ -1,4 +1,4 @@
-"""Surface values on true span sections of a 3D wing (issue 18, part 7): the wall's triangles
+"""Surface values on true span sections of a 3D wing: the wall's triangles
 sliced by the plane y = station, each side apart, against the local chord fraction x/c.
 
 Gathering the wall nodes of a span band and joining them in global x zig-zags on a swept wing
@@ -98,12 +98,9 @@ def span_section(points, triangles, values, station: float, leading_edge: float,
     return sides[0], sides[1]
 
 
-def planform_sections(mesh, geometry: dict, values, stations=SPAN_STATIONS) -> list:
-    """A nodal field of a half wing ([geometry] kind half_wing) on true span sections at `stations`
-    (span fractions): [(fraction, (upper, lower))]."""
-    from ..structure.wing import Planform
-    planform = Planform(geometry["root_chord"], geometry["tip_chord"], geometry["semispan"],
-                        geometry["quarter_chord_sweep_deg"])
+def planform_sections(mesh, planform, values, stations=SPAN_STATIONS) -> list:
+    """A nodal field of a half wing of `planform` (a geometry.planform.Planform) on true span
+    sections at `stations` (span fractions): [(fraction, (upper, lower))]."""
     triangles = wall_triangles(mesh)
     sections = []
     for fraction in stations:

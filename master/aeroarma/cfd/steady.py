@@ -1,9 +1,7 @@
-"""Steady Euler solutions: steady cases, meshes of a [geometry], forces, the steady iterations, surface Cp.
+"""Steady Euler solutions: meshes of a [geometry], forces, the steady iterations, surface Cp.
 
-A steady case (models/<case>/case.toml with a [geometry] section, keys in docs/cases.md) names the
-geometry, its mesh sizes, the free stream, the numerics and the iteration controls. Results
-(docs/results.md): steady.json, surface_cp.csv, convergence.csv, volume.vtu, surface.vtu,
-convergence.png, cp.png.
+A steady case (case.load_steady_case: a [geometry] section, keys in docs/cases.md) names the
+geometry, its mesh sizes, the free stream, the numerics and the iteration controls.
 """
 
 from __future__ import annotations
@@ -11,68 +9,49 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass
+from functools import singledispatch
 
 import numpy as np
 
 from . import mesh as cfd_mesh
-from .airfoils import airfoil_section, check_airfoil
-from ..case import CASE_SECTION, Case, read_toml
-from ..errors import CaseError
-from ..schema import REQUIRED, Number, in_range, positive, refuse_unknown, validate_section
-from .schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
+from ..geometry.kinds import HalfWing, UnitChordSection, WedgeChannel, geometry_kind
 from .solver import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
-__all__ = ["STEADY_SCHEMA", "load_steady_case", "build_mesh", "Forces", "wall_forces",
+__all__ = ["build_mesh", "mesh_body", "Forces", "wall_forces",
            "pitch_by_transpiration", "solver_config", "iterate_to_convergence", "reference_geometry",
            "surface_table", "shock_positions"]
 
 log = logging.getLogger(__name__)
 
-STEADY_SCHEMA = {
-    "case": CASE_SECTION,
-    "geometry": CFD_GEOMETRY,
-    "flow": {
-        "mach": (Number, REQUIRED, positive),
-        "alpha_deg": (Number, 0.0, in_range(-20.0, 20.0)),
-        "gamma": (Number, 1.4, lambda x: (1.0 < x <= 5.0 / 3.0, "must be in (1, 5/3]")),
-        "pressure": (Number, 101325.0, positive),  # [Pa] for dimensional values only
-        "density": (Number, 1.225, positive),      # [kg/m^3]
-    },
-    "numerics": CFD_NUMERICS,
-    "iterations": CFD_ITERATIONS,
-}
-
-
-def load_steady_case(path) -> Case:
-    """Read and validate a steady case ([geometry], [flow], [numerics], [iterations]); CaseError otherwise."""
-    path, raw = read_toml(path)
-    if "geometry" not in raw:
-        raise CaseError(f"{path}: a steady case needs a [geometry] section (see docs/cases.md)")
-    refuse_unknown(raw, STEADY_SCHEMA, str(path))
-    sections = {name: validate_section(name, keys, raw.get(name, {}), str(path)) for name, keys in STEADY_SCHEMA.items()}
-    check_airfoil(sections["geometry"], str(path))
-    return Case(path.parent.name, path, sections)
-
-
 def build_mesh(geometry: dict) -> Mesh:
-    """The case's mesh (gmsh), renumbered."""
-    if geometry["kind"] == "wedge":
-        return cfd_mesh.wedge(geometry["wedge_angle_deg"], geometry["wall_size"])
-    if geometry["kind"] == "half_wing":
-        from ..structure.wing import Planform
-        planform = Planform(geometry["root_chord"], geometry["tip_chord"], geometry["semispan"],
-                            geometry["quarter_chord_sweep_deg"])
-        return cfd_mesh.half_wing(planform, airfoil_section(geometry["airfoil"]), geometry["surface_points"],
-                                  geometry["wall_size"], geometry["leading_edge_size"], geometry["farfield_chords"],
-                                  geometry["farfield_size"], geometry["growth"])
-    if geometry["kind"] == "biconvex":
-        t = geometry["thickness"]
-        section = lambda x: 4.0 * t * np.asarray(x) * (1.0 - np.asarray(x))  # noqa: E731  (parabolic arcs: t(x))
-    else:
-        section = airfoil_section(geometry["airfoil"])
-    return cfd_mesh.airfoil(section, geometry["surface_points"], geometry["wall_size"],
+    """The mesh (gmsh, renumbered) of a [geometry] section: its kind's body meshed by its type."""
+    return mesh_body(geometry_kind(geometry["kind"]).body(geometry), geometry)
+
+
+@singledispatch
+def mesh_body(body, geometry: dict) -> Mesh:
+    """The mesh of `body` (a geometry.kinds body) with the sizes of its [geometry] section; a new
+    body type registers its mesher (``@mesh_body.register``)."""
+    raise TypeError(f"no CFD mesh for a body of type {type(body).__name__} ({body!r})")
+
+
+@mesh_body.register
+def _(body: WedgeChannel, geometry: dict) -> Mesh:
+    return cfd_mesh.wedge(body.angle_deg, geometry["wall_size"])
+
+
+@mesh_body.register
+def _(body: UnitChordSection, geometry: dict) -> Mesh:
+    return cfd_mesh.airfoil(body.section, geometry["surface_points"], geometry["wall_size"],
                             geometry["leading_edge_size"], geometry["trailing_edge_size"],
                             geometry["farfield_chords"], geometry["farfield_size"], geometry["growth"])
+
+
+@mesh_body.register
+def _(body: HalfWing, geometry: dict) -> Mesh:
+    return cfd_mesh.half_wing(body.planform, body.section, geometry["surface_points"], geometry["wall_size"],
+                              geometry["leading_edge_size"], geometry["farfield_chords"], geometry["farfield_size"],
+                              geometry["growth"])
 
 
 @dataclass
@@ -140,11 +119,8 @@ def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float =
 
 
 def reference_geometry(geometry: dict) -> dict:
-    """Reference point (quarter chord of the root), area and chord of the force coefficients."""
-    if geometry["kind"] != "half_wing":
-        return dict(reference=(0.25, 0.0, 0.0), area=1.0, chord=1.0)
-    c0, c1, span = geometry["root_chord"], geometry["tip_chord"], geometry["semispan"]
-    return dict(reference=(0.25 * c0, 0.0, 0.0), area=0.5 * (c0 + c1) * span, chord=c0)
+    """Reference point, area and chord of the force coefficients of a [geometry] (its kind's)."""
+    return geometry_kind(geometry["kind"]).reference(geometry)
 
 
 def surface_table(solver: EulerSolver, values: np.ndarray | None = None) -> np.ndarray:

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from ..case import load_case, read_toml
-from ..cfd.steady import load_steady_case
+from ..case import load_case, load_steady_case, read_toml
 
 __all__ = ["HELP", "main"]
 

@@ -1,5 +1,5 @@
 """`aeroarma pressure`: the unsteady surface pressure of the case's modes in harmonic motion through
-the CFD solver, the first harmonic of Cp per unit generalized coordinate (issue 18, part 7).
+the CFD solver, the first harmonic of Cp per unit generalized coordinate.
 
 Results (docs/results.md): harmonic_pressure.json, surface_cp_harmonic.csv, on a half wing
 surface_cp_harmonic_sections.csv (true span sections), surface_harmonic.vtu, cp_harmonic.png.
@@ -63,12 +63,12 @@ def check_arguments(case: Case, args) -> None:
     _modes(case, args.mode)
 
 
-def _reference_semichord(case: Case) -> float:
-    """[m]: half the root chord of a half wing, half the section's chord of a 2D case."""
+def _reference_semichord(case: Case, length_scale: float) -> float:
+    """[m]: half the reference chord of the [geometry] (a half wing's root chord, a 2D section's unit
+    chord) in metres, `length_scale` metres to a mesh length."""
+    from ..geometry.kinds import geometry_kind
     geometry = case["geometry"]
-    if geometry["kind"] == "half_wing":
-        return 0.5 * geometry["root_chord"]
-    return case["typical_section"]["semichord"] if "typical_section" in case.sections else 0.5
+    return 0.5 * geometry_kind(geometry["kind"]).reference(geometry)["chord"] * length_scale
 
 
 def run_pressure(case: Case, out_dir: Path, frequency_hz: float, modes=None, amplitude: float | None = None,
@@ -84,7 +84,7 @@ def run_pressure(case: Case, out_dir: Path, frequency_hz: float, modes=None, amp
     steady_state = solver.state
     phi, dnormal, length_scale = model.structure.cfd_wall(solver)
     a = case["flow"]["speed_of_sound"]
-    semichord = _reference_semichord(case)
+    semichord = _reference_semichord(case, length_scale)
     results, notes = [], {}
     for mode in _modes(case, modes):
         solver.state = steady_state
@@ -147,10 +147,12 @@ def _write_tables(solver, case: Case, results, out_dir: Path) -> None:
     write_surface_vtu(mesh, out_dir / "surface_harmonic.vtu",
                       {f"Cp1 mode {r.mode + 1} {part}": getattr(r.cp, part) for r, _, _ in results
                        for part in ("real", "imag")})
-    if dim == 3 and case["geometry"]["kind"] == "half_wing":
+    from ..geometry.kinds import geometry_kind
+    planform = geometry_kind(case["geometry"]["kind"]).planform(case["geometry"])
+    if dim == 3 and planform is not None:
         from ..cfd.sections import planform_sections
-        per_mode = [(r.mode + 1, planform_sections(mesh, case["geometry"], r.cp.real),
-                     planform_sections(mesh, case["geometry"], r.cp.imag)) for r, _, _ in results]
+        per_mode = [(r.mode + 1, planform_sections(mesh, planform, r.cp.real),
+                     planform_sections(mesh, planform, r.cp.imag)) for r, _, _ in results]
         with atomic_open(out_dir / "surface_cp_harmonic_sections.csv", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(["mode", "y", "span_fraction", "side", "x_over_c", "cp_re", "cp_im", "magnitude",

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..case import Case
+from ..case import Case, load_steady_case
 from ..cfd.solver import EulerSolver, pressure_coefficient
+from ..geometry.kinds import geometry_kind
 from ..cfd.steady import (build_mesh, iterate_to_convergence, reference_geometry, shock_positions, solver_config,
                           surface_table, wall_forces)
 
-from ..cfd.steady import load_steady_case
 from .logs import run_folder
 from ..atomic import atomic_open, write_json, write_mesh
 
@@ -74,18 +74,18 @@ def run_steady(case: Case, out_dir: Path, progress_every: int = 20, alpha_deg: f
         "timing_s": {"solve": solve_time, "total": time.perf_counter() - start},
     }
     write_results(solver, history, out_dir, flow, geometry)
-    result.update(shock_positions(solver) if geometry["kind"] == "airfoil" else {})
+    result.update(shock_positions(solver) if geometry_kind(geometry["kind"]).reports_shocks else {})
     result["reference"] = reference
     write_json(out_dir / "steady.json", result)
     return result
 
 
-def write_section_pressure(solver: EulerSolver, geometry: dict, path: Path) -> list:
+def write_section_pressure(solver: EulerSolver, planform, path: Path) -> list:
     """A half wing's Cp on true span sections (cfd/sections.py) at SPAN_STATIONS: written to
     surface_cp_sections.csv (station, span fraction, side, x/c, x, z, Cp); returned for the plot."""
     from ..cfd.sections import planform_sections
     cp = pressure_coefficient(solver.primitive()[:, -1], solver.config)
-    sections = planform_sections(solver.mesh, geometry, cp)
+    sections = planform_sections(solver.mesh, planform, cp)
     with atomic_open(path, newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["y", "span_fraction", "side", "x_over_c", "x", "z", "cp"])
@@ -135,8 +135,9 @@ def write_results(solver: EulerSolver, history, out_dir: Path, flow: dict, geome
                                                    point_data=data))
     write_surface_vtu(solver.mesh, out_dir / "surface.vtu", data)
     steady_plots.convergence(history.residuals, out_dir / "convergence.png")
-    if solver.mesh.dim == 3 and geometry is not None and geometry["kind"] == "half_wing":
-        sections = write_section_pressure(solver, geometry, out_dir / "surface_cp_sections.csv")
+    planform = geometry_kind(geometry["kind"]).planform(geometry) if geometry is not None else None
+    if solver.mesh.dim == 3 and planform is not None:
+        sections = write_section_pressure(solver, planform, out_dir / "surface_cp_sections.csv")
         steady_plots.section_pressure(sections, solver.config, out_dir / "cp.png")
     else:
         steady_plots.pressure(table, solver.config, out_dir / "cp.png", solver.mesh.dim)

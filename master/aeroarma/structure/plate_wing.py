@@ -16,7 +16,11 @@ from .base import register_structural_model
 
 from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
 from .transfer import SurfaceModes, piston_matrices, transfer_modes, wall_shapes
-from .wing import Planform, airfoil_code, airfoil_thickness, surface_points, wing_mesh
+from ..geometry.airfoils import airfoil_thickness
+from ..geometry.coordinate_files import is_section_file, resolved
+from ..geometry.planform import Planform, surface_points
+from ..geometry.thickness import airfoil_code
+from .wing_mesh import wing_mesh
 
 __all__ = ["WingModes", "PlateWingKind", "build_wing_modes", "kept_deflections", "SECTIONS"]
 
@@ -183,7 +187,6 @@ class PlateWingKind:
 
     def validate_sections(self, raw: dict, source: str) -> dict:
         """The sections checked, a coordinate file's path in [wing] airfoil resolved against the case's folder."""
-        from ..cfd.airfoils import resolved
         sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
         sections["wing"]["airfoil"] = resolved(sections["wing"]["airfoil"], source)
         return sections
@@ -239,7 +242,6 @@ class PlateWingKind:
         geometry, wing = sections["geometry"], sections["wing"]
         if geometry["kind"] != "half_wing":
             raise CaseError(f"{source}: [geometry] kind = {geometry['kind']!r}: a plate wing's CFD mesh is 'half_wing'")
-        from ..cfd.airfoils import is_section_file
         for key in WING_SHAPE_KEYS:
             if key != "airfoil":
                 same = math.isclose(geometry[key], wing[key], rel_tol=1e-9, abs_tol=1e-12)

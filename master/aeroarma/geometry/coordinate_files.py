@@ -29,7 +29,7 @@ from scipy.optimize import brentq
 from ..errors import CaseError
 
 __all__ = ["FILE_PREFIX", "MIN_SURFACE_POINTS", "CLOSURE_LENGTH", "SectionFileError", "Section", "read_section",
-           "is_section_file", "section_file_path", "cosine_stations", "airfoil_section", "resolved", "check_airfoil"]
+           "is_section_file", "section_file_path", "cosine_stations", "resolved"]
 
 FILE_PREFIX = "file:"  # [geometry] airfoil = "file:sections/naca65a004.dat"
 MIN_SURFACE_POINTS = 5  # data points per surface, the leading edge included
@@ -348,39 +348,9 @@ def read_section(path: Path | str) -> Section:
     return Section(path, name, file_format, points, 0.0 if gap <= SHARP_GAP else gap, s_le / chord)
 
 
-def airfoil_section(airfoil: str, folder: Path | str | None = None):
-    """The section an [geometry] airfoil value names: a Section read from "file:PATH" (relative to
-    `folder`, the case's), else the thickness function of a formula ("NACA 0012", "NACA 65A004")."""
-    if is_section_file(airfoil):
-        return read_section(section_file_path(airfoil, folder))
-    from ..structure.wing import airfoil_thickness
-    return airfoil_thickness(airfoil)
-
-
 def resolved(airfoil: str, source: str) -> str:
     """An airfoil value with a coordinate file's path made absolute against the folder of `source`
     (the case file); a formula name as it is."""
     if not is_section_file(airfoil):
         return airfoil
     return FILE_PREFIX + str(section_file_path(airfoil, Path(source).parent).resolve())
-
-
-def check_airfoil(geometry: dict, source: str) -> None:
-    """The [geometry] airfoil of an airfoil or half_wing is a known formula or a readable coordinate
-    file; a file's path is resolved against the case's folder in place (as the NASTRAN files are),
-    so that the mesh is built from it wherever the run starts.
-
-    Raises
-    ------
-    CaseError
-        Naming the case file, the key and value, and for a coordinate file its line and value.
-    """
-    if geometry["kind"] not in ("airfoil", "half_wing"):
-        return
-    value = geometry["airfoil"]
-    try:
-        section = airfoil_section(value, Path(source).parent)
-    except ValueError as error:  # a CaseError too
-        other = "" if is_section_file(value) else f', or a coordinate file "{FILE_PREFIX}PATH"'
-        raise CaseError(f"{source}: [geometry] airfoil = {value!r}: {error}{other}") from None
-    geometry["airfoil"] = resolved(value, source)

@@ -1,0 +1,120 @@
+"""The geometry-kind seam: what a case's ``[geometry] kind`` names, and the registry.
+
+A `GeometryKind` says what body its [geometry] section describes (`body(geometry)`: a wedge
+channel, a section of unit chord, a half wing of a planform), whether the section names an airfoil,
+its planform if it is a wing, and the reference of its force coefficients. The CFD side meshes a
+body by its type (cfd.steady.mesh_body); the structural models say which body their CFD mesh must
+be (aero.cfd.check_cfd_geometry). Adding a kind is a registration here or in a plugin module.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from ..registry import Registry
+from .airfoils import airfoil_section, check_airfoil
+from .planform import Planform
+from .thickness import biconvex_thickness
+
+__all__ = ["WedgeChannel", "UnitChordSection", "HalfWing", "GeometryKind", "GEOMETRY_KINDS", "register_geometry_kind",
+           "unregister_geometry_kind", "geometry_kind", "geometry_kinds", "known_geometry_kind", "check_geometry"]
+
+
+@dataclass(frozen=True)
+class WedgeChannel:
+    """A channel whose floor turns up by `angle_deg` at x = 0 (the oblique shock's check)."""
+
+    angle_deg: float
+
+
+@dataclass(frozen=True)
+class UnitChordSection:
+    """A 2D section of unit chord, leading edge at the origin, x aft and y up: `section` is a
+    thickness function (x/c -> t/c) of a symmetric formula or a coordinate file's Section."""
+
+    section: Any
+
+
+@dataclass(frozen=True)
+class HalfWing:
+    """A half wing of `planform` (in metres, root at y = 0) and the airfoil `section` along it."""
+
+    planform: Planform
+    section: Any
+
+
+@dataclass(frozen=True)
+class GeometryKind:
+    """A registered ``[geometry] kind``.
+
+    Parameters
+    ----------
+    name : the case's ``[geometry] kind``.
+    body : ([geometry] section) -> the body it describes (WedgeChannel, UnitChordSection, HalfWing
+        or a plugin's type, which the CFD side meshes by its type).
+    dim : the dimension of its mesh, 2 or 3.
+    takes_airfoil : whether ``[geometry] airfoil`` names its section (then checked and resolved).
+    planform : ([geometry] section) -> its Planform, or None for a body that is not a wing.
+    reports_shocks : whether a steady solution reports the shock positions of its two surfaces.
+    description : one line for messages.
+    """
+
+    name: str
+    body: Callable[[dict], Any]
+    dim: int
+    takes_airfoil: bool = False
+    planform: Callable[[dict], Planform | None] = lambda geometry: None
+    reports_shocks: bool = False
+    description: str = ""
+
+    def reference(self, geometry: dict) -> dict:
+        """Reference point, area and chord of the force coefficients: the quarter chord of the unit
+        chord of a 2D body, the quarter chord of a wing's root with its planform area."""
+        planform = self.planform(geometry)
+        if planform is None:
+            return dict(reference=(0.25, 0.0, 0.0), area=1.0, chord=1.0)
+        return dict(reference=(0.25 * planform.root_chord, 0.0, 0.0), area=planform.area, chord=planform.root_chord)
+
+    def __repr__(self) -> str:
+        return f"GeometryKind({self.name!r}, {self.dim}D" + (f": {self.description}" if self.description else "") + ")"
+
+
+GEOMETRY_KINDS: Registry[GeometryKind] = Registry("geometry kind", "[geometry] kind", "aeroarma.geometry.kinds")
+register_geometry_kind = GEOMETRY_KINDS.register
+unregister_geometry_kind = GEOMETRY_KINDS.unregister
+geometry_kinds = GEOMETRY_KINDS.all
+geometry_kind = GEOMETRY_KINDS.get
+
+
+def known_geometry_kind(name: str) -> tuple[bool, str]:
+    """The schema check of ``[geometry] kind``: a registered kind's name."""
+    names = geometry_kinds()
+    return name in names, f"must be one of {', '.join(map(repr, names))}"
+
+
+def wing_planform(geometry: dict) -> Planform:
+    """The planform of a half wing's [geometry]."""
+    return Planform(geometry["root_chord"], geometry["tip_chord"], geometry["semispan"],
+                    geometry["quarter_chord_sweep_deg"])
+
+
+register_geometry_kind(GeometryKind(
+    "airfoil", lambda geometry: UnitChordSection(airfoil_section(geometry["airfoil"])), dim=2, takes_airfoil=True,
+    reports_shocks=True, description="a section of unit chord: a NACA formula or a coordinate file"))
+register_geometry_kind(GeometryKind(
+    "biconvex", lambda geometry: UnitChordSection(lambda x: biconvex_thickness(x, geometry["thickness"])), dim=2,
+    description="a biconvex section of unit chord (parabolic arcs)"))
+register_geometry_kind(GeometryKind(
+    "wedge", lambda geometry: WedgeChannel(geometry["wedge_angle_deg"]), dim=2,
+    description="a channel over a wedge"))
+register_geometry_kind(GeometryKind(
+    "half_wing", lambda geometry: HalfWing(wing_planform(geometry), airfoil_section(geometry["airfoil"])), dim=3,
+    takes_airfoil=True, planform=wing_planform, description="a half wing of a trapezoidal planform, in metres"))
+
+
+def check_geometry(geometry: dict, source: str) -> None:
+    """Checks of a validated [geometry] across its keys: the airfoil of a kind that takes one is a
+    known formula or a readable coordinate file (its path resolved in place: geometry.airfoils)."""
+    if geometry_kind(geometry["kind"], source).takes_airfoil:
+        check_airfoil(geometry, source)
