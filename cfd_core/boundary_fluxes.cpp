@@ -56,5 +56,6 @@ size_t BoundaryFluxes<D, V>::memory_bytes() const {
 
 template class BoundaryFluxes<2, 4>;
 template class BoundaryFluxes<3, 5>;
+template class BoundaryFluxes<2, 5>;  // one further equation (a turbulence model's): the tests build it
 
 }  // namespace cfd

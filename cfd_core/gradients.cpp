@@ -81,7 +81,9 @@ void GreenGaussGradients<D, V>::compute(const double* w, double* gradient) const
 
 template class LeastSquaresGradients<2, 4>;
 template class LeastSquaresGradients<3, 5>;
+template class LeastSquaresGradients<2, 5>;  // one further equation (a turbulence model's): the tests build it
 template class GreenGaussGradients<2, 4>;
 template class GreenGaussGradients<3, 5>;
+template class GreenGaussGradients<2, 5>;  // one further equation (a turbulence model's): the tests build it
 
 }  // namespace cfd

@@ -249,5 +249,6 @@ size_t ImplicitOperator<D, V>::memory_bytes() const {
 
 template class ImplicitOperator<2, 4>;
 template class ImplicitOperator<3, 5>;
+template class ImplicitOperator<2, 5>;  // one further equation (a turbulence model's): the tests build it
 
 }  // namespace cfd

@@ -43,5 +43,6 @@ void InviscidFlux<D, V>::add_edge_fluxes(const Flow<D, V>& flow, double* flux, d
 
 template class InviscidFlux<2, 4>;
 template class InviscidFlux<3, 5>;
+template class InviscidFlux<2, 5>;  // one further equation (a turbulence model's): the tests build it
 
 }  // namespace cfd

@@ -57,5 +57,6 @@ size_t Residual<D, V>::memory_bytes() const {
 
 template class Residual<2, 4>;
 template class Residual<3, 5>;
+template class Residual<2, 5>;  // one further equation (a turbulence model's): the tests build it
 
 }  // namespace cfd

@@ -1,0 +1,55 @@
+// limiter.hpp: Venkatakrishnan's function (1 for a change far inside its bound, the limited change
+// never beyond the bound without epsilon) and the limiter: 1 for a uniform field, within [0, 1], and
+// a limited reconstruction that keeps every edge midpoint within the node's neighbours' range.
+#include "check.hpp"
+#include "gradients.hpp"
+#include "limiter.hpp"
+#include "meshes.hpp"
+
+using namespace cfd;
+using namespace cfd::test;
+
+int main() {
+    check_below("f(bound, change) -> 1 for a change far inside the bound", std::fabs(venkatakrishnan(1e6, 1.0, 0.0) - 1.0), 1e-5);
+    double beyond = 0.0;
+    for (double ratio : {0.01, 0.3, 1.0, 2.0, 10.0})
+        beyond = std::fmax(beyond, venkatakrishnan(ratio, 1.0, 0.0) * 1.0 - ratio);
+    check_below("without epsilon the limited change stays within the bound", beyond, 1e-15);
+
+    constexpr int D = 2, V = 4;
+    const DualMesh mesh = rectangle(12, 8, 1.5, 1.0, 0.2).dual();
+    const EdgeGraph graph(mesh);
+    const long n = mesh.n_nodes;
+    std::vector<double> w(V * n), gradient(V * D * n), phi(V * n);
+    for (long i = 0; i < n; i++)
+        for (int v = 0; v < V; v++) w[V * i + v] = 1.0 + 0.1 * v;
+    const VenkatakrishnanLimiter<D, V> limiter(mesh, graph, 1e-3);
+    make_gradients<D, V>("least_squares", mesh, graph)->compute(w.data(), gradient.data());
+    limiter.compute(w.data(), gradient.data(), phi.data());
+    double off = 0.0;
+    for (double p : phi) off = std::fmax(off, std::fabs(p - 1.0));
+    check_below("a uniform field is not limited", off, 0.0);
+    // a step across x = 0.7 in every variable
+    for (long i = 0; i < n; i++)
+        for (int v = 0; v < V; v++) w[V * i + v] = (mesh.x[D * i] < 0.7 ? 1.0 : 2.0) + 0.1 * v;
+    make_gradients<D, V>("least_squares", mesh, graph)->compute(w.data(), gradient.data());
+    limiter.compute(w.data(), gradient.data(), phi.data());
+    double outside = 0.0, lowest = 1.0, highest = 0.0;
+    for (long i = 0; i < n; i++)
+        for (int v = 0; v < V; v++) {
+            double lo = w[V * i + v], hi = lo;
+            for (long k = graph.start[i]; k < graph.start[i + 1]; k++)
+                lo = std::fmin(lo, w[V * graph.other[k] + v]), hi = std::fmax(hi, w[V * graph.other[k] + v]);
+            for (long k = graph.start[i]; k < graph.start[i + 1]; k++) {
+                const Vec<D> d = node_delta<D>(mesh, i, graph.other[k]);
+                double change = 0.0;
+                for (int a = 0; a < D; a++) change += 0.5 * gradient[(V * i + v) * D + a] * d[a];
+                const double midpoint = w[V * i + v] + phi[V * i + v] * change;
+                outside = std::fmax(outside, std::fmax(midpoint - hi, lo - midpoint));
+            }
+            lowest = std::fmin(lowest, phi[V * i + v]), highest = std::fmax(highest, phi[V * i + v]);
+        }
+    check(lowest >= 0.0 && highest <= 1.0 && lowest < 0.9, "phi within [0, 1], below 1 at the step", lowest);
+    check_below("the limited midpoints within the neighbours' range (epsilon ~ 0)", outside, 1e-6);
+    return summary();
+}
