@@ -13,7 +13,10 @@ judged by what a user sees:
 - lost: a kill sequence or a sweep into its own run left no complete result (flutter.json with a
   finished run.json, in OUT or OUT/previous/);
 - parity: `check` passed a case that the run then refused;
-- slow check: `check` took more than 5 s.
+- slow check: `check` took more than 5 s;
+- start-up: a signal sent before the interpreter reached aeroarma's first instruction (Python's own
+  start-up, before any of the package runs: its default SIGINT traceback or SIGTERM death), counted
+  apart.
 
     .venv/bin/python bench/bad_input_campaign.py [--groups case,cli,fmu,dask,kill,disk,signal]
                                                  [--kill-sequences 3] [--seed 0] [--json FILE]
@@ -68,7 +71,7 @@ class Campaign:
 
     def add(self, outcome: Outcome) -> None:
         self.outcomes.append(outcome)
-        if outcome.verdict != "clear":
+        if outcome.verdict not in ("clear", "start-up"):
             print(outcome.line(), flush=True)
 
 
@@ -359,24 +362,62 @@ def disk_group(campaign: Campaign, work: Path) -> None:
     try:
         outcome = trial(campaign, "disk", "flutter on a 1 MB disk", ["flutter", DEFAULT, "--out", disk / "out"],
                         ("No space left on device", str(disk / "out")), timeout=300)
-        status = json.loads((disk / "out" / "run.json").read_text()).get("status")
+        try:
+            status = json.loads((disk / "out" / "run.json").read_text()).get("status")
+        except (OSError, ValueError) as error:
+            status = f"unreadable ({error})"
         if status != "failed":
             campaign.add(Outcome("disk", "run.json after a full disk", "unclear", 0.0, outcome.code, f"status {status}"))
     finally:
         subprocess.run(["umount", str(disk)], check=False)
 
 
+def handlers_installed(pid: int) -> bool:
+    """Whether process `pid` catches SIGTERM (its SigCgt mask): aeroarma's first instruction installs it."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("SigCgt:"):
+                return bool(int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+    except OSError:
+        pass
+    return False
+
+
 def signal_group(campaign: Campaign, work: Path) -> None:
-    for delay in (0.05, 0.2, 0.5, 1.0, 2.0, 4.0):
+    """SIGINT and SIGTERM at delays from the start; one sent before the interpreter has reached
+    aeroarma's first instruction (its own start-up, some 40-60 ms) is counted apart, as Python's."""
+    for delay in (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0):
         for signum, code in ((signal.SIGINT, 130), (signal.SIGTERM, 143)):
             name = signal.Signals(signum).name
-            trial(campaign, "signal", f"{name} after {delay} s", ["flutter", DEFAULT, "--out", work / f"sig{delay}{name}"],
-                  (f"interrupted by {name}",), ok_codes=(code,), timeout=120, signal_after=(delay, signum))
+            out = work / f"sig{delay}{name}"
+            start = time.perf_counter()
+            process = subprocess.Popen([sys.executable, "-m", "aeroarma", "flutter", str(DEFAULT), "--out", str(out)],
+                                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV,
+                                       preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+            time.sleep(delay)
+            ours = handlers_installed(process.pid)
+            process.send_signal(signum)
+            try:
+                stdout, stderr = process.communicate(timeout=120)
+                got = process.returncode
+            except subprocess.TimeoutExpired:
+                process.kill()
+                stdout, stderr = process.communicate()
+                got = None
+            seconds = time.perf_counter() - start
+            if not ours:
+                print(f"  (the {name} after {delay} s came before aeroarma's first instruction: exit {got}, Python's own)")
+                campaign.add(Outcome("signal", f"{name} after {delay} s (interpreter start-up)", "start-up", seconds,
+                                     got, (stderr.strip().splitlines() or [""])[-1]))
+                continue
+            verdict = judge(got, stdout, stderr, (f"interrupted by {name}",), (code,), signum)
+            campaign.add(Outcome("signal", f"{name} after {delay} s", verdict, seconds, got,
+                                 (stderr.strip().splitlines() or [""])[-1]))
 
 
 # ---- the report ------------------------------------------------------------------------------------------------
 
-VERDICTS = ("clear", "unclear", "traceback", "crash", "hang", "lost", "parity", "slow")
+VERDICTS = ("clear", "unclear", "traceback", "crash", "hang", "lost", "parity", "slow", "start-up")
 
 
 def report(campaign: Campaign) -> dict:

@@ -112,6 +112,92 @@ def test_a_running_sweep_inside_the_folder_is_not_moved_from_under_it(tmp_path):
         assert manifest(out)["status"] == "finished"
 
 
+# a run that SIGKILLs itself at the k-th rename of its folder's set-aside (or at its end)
+KILLED_AT_RENAME = """
+import os, pathlib, signal, sys
+from aeroarma.runs import RunFolder
+k, renames = int(sys.argv[2]), [0]
+rename = pathlib.Path.rename
+def counted(self, target):
+    renames[0] += 1
+    if renames[0] == k:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return rename(self, target)
+pathlib.Path.rename = counted
+RunFolder(sys.argv[1], "flutter").__enter__()
+print(renames[0])
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+
+
+def test_a_kill_at_any_rename_of_the_set_aside_loses_nothing(tmp_path):
+    renames = None
+    k = 1
+    while renames is None or k <= renames + 1:
+        out = tmp_path / f"out{k}"
+        finished_run(out, 1)
+        atomic.write_json(out / "sweep.csv", {"rows": 1})
+        finished_run(out, 2)
+        died = subprocess.run([sys.executable, "-c", KILLED_AT_RENAME, str(out), str(k)], capture_output=True, text=True)
+        assert died.returncode == -signal.SIGKILL, died.stderr
+        if died.stdout.strip():  # not killed in the set-aside: it counted them
+            renames = int(died.stdout)
+        state = folder_status(out)
+        assert state.last_finished is not None, f"killed at rename {k}: {state}"
+        with RunFolder(out, "flutter") as run:  # the next run finds the folder whole
+            assert json.loads((out / "previous" / "flutter.json").read_text()) == {"run": 2}, (k, run.notes)
+            assert manifest(out / "previous")["status"] == "finished"
+            assert not (out / ".set-aside").exists() and not list(out.glob(".discarded-*"))
+        k += 1
+    assert renames is not None and renames >= 4  # the entries, the old generation, the new one
+
+
+def test_only_stale_temporary_files_of_the_run_s_own_writes_are_removed(tmp_path):
+    out = tmp_path / "out"
+    finished_run(out, 1)
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    stale = [out / f".flutter.{int(dead.stdout)}.partial.json", out / "fmus" / f".arma.{int(dead.stdout)}.partial.fmu",
+             out / "checkpoints" / "training_0.npz.partial"]
+    kept = [out / "notes.partial", out / "my_notes" / f".draft.{int(dead.stdout)}.partial.txt",
+            out / "my_notes" / "draft.npz.partial", out / f".live.{os.getpid()}.partial.json"]
+    for path in stale + kept:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text("x")
+    with RunFolder(out, "flutter") as run:
+        gone = [p for p in kept if not p.exists() and not (out / "previous" / p.relative_to(out)).exists()]
+        assert [p for p in stale if p.exists()] == [] and gone == []  # kept, in place or set aside
+        assert any("removed 3 temporary file(s)" in note for note in run.notes)
+
+
+def test_a_killed_sweep_inside_the_run_is_marked_and_cleared(tmp_path):
+    out = tmp_path / "run"
+    finished_run(out, 1)
+    sweep = out / "sweeps" / "0.5-0.9-3-foh"
+    killed_run(sweep, 2)
+    with RunFolder(out, "flutter") as run:
+        moved = out / "previous" / "sweeps" / "0.5-0.9-3-foh"
+        assert manifest(moved)["status"] == "killed" and partials(moved) == []
+        assert any(f"the earlier run in {sweep}" in note and "marked killed" in note for note in run.notes)
+
+
+def test_a_sweep_holds_its_run_so_no_new_run_sets_it_aside(tmp_path):
+    from aeroarma.runs import reading_run
+    out = tmp_path / "run"
+    finished_run(out, 1)
+    with reading_run(out):
+        with pytest.raises(RunFolderError, match="in use by another run .a process that holds its lock: a run, or a "
+                                                 "sweep reading it"):
+            with RunFolder(out, "flutter"):
+                pass
+        assert json.loads((out / "flutter.json").read_text()) == {"run": 1}
+    with RunFolder(out, "flutter"):  # and once the sweep is done, the run goes ahead
+        pass
+    with RunFolder(out, "flutter"):
+        with pytest.raises(RunFolderError, match=r"is in use by a run \(pid"):
+            with reading_run(out):
+                pass
+
+
 # ---- the status command -----------------------------------------------------------------------------
 
 def test_status_tells_a_dead_run_from_a_running_one(tmp_path, capsys):
@@ -152,6 +238,41 @@ def test_a_full_disk_names_the_file_and_the_manifest_still_says_failed(tmp_path,
     assert manifest(out)["status"] == "failed"  # written in place, the atomic copy having no room
     assert "No space left on device" in manifest(out)["message"]
     assert partials(out) == []
+
+
+def test_a_manifest_that_cannot_be_written_at_all_leaves_no_empty_run_json(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    real_replace = os.replace
+
+    def disk_full(src, dst):
+        if str(dst).endswith("run.json"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", disk_full)
+    with pytest.raises(OSError) as raised:
+        with RunFolder(out, "flutter"):
+            pass
+    assert raised.value.filename == str(out / "run.json")
+    assert not (out / "run.json").exists() and partials(out) == []
+
+
+def test_a_log_that_fills_the_disk_says_so_once_and_stops(tmp_path, capsys):
+    import logging
+    from aeroarma.commands.logs import RunLog
+    handler = RunLog(tmp_path / "run.log")
+    handler.stream.close()
+    handler.stream = open("/dev/full", "w")  # every write: ENOSPC
+    logger = logging.getLogger("aeroarma.test_full_log")
+    logger.addHandler(handler)
+    try:
+        for i in range(5):
+            logger.warning("line %d", i)
+    finally:
+        logger.removeHandler(handler)
+    err = capsys.readouterr().err
+    assert err.count("aeroarma: warning:") == 1 and "run.log: the log stops here" in err
+    assert "Traceback" not in err and "Logging error" not in err
 
 
 def test_a_full_tmpfs_fails_the_run_with_one_line_naming_the_file(tmp_path):
@@ -224,8 +345,10 @@ def test_a_signal_during_the_imports_ends_with_one_line(tmp_path, signum, code):
     # imports (numpy, scipy, fmpy, matplotlib) that follow take the better part of a second
     deadline = time.monotonic() + 30
     while not catches(run.pid, signal.SIGTERM) and time.monotonic() < deadline:
-        time.sleep(0.002)
+        pass  # polled without sleeping: the imports follow the handlers within milliseconds
+    numpy_loaded = "_multiarray_umath" in Path(f"/proc/{run.pid}/maps").read_text()
     run.send_signal(signum)
+    assert not numpy_loaded  # the handlers came before the heavy imports
     _, stderr = run.communicate(timeout=60)
     assert run.returncode == code, stderr
     assert stderr.strip() == f"aeroarma: interrupted by {signal.Signals(signum).name}: nothing was written"

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["PARTIAL", "partial_path", "remove_partials", "atomic_path", "atomic_open", "write_text", "write_json", "finite", "write_mesh", "write_csv", "fsync_folder"]
+__all__ = ["PARTIAL", "partial_path", "atomic_path", "atomic_open", "write_text", "write_json", "finite", "write_mesh", "write_csv", "fsync_folder"]
 
 
 def fsync_folder(folder: Path) -> None:
@@ -26,32 +26,12 @@ def fsync_folder(folder: Path) -> None:
         os.close(fd)
 
 
-PARTIAL = ".partial"  # the mark of a temporary file: `.NAME.PID.partial.SUFFIX` here, `NAME.partial` of a checkpoint
+PARTIAL = ".partial"  # the mark of a temporary file, `.NAME.PID.partial.SUFFIX` (set_aside.py removes stale ones)
 
 
 def partial_path(path: Path) -> Path:
     """The temporary name of `path` while it is written: hidden, this process's, with its suffix."""
     return path.with_name(f".{path.stem}.{os.getpid()}{PARTIAL}{path.suffix}")
-
-
-def _is_partial(name: str) -> bool:
-    return name.endswith(PARTIAL) or (name.startswith(".") and f"{PARTIAL}." in name)
-
-
-def remove_partials(folder: Path, prune=None) -> list[Path]:
-    """Delete the temporary files of interrupted writes anywhere below `folder` (a kill -9 between
-    writing and renaming leaves one), except in the subfolders for which `prune(path)` is true;
-    return their paths. Only for a folder no live writer uses."""
-    removed = []
-    for root, folders, files in os.walk(folder):
-        if prune is not None:
-            folders[:] = [f for f in folders if not prune(Path(root) / f)]
-        for name in files:
-            if _is_partial(name):
-                path = Path(root) / name
-                path.unlink(missing_ok=True)
-                removed.append(path)
-    return removed
 
 
 def _named(error: OSError, path: Path) -> OSError:

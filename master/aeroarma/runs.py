@@ -7,12 +7,11 @@ complete result ever displaced by an incomplete one.
   empty, an earlier run's folder (it holds a run.json), never a source tree or any other folder;
 - the run holds an exclusive lock on it (OUT/.lock, flock): a second run into it is refused at once,
   naming the running one's PID and start; the lock of a dead process is taken over with a note;
-- an earlier run's files are set aside so that the folder holds this run's files only: a finished
-  run's to OUT/previous/ (replacing the finished run before it), an unfinished one's (failed,
-  interrupted, killed) to OUT/unfinished/, so previous/ always keeps the last finished result
-  however many runs die after it; a manifest left "running" by a process that died (it held the
-  lock, which the kernel released) is marked "killed" first; the temporary files of atomic writes
-  that a kill left behind are removed (checkpoints stay, for a resume);
+- an earlier run's files are set aside (set_aside.py) so that the folder holds this run's files
+  only: a finished run's to OUT/previous/, an unfinished one's to OUT/unfinished/, by renames that
+  no kill can leave half done; a manifest left "running" by a process that died is marked
+  "killed" first (manifest.py); the temporary files of atomic writes that a kill left behind are
+  removed (checkpoints stay, for a resume);
 - run.json (the command, the case and its content hash, the versions, start, end, status running /
   finished / failed / interrupted / killed) is written first and finished last, atomically, and in
   place when the disk is too full for a temporary copy;
@@ -24,7 +23,6 @@ complete result ever displaced by an incomplete one.
 
 from __future__ import annotations
 
-import datetime
 import errno
 import fcntl
 import fnmatch
@@ -35,20 +33,21 @@ import os
 import platform
 import shutil
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 from . import __version__
-from .atomic import finite, fsync_folder, remove_partials, write_json
 from .errors import RunFolderError
+from .manifest import LOCK, MANIFEST, earlier_status, holder, holder_text, is_run_folder, lock_free, now, \
+    process_alive, read_manifest, write_manifest
+from .set_aside import KEPT, PREVIOUS, STAGING, UNFINISHED, locked_nested_runs, recover, remove_partials, set_aside
 
-__all__ = ["RunFolder", "RunFolderError", "FolderStatus", "folder_status", "KEPT", "RESULTS", "LAST_OPENED",
-           "PREVIOUS", "UNFINISHED"]
+__all__ = ["RunFolder", "RunFolderError", "FolderStatus", "folder_status", "reading_run", "case_hash", "KEPT",
+           "RESULTS", "LAST_OPENED", "PREVIOUS", "UNFINISHED"]
 
 log = logging.getLogger(__name__)
 
-PREVIOUS, UNFINISHED = "previous", "unfinished"  # where the last finished run and the last unfinished one go
-KEPT = ("checkpoints", PREVIOUS, UNFINISHED, ".lock", ".work", "points")  # what an earlier run leaves in place (points: a boundary's finished Mach points)
-# what a run writes (docs/results.md): an earlier run's entries of these names move to previous/;
+# what a run writes (docs/results.md): an earlier run's entries of these names are set aside;
 # anything else in the folder is left alone (and named in the run's log)
 RESULTS = ("*.json", "*.csv", "*.png", "*.vtu", "*.log", "*.ssp", "fmus", "sweeps")
 # the folder of the last run opened in this process (for the line a signal prints), or None
@@ -57,34 +56,6 @@ LAST_OPENED: Path | None = None
 
 def _is_result(name: str) -> bool:
     return any(fnmatch.fnmatch(name, pattern) for pattern in RESULTS)
-
-
-def _earlier_run(folder: Path) -> bool:
-    """Whether a folder holds an aeroarma run: a run.json of ours, or (from before run.json) a
-    run.log beside one of the commands' result files."""
-    manifest = folder / "run.json"
-    if manifest.is_file():
-        try:
-            content = json.loads(manifest.read_text())
-        except (OSError, ValueError):
-            return False
-        return isinstance(content, dict) and "command" in content and "aeroarma" in content.get("versions", {})
-    return (folder / "run.log").is_file() and any((folder / name).is_file() for name in
-                                                  ("flutter.json", "ase.json", "steady.json", "modes.json"))
-
-
-def _now() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _versions() -> dict[str, str]:
@@ -99,7 +70,17 @@ def _versions() -> dict[str, str]:
 
 
 def case_hash(path: Path | None) -> str | None:
-    """sha256 of a case file's bytes and those of the files it extends (None without one)."""
+    """The sha256 of a case file's bytes and those of the files it extends.
+
+    Parameters
+    ----------
+    path : the case file, or None.
+
+    Returns
+    -------
+    str or None
+        The hex digest (None without a case file).
+    """
     if path is None:
         return None
     from .case import case_files
@@ -107,75 +88,6 @@ def case_hash(path: Path | None) -> str | None:
     for file in case_files(path):
         digest.update(Path(file).read_bytes())
     return digest.hexdigest()
-
-
-def _read_manifest(folder: Path) -> dict:
-    """run.json of a folder as a dict ({} when absent or unreadable)."""
-    try:
-        content = json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
-        return {}
-    return content if isinstance(content, dict) else {}
-
-
-def _write_manifest(path: Path, manifest: dict) -> None:
-    """run.json, atomically; on a full disk (no room for the temporary copy) rewritten in place,
-    which reuses the file's own blocks, so that a failed run still says so."""
-    try:
-        write_json(path, manifest)
-    except OSError as error:
-        if error.errno not in (errno.ENOSPC, errno.EDQUOT):
-            raise
-        text = json.dumps(finite(manifest), indent=None, allow_nan=False).encode()
-        fd = os.open(path, os.O_WRONLY | os.O_CREAT, 0o644)
-        try:
-            os.write(fd, text)
-            os.ftruncate(fd, len(text))
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
-
-def _lock_free(folder: Path) -> bool:
-    """Whether no live process holds the folder's lock (probed with a shared lock, released at once)."""
-    lock = folder / ".lock"
-    if not lock.exists():
-        return True
-    try:
-        fd = os.open(lock, os.O_RDONLY)
-    except OSError:
-        return True
-    try:
-        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
-    except OSError:
-        return False
-    finally:
-        os.close(fd)  # releases the probe's lock too
-    return True
-
-
-def _nested_runs(folder: Path) -> list[Path]:
-    """The run folders below `folder` (a flutter run's sweeps/<name>/, each with its own lock)."""
-    return sorted(lock.parent for lock in folder.glob("*/**/.lock") if lock.parent != folder)
-
-
-def _mark_if_killed(folder: Path, notes: list[str]) -> str:
-    """The status of the earlier run in `folder`, after marking a manifest left "running" as
-    "killed": the caller holds the lock, so the process that wrote "running" has died without
-    closing its run (SIGKILL, a crash in native code, power loss). A folder from before run.json
-    (a run.log beside a result) counts as finished."""
-    manifest = _read_manifest(folder)
-    if not manifest:
-        return "finished" if not (folder / "run.json").exists() else "unknown (run.json unreadable)"
-    status = manifest.get("status", "unknown")
-    if status == "running":
-        manifest.update(status="killed", message=f"the process (pid {manifest.get('pid', '?')}) ended without "
-                        f"closing its run: killed by a signal it cannot catch, or a crash; found {_now()}")
-        _write_manifest(folder / "run.json", manifest)
-        notes.append(f"the earlier run (pid {manifest.get('pid', '?')}, started {manifest.get('start', '?')}) "
-                     "had died without closing run.json: marked killed")
-        status = "killed"
-    return status
 
 
 class RunFolder:
@@ -210,7 +122,9 @@ class RunFolder:
             raise RunFolderError(f"--out {self.path} is an existing file, not a folder")
         if self.path.is_dir():
             entries = [e.name for e in self.path.iterdir() if e.name not in KEPT]
-            if entries and not _earlier_run(self.path):
+            # an interrupted set-aside holds the run's manifest in its staging folder
+            ours = is_run_folder(self.path) or (self.path / STAGING / MANIFEST).is_file()
+            if entries and not ours:
                 raise RunFolderError(
                     f"--out {self.path} holds {len(entries)} entries ({', '.join(sorted(entries)[:4])}"
                     f"{', ...' if len(entries) > 4 else ''}) and no run.json of aeroarma: it is not an aeroarma output "
@@ -223,7 +137,7 @@ class RunFolder:
             raise RunFolderError(f"--out {self.path}: the folder is not writable")
 
     def _lock(self) -> None:
-        lock = self.path / ".lock"
+        lock = self.path / LOCK
         try:
             fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
         except OSError as error:
@@ -234,61 +148,35 @@ class RunFolder:
             os.close(fd)
             if error.errno not in (errno.EAGAIN, errno.EACCES):
                 raise
-            raise RunFolderError(f"--out {self.path} is in use by another run ({self._holder(lock)}): wait for "
+            raise RunFolderError(f"--out {self.path} is in use by another run ({holder_text(lock)}): wait for "
                                  "it to end, or choose another folder") from None
-        previous = self._holder(lock, raw=True)
-        if previous and previous.get("pid") and not _alive(int(previous["pid"])):
+        previous = holder(lock)
+        if previous.get("pid") and not process_alive(int(previous["pid"])):
             self.notes.append(f"took over the lock of a dead run (pid {previous.get('pid')}, "
                               f"`aeroarma {previous.get('command')}`, started {previous.get('start')})")
-        os.ftruncate(fd, 0)
-        os.write(fd, json.dumps({"pid": os.getpid(), "command": self.command, "start": _now()}).encode())
-        os.fsync(fd)
-        self._lock_fd = fd
-
-    @staticmethod
-    def _holder(lock: Path, raw: bool = False):
         try:
-            holder = json.loads(lock.read_text() or "{}")
-        except (OSError, ValueError):
-            holder = {}
-        if raw:
-            return holder
-        return (f"pid {holder.get('pid', '?')}, `aeroarma {holder.get('command', '?')}`, started "
-                f"{holder.get('start', '?')}")
+            os.ftruncate(fd, 0)
+            os.write(fd, json.dumps({"pid": os.getpid(), "command": self.command, "start": now()}).encode())
+            os.fsync(fd)
+        except OSError as error:  # a full disk: the holder's note is a courtesy, the flock is the lock
+            self.notes.append(f"could not write who holds {lock}: {error.strerror}")
+        self._lock_fd = fd
 
     def _set_aside_earlier_run(self) -> None:
         shutil.rmtree(self.work, ignore_errors=True)
-        nested = _nested_runs(self.path)
-        busy = [run for run in nested if not _lock_free(run)]
-        if busy:  # a sweep running in OUT/sweeps/: moving its folder would break it
-            raise RunFolderError(f"--out {self.path}: {busy[0]} is in use by another run "
-                                 f"({self._holder(busy[0] / '.lock')}): wait for it to end")
-        # a kill's leftovers; this run holds the lock, so no writer owns them (a nested run folder
-        # clears its own when it is next opened)
-        removed = remove_partials(self.path, prune=lambda sub: (sub / ".lock").exists())
-        if removed:
-            self.notes.append(f"removed {len(removed)} temporary file(s) of an interrupted write: "
-                              f"{', '.join(sorted(str(p.relative_to(self.path)) for p in removed)[:4])}")
-        if not _earlier_run(self.path):
-            return
-        status = _mark_if_killed(self.path, self.notes)
-        # a finished result is displaced only into previous/, and only by the run after it; an
-        # unfinished one never touches previous/, so the last finished result survives any kills
-        target = self.path / (PREVIOUS if status == "finished" else UNFINISHED)
-        shutil.rmtree(target, ignore_errors=True)
-        target.mkdir()
-        others = []
-        for entry in self.path.iterdir():
-            if entry.name in KEPT:
-                continue
-            if _is_result(entry.name):
-                entry.rename(target / entry.name)
-            else:
-                others.append(entry.name)
-        fsync_folder(self.path)
+        self.notes.extend(recover(self.path))  # a set-aside that a kill interrupted, finished or undone
+        with locked_nested_runs(self.path, self.notes):
+            removed = remove_partials(self.path)
+            if removed:
+                self.notes.append(f"removed {len(removed)} temporary file(s) of an interrupted write: "
+                                  f"{', '.join(sorted(str(p.relative_to(self.path)) for p in removed)[:4])}")
+            status = earlier_status(self.path, self.notes)
+            if status is None:
+                return
+            target, others = set_aside(self.path, status, _is_result)
         self.notes.append(f"moved the earlier run's files (status {status}) to {target}")
         if others:
-            self.notes.append(f"left in place, not a result of a run: {', '.join(sorted(others))}")
+            self.notes.append(f"left in place, not a result of a run: {', '.join(others)}")
 
     def __enter__(self) -> "RunFolder":
         global LAST_OPENED
@@ -304,20 +192,26 @@ class RunFolder:
             self.manifest = {"command": self.command, "argv": self.argv,
                              "case": None if self.case_path is None else str(Path(self.case_path).resolve()),
                              "case_sha256": digest, "versions": _versions(), "pid": os.getpid(),
-                             "start": _now(), "end": None, "status": "running"}
-            _write_manifest(self.path / "run.json", self.manifest)
+                             "start": now(), "end": None, "status": "running"}
+            write_manifest(self.path / MANIFEST, self.manifest)
         except BaseException:
             self._unlock()
             raise
         return self
 
     def finish(self, status: str, message: str | None = None) -> None:
-        """Close the manifest with a status (finished, failed, interrupted) and release the folder."""
+        """Close the manifest with a status and release the folder.
+
+        Parameters
+        ----------
+        status : finished, failed or interrupted.
+        message : the error of a failed run, or what interrupted it.
+        """
         try:
-            self.manifest.update(end=_now(), status=status, message=message)
-            _write_manifest(self.path / "run.json", self.manifest)
-        except OSError as error:  # the folder was deleted: say so, release anyway
-            log.error("could not finish %s: %s", self.path / "run.json", error)
+            self.manifest.update(end=now(), status=status, message=message)
+            write_manifest(self.path / MANIFEST, self.manifest)
+        except OSError as error:  # the folder was deleted, or no byte of the disk is left: say so, release anyway
+            log.error("could not finish %s: %s", self.path / MANIFEST, error)
         finally:
             from .fmi import cosim
             cosim.EXTRACTION_ROOT = None
@@ -345,10 +239,30 @@ class RunFolder:
         return f"RunFolder({self.path}, {self.command}, status {self.manifest.get('status', 'not open')})"
 
 
+@contextmanager
+def reading_run(run_dir: Path):
+    """Hold a shared lock on a finished run's folder while a sweep reads it, so that no new run
+    into it sets its files aside meanwhile; RunFolderError while a run writes into it."""
+    lock = Path(run_dir) / LOCK
+    try:
+        fd = os.open(lock, os.O_RDONLY)
+    except OSError:  # no lock: a run folder from before the lock, or not one (the caller checks)
+        yield
+        return
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+        except OSError:
+            raise RunFolderError(f"{run_dir} is in use by a run ({holder_text(lock)}): wait for it to end") from None
+        yield
+    finally:
+        os.close(fd)
+
+
 class FolderStatus:
     """What an output folder holds, read without taking it over (`aeroarma status OUT`).
 
-    Attributes
+    Parameters
     ----------
     path : the folder.
     status : its latest run's status: running, finished, failed, interrupted, killed (a manifest
@@ -356,18 +270,21 @@ class FolderStatus:
     manifest : that run's run.json ({} without one).
     previous, unfinished : the status of the runs set aside in OUT/previous/ and OUT/unfinished/
         (None where there is none).
+    latest : where the latest run's files are: OUT, or OUT/.set-aside/ after a kill interrupted
+        their set-aside (the next run puts them back).
     """
 
     def __init__(self, path: Path, status: str | None, manifest: dict, previous: str | None,
-                 unfinished: str | None):
+                 unfinished: str | None, latest: Path | None = None):
         self.path, self.status, self.manifest = path, status, manifest
         self.previous, self.unfinished = previous, unfinished
+        self.latest = path if latest is None else latest
 
     @property
     def last_finished(self) -> Path | None:
-        """Where the folder's last complete result is: OUT, OUT/previous/ or nowhere."""
+        """Where the folder's last complete result is: OUT (or its .set-aside/), OUT/previous/ or nowhere."""
         if self.status == "finished":
-            return self.path
+            return self.latest
         return self.path / PREVIOUS if self.previous == "finished" else None
 
     def __repr__(self) -> str:
@@ -375,23 +292,29 @@ class FolderStatus:
                 f"{self.unfinished}, last finished result {self.last_finished})")
 
 
-def _status_of(folder: Path, live: bool) -> str | None:
-    if not folder.is_dir() or not _earlier_run(folder):
-        return None
-    manifest = _read_manifest(folder)
-    if not manifest:
-        return "finished" if not (folder / "run.json").exists() else "unknown (run.json unreadable)"
-    status = manifest.get("status", "unknown")
-    return "killed" if status == "running" and not live else status
-
-
 def folder_status(out: str | Path) -> FolderStatus:
-    """The state of an output folder and of the runs set aside in it, with a manifest left
-    "running" by a dead process reported as killed (nothing is written)."""
+    """The state of an output folder and of the runs set aside in it (nothing is written).
+
+    Parameters
+    ----------
+    out : the folder.
+
+    Returns
+    -------
+    FolderStatus
+        With a manifest left "running" by a dead process reported as killed.
+
+    Raises
+    ------
+    RunFolderError
+        When `out` is not a folder, or holds no run.
+    """
     path = Path(out)
     if not path.is_dir():
         raise RunFolderError(f"{path}: no such folder" if not path.exists() else f"{path}: not a folder")
-    if not _earlier_run(path) and not any((path / name).is_dir() for name in (PREVIOUS, UNFINISHED)):
+    if not is_run_folder(path) and not any((path / name).is_dir() for name in (PREVIOUS, UNFINISHED, STAGING)):
         raise RunFolderError(f"{path}: not an aeroarma output folder (no run.json)")
-    return FolderStatus(path, _status_of(path, live=not _lock_free(path)), _read_manifest(path),
-                        _status_of(path / PREVIOUS, live=False), _status_of(path / UNFINISHED, live=False))
+    # a set-aside that a kill interrupted holds the latest run's files until the next run puts them back
+    latest = path / STAGING if not is_run_folder(path) and is_run_folder(path / STAGING) else path
+    return FolderStatus(path, earlier_status(latest, live=not lock_free(path)), read_manifest(latest),
+                        earlier_status(path / PREVIOUS), earlier_status(path / UNFINISHED), latest)

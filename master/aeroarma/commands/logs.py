@@ -9,7 +9,26 @@ from pathlib import Path
 
 from ..runs import RunFolder
 
-__all__ = ["configure_logging", "executor_of", "run_folder", "density_text", "print_closing"]
+__all__ = ["RunLog", "configure_logging", "executor_of", "run_folder", "density_text", "print_closing"]
+
+
+class RunLog(logging.FileHandler):
+    """OUT/run.log; a write that fails (a full disk) is said once on stderr, with the file, and the
+    log stops there, instead of logging's traceback at every line that follows."""
+
+    def __init__(self, path: Path):
+        super().__init__(path, mode="w")
+        self.failed = False
+
+    def emit(self, record: logging.LogRecord) -> None:
+        if not self.failed:
+            super().emit(record)
+
+    def handleError(self, record: logging.LogRecord) -> None:
+        if not self.failed:
+            self.failed = True
+            error = sys.exc_info()[1]
+            print(f"aeroarma: warning: {self.baseFilename}: the log stops here: {error}", file=sys.stderr)
 
 
 def configure_logging(out: Path | None, verbose: bool) -> None:
@@ -17,7 +36,7 @@ def configure_logging(out: Path | None, verbose: bool) -> None:
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stdout)]
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-        handlers.append(logging.FileHandler(out / "run.log", mode="w"))
+        handlers.append(RunLog(out / "run.log"))
     logging.basicConfig(level=logging.DEBUG if verbose else logging.INFO, handlers=handlers, force=True,
                         format="%(asctime)s %(levelname)s %(message)s", datefmt="%H:%M:%S")
     logging.getLogger("matplotlib").setLevel(logging.WARNING)

@@ -15,6 +15,7 @@ from ..aeroelastic.resweep import finished_run, parse_densities, resweep
 from ..atomic import write_json
 from ..errors import CaseError
 from ..preflight import check_sweep
+from ..runs import reading_run
 from ..structure.base import structural_model
 from .flutter import sweep_csv_writer, write_sweep_results
 from .logs import density_text, executor_of, print_closing, run_folder
@@ -63,6 +64,11 @@ def main(args) -> int:
     densities = parse_densities(args.densities)
     if args.out is not None:
         check_out(Path(args.run_dir), Path(args.out))
+    with reading_run(Path(args.run_dir)):  # no new run into RUN sets its files aside while they are read
+        return _sweep(args, densities)
+
+
+def _sweep(args, densities) -> int:
     case, earlier = finished_run(Path(args.run_dir))  # refused before any folder is touched
     if args.duration is not None and not (args.duration > 0 and args.duration < 1e6):
         raise CaseError(f"--duration {args.duration} must be in (0, 1e6) s")
