@@ -136,7 +136,7 @@ CFD_API void cfd_geometry(void* solver, double* volume, long* boundary_node, int
     }
 }
 
-// ---- time accuracy and the modal wall (issue 5) ----
+// ---- time accuracy and the modal wall ----
 
 CFD_API void cfd_get_limiter(void* solver, double* phi) {
     const auto& limiter = static_cast<cfd::SteadySolver*>(solver)->limiter();

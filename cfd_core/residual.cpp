@@ -1,6 +1,5 @@
 #include "residual.hpp"
 
-#include <algorithm>
 
 namespace cfd {
 
