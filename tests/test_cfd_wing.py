@@ -11,7 +11,8 @@ from fmpy.validation import validate_fmu
 from aeroarma.case import CaseError, load_case
 from aeroarma.cfd.solver import CflRamp, EulerSolver, run
 from aeroarma.aero.cfd import inner_controls, steady_flow
-from aeroarma.structure.transfer import wall_shapes
+from aeroarma.aero.cfd_wall import cfd_wall, wall_surface
+from aeroarma.structure.transfer import transfer_modes
 from aeroarma.cfd.unsteady import ModalWall, TimeMarching
 from aeroarma.fmi.cosim import CoSimUnit, run_driven
 from aeroarma.aeroelastic.model import build_model
@@ -75,7 +76,10 @@ def test_a_rigid_pitch_carried_to_the_wall_matches_the_free_stream_at_incidence(
     x, y = np.meshgrid(np.linspace(0, chord, 6), np.linspace(0, span, 6))
     nodes = np.c_[x.ravel(), y.ravel()]
     w = np.c_[-nodes[:, 0], np.ones(len(nodes))]  # pitch nose up per radian; plunge up per metre
-    phi, dnormal = wall_shapes(nodes, w, solver)
+    points, normals, on_wall = wall_surface(solver)
+    on = transfer_modes(nodes, w, dict(points=points, normal=normals, area=np.ones(len(points))))
+    phi, dnormal = np.zeros((len(on_wall), 2, 3)), np.zeros((len(on_wall), 2, 3))
+    phi[on_wall], dnormal[on_wall] = on.phi, on.dnormal
     wall = ModalWall(solver, phi, dnormal)
     base = wall.generalized_forces()
     wall.apply([math.radians(0.1), 0.0], [0.0, 0.0])
@@ -98,7 +102,7 @@ def test_the_wing_unit_equals_the_solver_driven_directly(model, tmp_path):
     from aeroarma.structure.plate_wing import build_wing_modes
     case = model.case
     solver, _ = steady_flow(case)
-    wall = ModalWall(solver, *build_wing_modes(case).cfd_wall(solver)[:2])
+    wall = ModalWall(solver, *cfd_wall(build_wing_modes(case), solver)[:2])
     flow = TimeMarching(solver)
     inner = inner_controls(case)
     a_inf, rho, dt, steps = case["flow"]["speed_of_sound"], 0.9, model.dt, 6

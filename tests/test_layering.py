@@ -39,16 +39,9 @@ REGISTRIES = {"aeroarma.aero.base", "aeroarma.structure.base", "aeroarma.geometr
 # measured before the restructuring of the package into rooms (docs/architecture.md, "Layers")
 KNOWN: set[str] = {
     "upward aeroarma.case -> aeroarma.boundary.schema",
-    "upward aeroarma.fmi.null -> aeroarma.structure.base",
     "upward aeroarma.structure.nastran_output -> aeroarma.plots.modes",
-    "upward aeroarma.structure.section_model -> aeroarma.ase.procedure",
     "name aeroarma.commands.modes 'nastran' x2",
     "name aeroarma.commands.pressure 'cfd' x1",
-    "name aeroarma.structure.nastran 'half_wing' x1",
-    "name aeroarma.structure.plate_wing 'airfoil' x1",
-    "name aeroarma.structure.plate_wing 'half_wing' x1",
-    "name aeroarma.structure.section_model 'airfoil' x1",
-    "name aeroarma.structure.section_model 'biconvex' x1",
 }
 
 

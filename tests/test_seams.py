@@ -140,8 +140,8 @@ class BareSection:
     def check(self, sections, source):
         pass
 
-    def check_cfd_geometry(self, sections, source):
-        raise CaseError(f"{source}: no CFD for a bare section")
+    def geometry(self, sections):
+        return None  # no geometry a CFD mesh is made of
 
     def natural_frequencies_hz(self, sections):
         return None  # unknown up front: step 0 checks the step
@@ -153,8 +153,8 @@ class BareSection:
 
         class Structure:
             coordinates = inner.coordinates
-            matrices, surface_modes, piston_surface, cfd_wall = (inner.matrices, inner.surface_modes,
-                                                                 inner.piston_surface, inner.cfd_wall)
+            geometry = None
+            matrices, surface_modes, piston_surface = inner.matrices, inner.surface_modes, inner.piston_surface
 
             def exact_aero(self, mach, speed_of_sound):
                 return None

@@ -2,9 +2,8 @@
 
 Step 1 (the steady Euler flow at the flight condition) and the unit of a case: the mesh of its
 [geometry], the converged flow and frozen limiter as the unit's initial state, and the structure's
-coordinates on the wall (ModalStructure.cfd_wall: a typical section's pitch and plunge on a 2D
-section at chord 1, a plate wing's modes carried to its half wing by the spline of
-structure.transfer).
+coordinates on the wall (aero.cfd_wall: a typical section's pitch and plunge on a 2D section at
+chord 1, a wing's modes at its half wing's wall points from ModalStructure.surface_modes).
 """
 
 from __future__ import annotations
@@ -20,6 +19,7 @@ from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from ..schema import Number, in_range, non_negative_int, positive
 from ..cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
 from .base import AeroUnit, register_aero_unit
+from .cfd_wall import cfd_wall, check_cfd_geometry
 from ..atomic import write_json
 
 __all__ = ["steady_flow", "inner_controls", "cfd_fmu", "CFD"]
@@ -123,7 +123,7 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
     """Step 1 and cfd.fmu of a case's model in out_dir/fmus (writes out_dir/cfd_steady.json)."""
     case = model.case
     solver, summary = steady_flow(case)
-    phi, dnormal, length_scale = model.structure.cfd_wall(solver)
+    phi, dnormal, length_scale = cfd_wall(model.structure, solver)
     flow, cfd = case["flow"], case["cfd"]
     fmu_dir = Path(out_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
@@ -138,10 +138,10 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
 
 def check_case(sections: dict, source: str, structure_kind) -> None:
     """The [geometry] airfoil is known (a coordinate file read, its path resolved in place), and the
-    [geometry] must be a mesh of the case's structure (the structural model decides)."""
+    [geometry] must be a mesh of the geometry the case's structural model supplies."""
     from ..geometry.kinds import check_geometry
     check_geometry(sections["geometry"], source)
-    structure_kind.check_cfd_geometry(sections, source)
+    check_cfd_geometry(sections, source, structure_kind)
 
 
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,

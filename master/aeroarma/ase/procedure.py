@@ -18,6 +18,7 @@ from ..aeroelastic.training import identify
 from ..aeroelastic import coupled
 from ..case import Case
 from ..errors import CaseError
+from ..structure.section_model import check_windows
 from .. import defaults
 from . import design as ase
 from .controller import controller_fmu
@@ -106,15 +107,6 @@ def time_history(model: Model, aero_fmu: Path, rho: float, config: dict, enabled
 def disturbance(model: Model, config: dict) -> list[float]:
     """The generalized impulse of the closed-loop runs: [control] disturbance, else [sweep] impulse."""
     return config["disturbance"] or model.case["sweep"]["impulse"]
-
-
-def check_windows(config: dict, window: float = ENVELOPE_WINDOW, source: str | Path = "") -> None:
-    """The envelope windows must fit: two before the switch-on, one after it."""
-    t_on, duration = config["switch_on_time"], config["response_duration"]
-    if not 2 * window <= t_on <= duration - window:
-        raise CaseError(f"{source}{': ' if source else ''}[control] switch_on_time = {t_on:g} s must lie in [{2 * window:g}, {duration - window:g}] s "
-                         f"(response_duration = {duration:g} s): the envelope is compared over {window:g} s windows "
-                         "before and after it")
 
 
 def finite_or_none(value):

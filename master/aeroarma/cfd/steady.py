@@ -14,7 +14,8 @@ from functools import singledispatch
 import numpy as np
 
 from . import mesh as cfd_mesh
-from ..geometry.kinds import HalfWing, UnitChordSection, WedgeChannel, geometry_kind
+from ..geometry.bodies import HalfWing, UnitChordSection, WedgeChannel
+from ..geometry.kinds import geometry_kind
 from .solver import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
 __all__ = ["build_mesh", "mesh_body", "Forces", "wall_forces",
@@ -30,7 +31,7 @@ def build_mesh(geometry: dict) -> Mesh:
 
 @singledispatch
 def mesh_body(body, geometry: dict) -> Mesh:
-    """The mesh of `body` (a geometry.kinds body) with the sizes of its [geometry] section; a new
+    """The mesh of `body` (a geometry.bodies body) with the sizes of its [geometry] section; a new
     body type registers its mesher (``@mesh_body.register``)."""
     raise TypeError(f"no CFD mesh for a body of type {type(body).__name__} ({body!r})")
 

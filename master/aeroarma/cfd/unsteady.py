@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import CfdDivergence, CfdError
 from ..fmi.native import pointer as _pointer
+from ..geometry.rigid_motion import plunge_and_pitch
 from .solver import EulerSolver
 
 __all__ = ["InnerControls", "StepReport", "TimeMarching", "ModalWall", "section_shapes"]
@@ -191,18 +192,17 @@ class ModalWall:
         return fa
 
 
-def section_shapes(solver: EulerSolver, pivot) -> tuple[np.ndarray, np.ndarray]:
+def section_shapes(solver: EulerSolver, pivot, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Plunge (down) and pitch (nose up about `pivot`) of a 2D section, per boundary entry: phi and
-    dnormal of shape (entries, 2, 2), per unit h (mesh lengths) and per radian. The section lies in
-    the x-y plane, x aft, y up; nose up turns the section clockwise."""
+    dnormal of shape (entries, 2, 2), per unit h and per radian (geometry.rigid_motion). The section
+    lies in the x-y plane, x aft, y up, so its (x, y) are the motion's (x, z); nose up turns the
+    section clockwise. `scale`: the units of the pitch's phi per mesh length (the metres of a chord)."""
     if solver.mesh.dim != 2:
         raise ValueError("section_shapes is for 2D sections")
     b = solver.boundary
-    arm = solver.mesh.points[b.node] - np.asarray(pivot, float)
     unit = b.normal / np.linalg.norm(b.normal, axis=1, keepdims=True)
-    phi = np.zeros((len(b.node), 2, 2))
-    dnormal = np.zeros_like(phi)
-    phi[:, 0] = [0.0, -1.0]                    # h: down
-    phi[:, 1] = np.c_[arm[:, 1], -arm[:, 0]]   # alpha: rotation by -alpha about z
-    dnormal[:, 1] = np.c_[unit[:, 1], -unit[:, 0]]
-    return phi, dnormal
+    in_plane = [0, 2]  # the x and z of the motion are the mesh's x and y
+    points, normals = np.zeros((len(b.node), 3)), np.zeros((len(b.node), 3))
+    points[:, in_plane], normals[:, in_plane] = solver.mesh.points[b.node], unit
+    phi, dnormal = plunge_and_pitch(points, normals, pivot, scale)
+    return phi[..., in_plane], dnormal[..., in_plane]

@@ -75,6 +75,7 @@ def run_pressure(case: Case, out_dir: Path, frequency_hz: float, modes=None, amp
                  steps_per_cycle: int = 64, cycles: int = 3) -> dict:
     """The harmonic pressure of `modes` (1-based; all by default); return harmonic_pressure.json's content."""
     from ..aero.cfd import inner_controls, steady_flow
+    from ..aero.cfd_wall import cfd_wall
     from ..aeroelastic.model import make_model
     from ..cfd.harmonic import harmonic_pressure
     start = time.perf_counter()
@@ -82,7 +83,7 @@ def run_pressure(case: Case, out_dir: Path, frequency_hz: float, modes=None, amp
     model = make_model(case)
     solver, steady = steady_flow(case)
     steady_state = solver.state
-    phi, dnormal, length_scale = model.structure.cfd_wall(solver)
+    phi, dnormal, length_scale = cfd_wall(model.structure, solver)
     a = case["flow"]["speed_of_sound"]
     semichord = _reference_semichord(case, length_scale)
     results, notes = [], {}

@@ -27,7 +27,7 @@ from ..atomic import atomic_path
 from ..errors import FmuError
 from .native import PLATFORM, library, unit_library
 
-__all__ = ["SI_UNITS", "Variable", "FmuSpec", "Words", "build_fmu", "describe", "coordinate_labels", "format_data_file",
+__all__ = ["SI_UNITS", "Variable", "FmuSpec", "Words", "build_fmu", "describe", "modal_coordinates", "coordinate_labels", "format_data_file",
            "read_data_file"]
 
 # The SI units used at FMU boundaries, with their base-unit exponents (FMI 2.0 BaseUnit).
@@ -205,6 +205,12 @@ def _numbers(where: str, name: str, values: list[str]) -> np.ndarray:
         if not np.isfinite(numbers[i]):
             raise FmuError(f"{where}: record {name!r} value {i + 1} is {token!r}, not a finite number")
     return numbers
+
+
+def modal_coordinates(n: int) -> tuple:
+    """Labels of n mass-normalized modal coordinates (q in kg^0.5 m)."""
+    return tuple((f"mode {i}", "kg0.5.m", "kg0.5.m/s", "kg0.5.m/s2", f"generalized coordinate of mode {i}")
+                 for i in range(1, n + 1))
 
 
 def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, str]]:

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..structure.base import modal_coordinates
-from .build import FmuSpec, build_fmu, coordinate_labels
+from .build import FmuSpec, build_fmu, coordinate_labels, modal_coordinates
 
 __all__ = ["null_fmu"]
 
 
 def null_fmu(n: int, role: str, out_dir: Path) -> Path:
     """A unit that does no work with the structure's ("structure") or an aero unit's ("aero") variables."""
-    # no case: the units of the modal coordinates of structure.base.modal_coordinates, and rho's
+    # no case: the units of modal coordinates, and rho's
     fields = ("f", "q", "qdot") if role == "structure" else ("q", "qdot", "fa")
     units, text = coordinate_labels(modal_coordinates(n), fields)
     units["rho"], text["rho"] = "kg/m3", "free-stream density"

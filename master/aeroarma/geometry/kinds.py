@@ -14,34 +14,12 @@ from typing import Any, Callable
 
 from ..registry import Registry
 from .airfoils import airfoil_section, check_airfoil
+from .bodies import HalfWing, UnitChordSection, WedgeChannel
 from .planform import Planform
 from .thickness import biconvex_thickness
 
-__all__ = ["WedgeChannel", "UnitChordSection", "HalfWing", "GeometryKind", "GEOMETRY_KINDS", "register_geometry_kind",
+__all__ = ["GeometryKind", "GEOMETRY_KINDS", "register_geometry_kind",
            "unregister_geometry_kind", "geometry_kind", "geometry_kinds", "known_geometry_kind", "check_geometry"]
-
-
-@dataclass(frozen=True)
-class WedgeChannel:
-    """A channel whose floor turns up by `angle_deg` at x = 0 (the oblique shock's check)."""
-
-    angle_deg: float
-
-
-@dataclass(frozen=True)
-class UnitChordSection:
-    """A 2D section of unit chord, leading edge at the origin, x aft and y up: `section` is a
-    thickness function (x/c -> t/c) of a symmetric formula or a coordinate file's Section."""
-
-    section: Any
-
-
-@dataclass(frozen=True)
-class HalfWing:
-    """A half wing of `planform` (in metres, root at y = 0) and the airfoil `section` along it."""
-
-    planform: Planform
-    section: Any
 
 
 @dataclass(frozen=True)
@@ -51,8 +29,9 @@ class GeometryKind:
     Parameters
     ----------
     name : the case's ``[geometry] kind``.
-    body : ([geometry] section) -> the body it describes (WedgeChannel, UnitChordSection, HalfWing
-        or a plugin's type, which the CFD side meshes by its type).
+    body : ([geometry] section) -> the body it describes, of `body_type`.
+    body_type : the type of its bodies (geometry.bodies: WedgeChannel, UnitChordSection, HalfWing, or
+        a plugin's), by which the CFD side meshes them and checks them against a structure.
     dim : the dimension of its mesh, 2 or 3.
     takes_airfoil : whether ``[geometry] airfoil`` names its section (then checked and resolved).
     planform : ([geometry] section) -> its Planform, or None for a body that is not a wing.
@@ -62,6 +41,7 @@ class GeometryKind:
 
     name: str
     body: Callable[[dict], Any]
+    body_type: type
     dim: int
     takes_airfoil: bool = False
     planform: Callable[[dict], Planform | None] = lambda geometry: None
@@ -100,16 +80,17 @@ def wing_planform(geometry: dict) -> Planform:
 
 
 register_geometry_kind(GeometryKind(
-    "airfoil", lambda geometry: UnitChordSection(airfoil_section(geometry["airfoil"])), dim=2, takes_airfoil=True,
+    "airfoil", lambda geometry: UnitChordSection(airfoil_section(geometry["airfoil"])), UnitChordSection, dim=2, takes_airfoil=True,
     reports_shocks=True, description="a section of unit chord: a NACA formula or a coordinate file"))
 register_geometry_kind(GeometryKind(
-    "biconvex", lambda geometry: UnitChordSection(lambda x: biconvex_thickness(x, geometry["thickness"])), dim=2,
+    "biconvex", lambda geometry: UnitChordSection(lambda x: biconvex_thickness(x, geometry["thickness"])), UnitChordSection,
+    dim=2,
     description="a biconvex section of unit chord (parabolic arcs)"))
 register_geometry_kind(GeometryKind(
-    "wedge", lambda geometry: WedgeChannel(geometry["wedge_angle_deg"]), dim=2,
+    "wedge", lambda geometry: WedgeChannel(geometry["wedge_angle_deg"]), WedgeChannel, dim=2,
     description="a channel over a wedge"))
 register_geometry_kind(GeometryKind(
-    "half_wing", lambda geometry: HalfWing(wing_planform(geometry), airfoil_section(geometry["airfoil"])), dim=3,
+    "half_wing", lambda geometry: HalfWing(wing_planform(geometry), airfoil_section(geometry["airfoil"])), HalfWing, dim=3,
     takes_airfoil=True, planform=wing_planform, description="a half wing of a trapezoidal planform, in metres"))
 
 

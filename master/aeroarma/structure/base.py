@@ -6,11 +6,14 @@ A structural model has two faces:
   it owns and checks, and how many generalized coordinates a case of it has, known before anything
   is computed;
 - the `ModalStructure` it builds from a validated case (step 0): the modal matrices M, C, K, the
-  coordinates' names and units, the mode shapes at any surface points (for piston theory's points
-  and a CFD wall), and, where one exists, a closed-form aerodynamic reference.
+  coordinates' names and units, its geometry (geometry.bodies: what the aerodynamic side meshes and
+  checks a mesh against), the mode shapes at any surface points (from which the aerodynamic side
+  builds a CFD wall, aero.cfd_wall), and, where one exists, a closed-form aerodynamic reference.
 
-Adding a model (modes read from NASTRAN, say) is one module that defines both and calls
-`register_structural_model`; nothing else in the package changes (docs/architecture.md).
+Both faces are aero-neutral: what a CFD mesh must be and how its wall moves is decided on the
+aerodynamic side from the geometry and the surface modes. Adding a model is a module (or a
+subpackage) that defines both, calls `register_structural_model`, and is imported by
+structure/builtin.py (docs/architecture.md).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from ..fmi.build import modal_coordinates  # noqa: F401  (here too: the labels of a modal structure)
 from ..registry import Registry
 
 __all__ = ["StructuralModelKind", "ModalStructure", "MODELS", "register_structural_model", "unregister_structural_model",
@@ -31,6 +35,7 @@ class ModalStructure(Protocol):
     """A built structure: M q'' + C q' + K q = f over its generalized coordinates."""
 
     coordinates: tuple  # per coordinate: (label, q unit, qdot unit, force unit, description)
+    geometry: Any       # what it is to the aerodynamic side (geometry.bodies.RigidSection, WingSurface)
     # optional: total_mass [kg] (per unit span for a section), where the model knows it; a flutter
     # boundary matches the test's mass ratio with it (boundary.procedure.search_density)
 
@@ -56,9 +61,6 @@ class ModalStructure(Protocol):
     def exact_aero(self, mach: float, speed_of_sound: float) -> tuple[np.ndarray, np.ndarray] | None:
         """Closed-form piston theory fa = rho (E q + D qdot) as (E, D), or None if the model has none."""
 
-    def cfd_wall(self, solver) -> tuple[np.ndarray, np.ndarray, float]:
-        """The coordinates' shapes on a CFD solver's boundary entries: phi [m], dnormal, (entries, N,
-        dim), zero off the wall, and the metres of one mesh length."""
 
 
 class StructuralModelKind(Protocol):
@@ -82,8 +84,9 @@ class StructuralModelKind(Protocol):
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray | None:
         """The structure's natural frequencies if known before any computation (else None)."""
 
-    def check_cfd_geometry(self, sections: dict, source: str) -> None:
-        """Whether the case's CFD [geometry] is a mesh of this structure; raise CaseError if not."""
+    def geometry(self, sections: dict):
+        """What the structure is to the aerodynamic side, before it is built (geometry.bodies): a
+        CFD [geometry] is checked against it (aero.cfd_wall.check_cfd_geometry)."""
 
     def build(self, case) -> ModalStructure:
         """Step 0: the modal structure of a validated case."""
@@ -103,9 +106,3 @@ register_structural_model = MODELS.register
 unregister_structural_model = MODELS.unregister
 structural_models = MODELS.all
 structural_model = MODELS.get
-
-
-def modal_coordinates(n: int) -> tuple:
-    """Labels of n mass-normalized modal coordinates (q in kg^0.5 m)."""
-    return tuple((f"mode {i}", "kg0.5.m", "kg0.5.m/s", "kg0.5.m/s2", f"generalized coordinate of mode {i}")
-                 for i in range(1, n + 1))

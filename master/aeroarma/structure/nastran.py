@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaseError
+from ..geometry.bodies import WingSurface
 from ..schema import REQUIRED, Number, each, finite_number, in_range, one_of, positive_int, validate_section
 from .base import register_structural_model
 from .nastran_files import UNIT_SYSTEMS, NastranModes, read_modes
-from .transfer import SurfaceModes, piston_matrices, transfer_modes, wall_shapes
+from .transfer import SurfaceModes, piston_matrices, transfer_modes
 
 __all__ = ["NastranStructure", "NastranKind", "SECTIONS", "load_modes"]
 
@@ -150,13 +151,16 @@ class NastranStructure:
         """First-order piston theory on the CAERO1 boxes in closed form."""
         return piston_matrices(self.surface, mach, speed_of_sound)
 
-    def cfd_wall(self, solver):
-        """The kept modes on a CFD half wing's wall (in metres, in the aerodynamic frame)."""
-        phi, dnormal = wall_shapes(*self.spline_nodes(), solver)
-        return phi, dnormal, 1.0
+    @property
+    def geometry(self) -> WingSurface:
+        return NASTRAN_SURFACE
 
     def __repr__(self) -> str:
         return f"NastranStructure({self.modes!r}, kept {self.modes.mode_numbers[self.selection].tolist()})"
+
+
+# the modes are splined to any point of the aerodynamic frame: any half wing in metres is a mesh of them
+NASTRAN_SURFACE = WingSurface("NASTRAN modes'")
 
 
 def _surface(modes: NastranModes, origin: np.ndarray, half: bool) -> dict:
@@ -202,11 +206,9 @@ class NastranKind:
         modes = load_modes(sections)
         return modes.frequencies_hz[_selection(modes, sections, "")]
 
-    def check_cfd_geometry(self, sections: dict, source: str) -> None:
-        """The CFD mesh is a half wing in metres in the aerodynamic frame."""
-        if sections["geometry"]["kind"] != "half_wing":
-            raise CaseError(f"{source}: [geometry] kind = {sections['geometry']['kind']!r}: NASTRAN modes are carried "
-                            "to a 'half_wing' mesh (in metres)")
+    def geometry(self, sections: dict) -> WingSurface:
+        """Modes at any point of a half wing in metres in the aerodynamic frame (aero.cfd_wall)."""
+        return NASTRAN_SURFACE
 
     def build(self, case) -> NastranStructure:
         source = str(case.path)

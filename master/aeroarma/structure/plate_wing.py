@@ -15,11 +15,11 @@ from ..schema import REQUIRED, Number, each, in_range, is_number, one_of, positi
 from .base import register_structural_model
 
 from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
-from .transfer import SurfaceModes, piston_matrices, transfer_modes, wall_shapes
+from .transfer import SurfaceModes, piston_matrices, transfer_modes
 from ..geometry.airfoils import airfoil_thickness
-from ..geometry.coordinate_files import is_section_file, resolved
+from ..geometry.bodies import WingSurface
+from ..geometry.coordinate_files import resolved
 from ..geometry.planform import Planform, surface_points
-from ..geometry.thickness import airfoil_code
 from .wing_mesh import wing_mesh
 
 __all__ = ["WingModes", "PlateWingKind", "build_wing_modes", "kept_deflections", "SECTIONS"]
@@ -38,6 +38,7 @@ class WingModes:
     surface: SurfaceModes     # of the selected modes on the piston points
     damping_ratio: float
     total_mass: float         # [kg]: the plate's and its lumped masses' (the test article's is [boundary] mass)
+    wing_surface: WingSurface  # the planform and airfoil a CFD half wing must have
 
     @property
     def n(self) -> int:
@@ -72,10 +73,9 @@ class WingModes:
         """First-order piston theory on the surface points in closed form (the reference of piston.fmu)."""
         return piston_matrices(self.surface, mach, speed_of_sound)
 
-    def cfd_wall(self, solver):
-        """The kept modes on the solver's boundary entries (a half wing in metres)."""
-        phi, dnormal = wall_shapes(self.mesh.nodes, kept_deflections(self.modes, self.selection), solver)
-        return phi, dnormal, 1.0
+    @property
+    def geometry(self) -> WingSurface:
+        return self.wing_surface
 
     def __repr__(self) -> str:
         return (f"WingModes({self.mesh!r}, kept modes {(self.selection + 1).tolist()} of "
@@ -123,7 +123,7 @@ def build_wing_modes(case) -> WingModes:
     surface = transfer_modes(mesh.nodes, kept_deflections(modes, selection),
                              surface_points(planform, thickness, aero["chordwise_panels"], aero["spanwise_panels"]))
     return WingModes(planform, mesh, modes, selection, surface, modes_config["damping_ratio"],
-                     float(translation @ (M @ translation)))
+                     float(translation @ (M @ translation)), wing_geometry(wing))
 
 
 def kept_deflections(modes: Modes, selection: np.ndarray) -> np.ndarray:
@@ -174,8 +174,9 @@ def _planform(wing: dict) -> Planform:
     return Planform(wing["root_chord"], wing["tip_chord"], wing["semispan"], wing["quarter_chord_sweep_deg"])
 
 
-# the [geometry] keys of a CFD half wing that must be the structure's
-WING_SHAPE_KEYS = ("root_chord", "tip_chord", "semispan", "quarter_chord_sweep_deg", "airfoil")
+def wing_geometry(wing: dict) -> WingSurface:
+    """The wing as the aerodynamic side sees it: its planform and airfoil, which a CFD half wing must have."""
+    return WingSurface("a plate wing's", _planform(wing), wing["airfoil"], "wing")
 
 
 class PlateWingKind:
@@ -237,21 +238,9 @@ class PlateWingKind:
         """Unknown before the FE solve (step 0 checks the step against them)."""
         return None
 
-    def check_cfd_geometry(self, sections: dict, source: str) -> None:
-        """The CFD mesh is a half wing of the structure's own planform and airfoil."""
-        geometry, wing = sections["geometry"], sections["wing"]
-        if geometry["kind"] != "half_wing":
-            raise CaseError(f"{source}: [geometry] kind = {geometry['kind']!r}: a plate wing's CFD mesh is 'half_wing'")
-        for key in WING_SHAPE_KEYS:
-            if key != "airfoil":
-                same = math.isclose(geometry[key], wing[key], rel_tol=1e-9, abs_tol=1e-12)
-            elif is_section_file(geometry[key]) or is_section_file(wing[key]):  # both resolved: the same file
-                same = geometry[key] == wing[key]
-            else:
-                same = airfoil_code(geometry[key]) == airfoil_code(wing[key])
-            if not same:
-                raise CaseError(f"{source}: [geometry] {key} = {geometry[key]!r} but [wing] {key} = {wing[key]!r}: "
-                                f"the CFD half wing must be the structure's")
+    def geometry(self, sections: dict) -> WingSurface:
+        """A wing surface of the [wing]'s planform and airfoil (aero.cfd_wall: a CFD half wing must be it)."""
+        return wing_geometry(sections["wing"])
 
     def build(self, case) -> WingModes:
         wing = build_wing_modes(case)

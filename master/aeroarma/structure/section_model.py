@@ -12,10 +12,13 @@ from ..errors import CaseError
 from ..enums import MEASUREMENTS
 from ..schema import (REQUIRED, Number, each, finite_number, in_range, non_negative, one_of, positive,
                       positive_at_most, validate_section)
+from ..defaults import ENVELOPE_WINDOW
+from ..geometry.bodies import RigidSection
+from ..geometry.rigid_motion import pitch_shape
 from .base import register_structural_model
 from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
 
-__all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS"]
+__all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS", "check_windows"]
 
 SECTIONS = {
     "typical_section": {
@@ -58,6 +61,20 @@ SECTIONS = {
 FLAP_SECTIONS = ("flap", "actuator", "control")
 
 
+def check_windows(config: dict, window: float = ENVELOPE_WINDOW, source: str = "") -> None:
+    """The [control] envelope windows must fit: two before the switch-on, one after it."""
+    t_on, duration = config["switch_on_time"], config["response_duration"]
+    if not 2 * window <= t_on <= duration - window:
+        raise CaseError(f"{source}{': ' if source else ''}[control] switch_on_time = {t_on:g} s must lie in [{2 * window:g}, {duration - window:g}] s "
+                         f"(response_duration = {duration:g} s): the envelope is compared over {window:g} s windows "
+                         "before and after it")
+
+
+def section_geometry(section: TypicalSection, flapped: bool) -> RigidSection:
+    """The section as the aerodynamic side sees it: chord 2b, pitch axis at (1 + a) / 2 of the chord."""
+    return RigidSection(2.0 * section.semichord, (1.0 + section.elastic_axis) / 2.0, flapped)
+
+
 @dataclass(frozen=True)
 class SectionStructure:
     """A built typical section: its matrices, coordinates, surface and exact piston theory."""
@@ -81,6 +98,10 @@ class SectionStructure:
     def piston_surface(self) -> dict[str, np.ndarray]:
         return self.section.surface_points(self.panels, self.hinge)
 
+    @property
+    def geometry(self) -> RigidSection:
+        return section_geometry(self.section, self.hinge is not None)
+
     def surface_modes(self, points, normals):
         """Rigid plunge (down) and pitch (nose up about the elastic axis), and the flap's rotation aft
         of its hinge, at points (x from mid-chord, y, z up)."""
@@ -91,24 +112,13 @@ class SectionStructure:
         phi[:, 0, 2] = -1.0
         for k, pivot in enumerate(pivots[1:], start=1):
             moving = np.ones(len(points), bool) if k == 1 else points[:, 0] >= pivot
-            dx, dz = points[:, 0] - pivot, points[:, 2]
-            # a nose-up rotation theta about +y: u = theta x r, n turns by theta x n
-            phi[moving, k] = np.c_[dz, np.zeros_like(dx), -dx][moving]
-            dnormal[moving, k] = np.cross([0.0, 1.0, 0.0], normals)[moving]
+            pitch, turn = pitch_shape(points, normals, (pivot, 0.0))
+            phi[moving, k], dnormal[moving, k] = pitch[moving], turn[moving]
         return phi, dnormal
 
     def exact_aero(self, mach: float, speed_of_sound: float):
         # closed-form chord integrals, independent of the surface quadrature of piston.fmu
         return piston_matrices(self.section, mach, speed_of_sound, self.hinge)
-
-    def cfd_wall(self, solver):
-        """Plunge and pitch on a 2D section at chord 1 (one mesh length is the chord 2b); the elastic
-        axis at x = a b from mid-chord is x = (1 + a) / 2 chords from the leading edge."""
-        from ..cfd.unsteady import section_shapes
-        chord = 2.0 * self.section.semichord
-        phi, dnormal = section_shapes(solver, ((1.0 + self.section.elastic_axis) / 2.0, 0.0))
-        phi[:, 1] *= chord  # pitch: mesh lengths per radian -> metres per radian (plunge: metres per metre)
-        return phi, dnormal, chord
 
     def __repr__(self) -> str:
         return f"SectionStructure({self.section}, flap hinge {self.hinge})"
@@ -152,7 +162,6 @@ class TypicalSectionKind:
                     raise CaseError(f"{source}: [typical_section] {what} = {x:g} semichords from mid-chord is off "
                                     "the chord (-1, 1); set off_chord = true if that is meant")
         if "control" in sections:
-            from ..ase.procedure import check_windows
             check_windows(sections["control"], source=source)
         n_free = self.coordinate_count(sections) - self.commanded_count(sections)
         given = len(sections["typical_section"]["damping_ratios"])
@@ -223,15 +232,10 @@ class TypicalSectionKind:
                 f"{s['pitch_frequency_hz']:g} / {s['plunge_frequency_hz']:g} Hz and the mass ratio m / (pi rho b^2), "
                 f"{mass_ratio:.3g} at {rho:g} kg/m^3)")
 
-    def check_cfd_geometry(self, sections: dict, source: str) -> None:
-        """cfd.fmu drives a 2D section (airfoil or biconvex) and no flap (its hinge needs a split wall)."""
-        if "flap" in sections:
-            raise CaseError(f"{source}: [aerodynamics] unit = {sections['aerodynamics']['unit']!r} (a CFD mesh) does "
-                            "not model a [flap] yet")
-        kind = sections["geometry"]["kind"]
-        if kind not in ("airfoil", "biconvex"):
-            raise CaseError(f"{source}: [geometry] kind = {kind!r}: a typical section's CFD mesh is 'airfoil' or "
-                            f"'biconvex'")
+    def geometry(self, sections: dict) -> RigidSection:
+        """A rigid section (aero.cfd_wall meshes it at unit chord and moves its wall in plunge and pitch)."""
+        s = sections["typical_section"]
+        return RigidSection(2.0 * s["semichord"], (1.0 + s["elastic_axis"]) / 2.0, "flap" in sections)
 
     def build(self, case) -> SectionStructure:
         s = case["typical_section"]

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import RBFInterpolator
 
-__all__ = ["NEIGHBORS", "SurfaceModes", "transfer_modes", "piston_matrices", "wall_surface", "wall_shapes"]
+__all__ = ["NEIGHBORS", "SurfaceModes", "transfer_modes", "piston_matrices"]
 
 NEIGHBORS = 50  # structural nodes in each local thin-plate spline
 
@@ -73,23 +73,3 @@ def piston_matrices(surface: SurfaceModes, mach: float, speed_of_sound: float,
     S = normal_shape.T @ (surface.area[:, None] * turn)
     W = normal_shape.T @ (surface.area[:, None] * normal_shape)
     return speed_of_sound * mach * speed_of_sound * S, -speed_of_sound * W
-
-
-def wall_surface(solver) -> tuple[dict[str, np.ndarray], np.ndarray]:
-    """A CFD solver's wall entries as surface points (point, unit normal out of the fluid, area) for
-    transfer_modes, and the mask of those entries among all boundary entries."""
-    b, wall = solver.boundary, solver.wall_entries()
-    area = np.linalg.norm(b.normal[wall], axis=1)
-    return dict(points=solver.mesh.points[b.node[wall]], normal=b.normal[wall] / area[:, None], area=area), wall
-
-
-def wall_shapes(nodes_xy, w, solver) -> tuple[np.ndarray, np.ndarray]:
-    """Plate deflections w (nodes x modes) at nodes_xy carried to a CFD solver's wall: phi and
-    dnormal per boundary entry, (entries, modes, 3), zero off the wall (the symmetry plane and the
-    far field stay put)."""
-    surface, wall = wall_surface(solver)
-    on_wall = transfer_modes(nodes_xy, w, surface)
-    shape = (len(wall), on_wall.phi.shape[1], 3)
-    phi, dnormal = np.zeros(shape), np.zeros(shape)
-    phi[wall], dnormal[wall] = on_wall.phi, on_wall.dnormal
-    return phi, dnormal
