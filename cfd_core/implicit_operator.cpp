@@ -29,26 +29,43 @@ Eigen::Matrix<double, V, V, Eigen::RowMajor> euler_block(const Block<D>& block) 
 
 }  // namespace
 
-// dq_i = D_i^-1 (rhs_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2
+// dq_i = D_i^-1 (rhs_i - sum_j O_ij dq_j), O_ij dq_j = (sign A_j(n_e) dq_j - lambda_e dq_j) / 2. The
+// arrays it reads are taken as plain pointers once: these products are most of the sweeps' time.
 template <int D, int V>
 struct RusanovForm {
-    const ImplicitOperator<D, V>& op;
-    const Flow<D, V>& flow;
-    const Residual<D, V>& residual;
+    using Mat = typename ImplicitOperator<D, V>::Mat;
+    const Mat* diagonal;
+    const long* start;
+    const int32_t *edge, *other;
+    const int8_t* sign;
+    const double *normal, *w, *edge_radius;
+    const Gas& gas;
 
-    const typename ImplicitOperator<D, V>::Mat& inverse_diagonal(long i) const { return op.diagonal_[i]; }
+    RusanovForm(const ImplicitOperator<D, V>& op, const Flow<D, V>& flow, const Residual<D, V>& residual)
+        : diagonal(op.diagonal_.data()),
+          start(op.graph_.start.data()),
+          edge(op.graph_.edge.data()),
+          other(op.graph_.other.data()),
+          sign(op.graph_.sign.data()),
+          normal(op.mesh_.edge_normal.data()),
+          w(flow.w.data()),
+          edge_radius(residual.edge_radius.data()),
+          gas(flow.gas) {}
+
+    const Mat& inverse_diagonal(long i) const { return diagonal[i]; }
 
     void subtract_neighbours(long i, long lo, long hi, long, const double* dq, const double* dq_previous,
                              Eigen::Matrix<double, V, 1>& rhs) const {
-        const EdgeGraph& graph = op.graph_;
-        for (long k = graph.start[i]; k < graph.start[i + 1]; k++) {
-            const long e = graph.edge[k], j = graph.other[k];
+        for (long k = start[i]; k < start[i + 1]; k++) {
+            const long e = edge[k], j = other[k];
             const double* source = (j >= lo && j < hi) ? &dq[V * j] : &dq_previous[V * j];
-            State<D> dqj;
-            for (int v = 0; v < D + 2; v++) dqj[v] = source[v];
-            const State<D> Adq = flux_jacobian_times<D>(flow.primitive(j), edge_normal<D>(op.mesh_, e), dqj, flow.gas);
-            const double sign = graph.sign[k], lambda = residual.edge_radius[e];
-            for (int v = 0; v < D + 2; v++) rhs(v) -= 0.5 * (sign * Adq[v] - lambda * dqj[v]);
+            State<D> dqj, wj;
+            Vec<D> n;
+            for (int v = 0; v < D + 2; v++) dqj[v] = source[v], wj[v] = w[V * j + v];
+            for (int a = 0; a < D; a++) n[a] = normal[D * e + a];
+            const State<D> Adq = flux_jacobian_times<D>(wj, n, dqj, gas);
+            const double s = sign[k], lambda = edge_radius[e];
+            for (int v = 0; v < D + 2; v++) rhs(v) -= 0.5 * (s * Adq[v] - lambda * dqj[v]);
             for (int v = D + 2; v < V; v++) rhs(v) += 0.5 * lambda * source[v];  // the further variables' damping
         }
     }
@@ -220,7 +237,7 @@ void ImplicitOperator<D, V>::sweep(const SweepBlocks& blocks, int sweeps, const 
     if (form_ == OperatorForm::upwind)
         symmetric_sweeps<V>(StoredForm<D, V>{*this}, blocks, sweeps, mesh_.n_nodes, rhs, sign, dq, dq_previous);
     else
-        symmetric_sweeps<V>(RusanovForm<D, V>{*this, flow, residual}, blocks, sweeps, mesh_.n_nodes, rhs, sign, dq,
+        symmetric_sweeps<V>(RusanovForm<D, V>(*this, flow, residual), blocks, sweeps, mesh_.n_nodes, rhs, sign, dq,
                             dq_previous);
 }
 

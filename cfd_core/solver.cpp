@@ -77,6 +77,8 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
         dq_.resize(V * n);
         dq_previous_.resize(V * n);
     }
+    Solver(const Solver&) = delete;  // the parts keep references to the mesh and its graph
+    Solver& operator=(const Solver&) = delete;
 
     IterationReport iterate(double cfl) override {
         // Newton needs a residual it can differentiate: while the limiter is live the iterations are

@@ -35,19 +35,23 @@ constexpr long kPrefetchDistance = 1024;
 //   const Eigen::Matrix<double, V, V, Eigen::RowMajor>& form.inverse_diagonal(i)
 //   void form.subtract_neighbours(i, lo, hi, ahead, dq, dq_previous, Eigen::Matrix<double, V, 1>& rhs)
 // (ahead: the prefetch distance in the sweep's direction, for a form that streams stored blocks).
+// one node's update: dq_i = D_i^-1 (sign rhs_i - sum_j O_ij dq_j)
+template <int V, class Form>
+void relax(const Form& form, long i, long lo, long hi, long ahead, const double* rhs_vector, double sign, double* dq,
+           const double* dq_previous) {
+    Eigen::Matrix<double, V, 1> rhs;
+    for (int v = 0; v < V; v++) rhs(v) = sign * rhs_vector[V * i + v];
+    form.subtract_neighbours(i, lo, hi, ahead, dq, dq_previous, rhs);
+    Eigen::Map<Eigen::Matrix<double, V, 1>> update(&dq[V * i]);
+    update = form.inverse_diagonal(i) * rhs;
+}
+
 template <int V, class Form>
 void symmetric_sweeps(const Form& form, const SweepBlocks& blocks, int sweeps, long n_nodes, const double* rhs_vector,
                       double sign, double* dq, double* dq_previous) {
     const long n = V * n_nodes;
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; i++) dq[i] = dq_previous[i] = 0.0;
-    auto relax = [&](long i, long lo, long hi, long ahead) {
-        Eigen::Matrix<double, V, 1> rhs;
-        for (int v = 0; v < V; v++) rhs(v) = sign * rhs_vector[V * i + v];
-        form.subtract_neighbours(i, lo, hi, ahead, dq, dq_previous, rhs);
-        Eigen::Map<Eigen::Matrix<double, V, 1>> update(&dq[V * i]);
-        update = form.inverse_diagonal(i) * rhs;
-    };
     const long count = blocks.count();
     for (int sweep = 0; sweep < sweeps; sweep++)
         for (int direction = 0; direction < 2; direction++) {
@@ -55,9 +59,9 @@ void symmetric_sweeps(const Form& form, const SweepBlocks& blocks, int sweeps, l
             for (long b = 0; b < count; b++) {
                 const long lo = blocks.start[b], hi = blocks.start[b + 1];
                 if (direction == 0)
-                    for (long i = lo; i < hi; i++) relax(i, lo, hi, kPrefetchDistance);
+                    for (long i = lo; i < hi; i++) relax<V>(form, i, lo, hi, kPrefetchDistance, rhs_vector, sign, dq, dq_previous);
                 else
-                    for (long i = hi - 1; i >= lo; i--) relax(i, lo, hi, -kPrefetchDistance);
+                    for (long i = hi - 1; i >= lo; i--) relax<V>(form, i, lo, hi, -kPrefetchDistance, rhs_vector, sign, dq, dq_previous);
             }
 #pragma omp parallel for schedule(static)
             for (long i = 0; i < n; i++) dq_previous[i] = dq[i];
