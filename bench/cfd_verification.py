@@ -21,7 +21,7 @@ sys.path.insert(0, str(ROOT / "master"))
 
 from aeroarma.case import Case  # noqa: E402
 from aeroarma.case import load_steady_case  # noqa: E402
-from aeroarma.commands.steady import run_steady  # noqa: E402
+from aeroarma.cfd.steady import steady_summary  # noqa: E402
 
 # wall size, leading/trailing-edge size, surface points per side, growth: each level refines the
 # wall and (through the growth rate) the field where the shocks stand, about doubling the cells per
@@ -62,7 +62,7 @@ def main() -> None:
         case = variant(base, wall_size=wall, leading_edge_size=edge, trailing_edge_size=edge, surface_points=points,
                        growth=growth)
         case.sections["iterations"] = dict(case["iterations"], max_iterations=6000)
-        r = run_steady(case, out / f"naca_{wall}")
+        r = steady_summary(case)[1]
         results.append(r)
         shock = {k: "-" if r[k] is None else f"{r[k]:.3f}" for k in ("upper_shock_x", "lower_shock_x")}
         lines.append(f"| {wall} | {edge} | {growth} | {r['nodes']} | {r['CL']:.4f} | {r['CD']:.5f} | {r['CM']:.4f} | "
@@ -82,7 +82,7 @@ def main() -> None:
               "near x/c = 0.62, the lower near 0.35.", "",
               summary(results), ""]
     # 2. wedge
-    r = run_steady(load_steady_case(ROOT / "models/wedge_m2"), out / "wedge")
+    r = steady_summary(load_steady_case(ROOT / "models/wedge_m2"))[1]
     lines += ["", "## Wedge, 10 deg, M = 2", "",
               f"Converged {r['residual_drop']:.1f} orders in {r['iterations']} iterations ({r['nodes']} nodes, "
               f"{r['timing_s']['solve']:.1f} s). The shock angle and the pressure ratio behind it are checked in "
@@ -92,14 +92,14 @@ def main() -> None:
               "| section | nodes | CL | Ackeret CL | error | CD | linear-theory CD | iterations |", "|---|---|---|---|---|---|---|---|"]
     ackeret = 4 / math.sqrt(3.0) * math.radians(1.0)
     for name, folder, slope2 in (("5% biconvex", "biconvex_m2", (4 / 3) * 0.05**2), ("NACA 0012", "naca0012_m2", None)):
-        r = run_steady(load_steady_case(ROOT / f"models/{folder}"), out / folder)
+        r = steady_summary(load_steady_case(ROOT / f"models/{folder}"))[1]
         drag = f"{(4 * math.radians(1.0)**2 + 4 * slope2) / math.sqrt(3.0):.5f}" if slope2 else "-"
         lines.append(f"| {name} | {r['nodes']} | {r['CL']:.5f} | {ackeret:.5f} | {100 * (r['CL'] / ackeret - 1):+.2f}% | "
                      f"{r['CD']:.5f} | {drag} | {r['iterations']} |")
         print(lines[-1], flush=True)
     # 4. 3D wing
     wing = load_steady_case(ROOT / "models/cantilever_wing_steady")
-    zero, one = run_steady(wing, out / "wing0"), run_steady(wing, out / "wing1", alpha_deg=1.0)
+    zero, one = steady_summary(wing)[1], steady_summary(wing, alpha_deg=1.0)[1]
     beta, aspect = math.sqrt(3.0), 2 * 2.0178 / 1.0089
     linear = 4 / beta * (1 - 1 / (2 * beta * aspect))
     slope = (one["CL"] - zero["CL"]) / math.radians(1.0)

@@ -10,10 +10,10 @@ import sys
 CHILD = r"""
 import resource, sys, time
 import numpy as np
-from aeroarma.structure.plate import Material, assemble, clamped_dofs, solve_modes
+from aeroarma.structure.plate_wing.plate import Material, assemble, clamped_dofs, solve_modes
 from aeroarma.geometry.airfoils import airfoil_thickness
 from aeroarma.geometry.planform import Planform
-from aeroarma.structure.wing_mesh import wing_mesh
+from aeroarma.structure.plate_wing.mesh import wing_mesh
 nx, ny = int(sys.argv[1]), int(sys.argv[2])
 planform = Planform(0.5587, 0.3682, 0.762, 45.0)
 t0 = time.perf_counter()

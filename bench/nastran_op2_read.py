@@ -5,10 +5,10 @@ Builds, in a temporary folder, a deck of GRIDS grids on a flat rectangle (every 
 output in a rotated rectangular CD system, or with --cylindrical a cylindrical one; EIGRL with
 NORM = MASS) and an OP2 of MODES real
 eigenvectors at them (random single-precision components, as NASTRAN writes them) with pyNastran
-1.4.1's OP2 writer (structure.nastran_op2_writer: its modal table is marked as a displacement table,
+1.4.1's OP2 writer (structure.nastran.op2_writer: its modal table is marked as a displacement table,
 code 1, and would read back as displacements; the eigenvector code 7 is set there). It checks that
 the file reads back as real eigenvectors with the frequencies written (to single precision) and the
-components written, exactly. Then it times structure.nastran_files.read_modes (the case's code
+components written, exactly. Then it times structure.nastran.files.read_modes (the case's code
 path) beside pyNastran's bare read_bdf and read_op2 of the same files, each the best of REPEAT:
 
     OMP_NUM_THREADS=1 python bench/nastran_op2_read.py [--grids 100000] [--modes 4] [--repeat 3] [--cylindrical]
@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroarma.structure.nastran_files import read_modes
-from aeroarma.structure.nastran_op2_writer import write_eigenvector_op2
+from aeroarma.structure.nastran.files import read_modes
+from aeroarma.structure.nastran.op2_writer import write_eigenvector_op2
 
 ROTATED_CD = 1              # the system the odd grids give their output in
 

@@ -5,7 +5,7 @@ bit-for-bit equal flutter result when they are read back as `[structure] model =
 A. the GRIDs of the plate's nodes written by pyNastran's BDF writer (large field, double) and read
    back: the positions' largest error;
 B. the kept modes' w (as T3) and eigenvalues written by pyNastran's OP2 writer
-   (structure.nastran_op2_writer) and read back by read_modes: the largest errors (single precision);
+   (structure.nastran.op2_writer) and read back by read_modes: the largest errors (single precision);
 C. a double-precision table (size 8) through the same writer: whether it reads back;
 D. the plate's generalized M and K (phi' M phi, phi' K phi of the computed modes) against the
    diagonal ones a NASTRAN result carries (unit masses, K = diag(omega^2));
@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from aeroarma.case import load_case
-from aeroarma.structure.nastran_files import read_modes
-from aeroarma.structure.nastran_op2_writer import write_eigenvector_op2
+from aeroarma.structure.nastran.files import read_modes
+from aeroarma.structure.nastran.op2_writer import write_eigenvector_op2
 from aeroarma.structure.plate_wing import build_wing_modes, kept_deflections
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroarma.structure.plate import Material, assemble, clamped_dofs, rectangular_mesh, solve_modes
+from aeroarma.structure.plate_wing.plate import Material, assemble, clamped_dofs, rectangular_mesh, solve_modes
 from aeroarma.geometry.airfoils import airfoil_thickness
 from aeroarma.geometry.planform import Planform
-from aeroarma.structure.wing_mesh import wing_mesh
+from aeroarma.structure.plate_wing.mesh import wing_mesh
 
 ROOT = Path(__file__).parents[1]
 LEISSA = np.array([3.492, 8.525, 21.43, 27.33, 31.11])

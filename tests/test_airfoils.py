@@ -125,7 +125,7 @@ def test_the_euler_lift_of_naca65a004_at_mach_2_is_ackerets(tmp_path):
     """The file section through the steady solver (the mesh above, M 2, alpha 1 deg): converged 8
     orders, the lift within 1% of Ackeret's 4 alpha / sqrt(M^2 - 1) (measured +0.16%, CL 0.040373;
     the table by name, linearly interpolated with a wedge nose, gives -0.31%)."""
-    from aeroarma.commands.steady import run_steady
+    from aeroarma.cfd.steady import steady_summary
     shutil.copy(NACA65A004, tmp_path / "naca65a004.dat")
     folder = steady_case(tmp_path / "case", "file:../naca65a004.dat", surface_points=121, wall_size=0.01,
                          leading_edge_size=0.004, trailing_edge_size=0.004, farfield_chords=4.0, farfield_size=0.4,
@@ -133,7 +133,7 @@ def test_the_euler_lift_of_naca65a004_at_mach_2_is_ackerets(tmp_path):
     text = (folder / "case.toml").read_text().replace("mach = 2.0\n", "mach = 2.0\nalpha_deg = 1.0\n")
     (folder / "case.toml").write_text(text + "[iterations]\nmax_iterations = 1500\ncfl_end = 200.0\n"
                                              "cfl_growth = 1.15\n")
-    result = run_steady(load_steady_case(folder), tmp_path / "out")
+    _, result = steady_summary(load_steady_case(folder))
     assert result["stopped"] == "converged" and result["residual_drop"] >= 8
     assert result["CL"] == pytest.approx(4 / math.sqrt(3.0) * math.radians(1.0), rel=0.01)
 

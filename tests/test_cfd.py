@@ -14,7 +14,8 @@ from aeroarma.case import CaseError
 from aeroarma.cfd.solver import CfdError, CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run
 from aeroarma.cfd.steady import build_mesh, wall_forces
 from aeroarma.case import load_steady_case
-from aeroarma.commands.steady import run_steady
+from aeroarma.cfd.steady import steady_summary, surface_table
+from aeroarma.commands.cli import main
 
 GAMMA = 1.4
 
@@ -112,7 +113,8 @@ def test_oblique_shock_of_a_wedge_at_mach_2():
 
 
 def test_thin_biconvex_lift_slope_against_ackeret(tmp_path):
-    result = run_steady(load_steady_case("models/biconvex_m2"), tmp_path)
+    assert main(["steady", "models/biconvex_m2", "--out", str(tmp_path / "out")]) == 0  # the command writes its files
+    result = json.loads((tmp_path / "out" / "steady.json").read_text())
     assert result["residual_drop"] >= 8
     ackeret = 4 / math.sqrt(2.0**2 - 1) * math.radians(1.0)
     assert result["CL"] == pytest.approx(ackeret, rel=0.03)
@@ -122,19 +124,20 @@ def test_thin_biconvex_lift_slope_against_ackeret(tmp_path):
     assert result["CD"] == pytest.approx(drag, rel=0.03)
     for name in ("steady.json", "surface_cp.csv", "convergence.csv", "volume.vtu", "surface.vtu", "cp.png",
                  "convergence.png"):
-        assert (tmp_path / name).stat().st_size > 0
+        assert (tmp_path / "out" / name).stat().st_size > 0
 
 
 def test_naca0012_transonic_inside_the_published_euler_range(tmp_path):
     """AGARD AR-211's case; published Euler values (docs/cfd_verification.md): CL 0.33-0.36 and CD
     0.021-0.0235 across codes, meshes and trailing-edge closures."""
-    result = run_steady(load_steady_case("models/naca0012_transonic"), tmp_path)
+    assert main(["steady", "models/naca0012_transonic", "--out", str(tmp_path / "out")]) == 0
+    result = json.loads((tmp_path / "out" / "steady.json").read_text())
     assert result["stopped"] == "converged" and result["residual_drop"] >= 8
     assert 0.33 <= result["CL"] <= 0.36
     assert 0.021 <= result["CD"] <= 0.0235
     assert -0.045 <= result["CM"] <= -0.03
     assert 0.58 <= result["upper_shock_x"] <= 0.68 and 0.3 <= result["lower_shock_x"] <= 0.4
-    stored = json.loads((tmp_path / "steady.json").read_text())
+    stored = result
     assert stored["iterations"] == result["iterations"] < 1500
     # "auto" on a 2D mesh: the sweeps until the limiter froze, Newton-Krylov after it
     assert stored["numerics"]["inner_solver"] == "auto" and stored["inner_solver"] == "newton_krylov"
@@ -144,12 +147,12 @@ def test_naca0012_transonic_inside_the_published_euler_range(tmp_path):
 
 def test_3d_wing_converges_and_is_symmetric_at_zero_incidence(tmp_path):
     case = load_steady_case("models/cantilever_wing_steady")
-    zero = run_steady(case, tmp_path / "a0")
-    one = run_steady(case, tmp_path / "a1", alpha_deg=1.0)
+    solution, zero = steady_summary(case)
+    _, one = steady_summary(case, alpha_deg=1.0)
     assert zero["residual_drop"] >= 6 and one["residual_drop"] >= 6
     assert abs(zero["CL"]) < 0.03 * one["CL"]  # symmetric Cp: the lift at 0 is mesh asymmetry only
     # upper and lower Cp at mirrored points (nearest surface node to (x, y, -z))
-    table = np.loadtxt(tmp_path / "a0" / "surface_cp.csv", delimiter=",", skiprows=1)
+    table = surface_table(solution.solver)  # x, y, z, Cp, upper per wall node (surface_cp.csv's columns)
     upper, lower = table[table[:, 4] == 1], table[table[:, 4] == 0]
     from scipy.spatial import cKDTree
     _, nearest = cKDTree(lower[:, :3] * [1, 1, -1]).query(upper[:, :3])

@@ -137,10 +137,10 @@ def test_the_pressure_command_cuts_a_half_wing_s_harmonic_on_span_sections(tmp_p
     from the leading to the trailing edge; a lifting mode of a symmetric section gives an
     antisymmetric pressure (upper = -lower, to the coarse unstructured mesh's resolution)."""
     import csv
-    from aeroarma.commands.pressure import run_pressure
+    from aeroarma.commands.cli import main
     out = tmp_path / "out"
-    out.mkdir()
-    run_pressure(cfd_wing_case(tmp_path), out, 5.0, modes=[1], steps_per_cycle=16, cycles=2)
+    assert main(["pressure", str(cfd_wing_case(tmp_path).path), "--out", str(out), "--frequency", "5.0", "--mode", "1",
+                 "--steps-per-cycle", "16", "--cycles", "2"]) == 0
     with open(out / "surface_cp_harmonic_sections.csv") as f:
         rows = list(csv.DictReader(f))
     assert {r["span_fraction"] for r in rows} == {"0.1", "0.5", "0.9"} and {r["mode"] for r in rows} == {"1"}

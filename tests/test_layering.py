@@ -36,13 +36,8 @@ REGISTERED_NAMES = {"piston", "cfd", "typical_section", "plate_wing", "nastran",
 REGISTRIES = {"aeroarma.aero.base", "aeroarma.structure.base", "aeroarma.geometry.kinds", "aeroarma.registry",
               "aeroarma.enums"}
 
-# measured before the restructuring of the package into rooms (docs/architecture.md, "Layers")
-KNOWN: set[str] = {
-    "upward aeroarma.case -> aeroarma.boundary.schema",
-    "upward aeroarma.structure.nastran_output -> aeroarma.plots.modes",
-    "name aeroarma.commands.modes 'nastran' x2",
-    "name aeroarma.commands.pressure 'cfd' x1",
-}
+# the debts still open (docs/architecture.md, "Layers"): none since the restructuring into rooms
+KNOWN: set[str] = set()
 
 
 def modules() -> dict[str, Path]:

@@ -16,7 +16,7 @@ pytest.importorskip("pyNastran")
 from aeroarma.case import load_case  # noqa: E402
 from aeroarma.errors import CaseError  # noqa: E402
 from aeroarma.structure.base import structural_model  # noqa: E402
-from aeroarma.structure.nastran_files import LBF, read_modes  # noqa: E402
+from aeroarma.structure.nastran.files import LBF, read_modes  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "models" / "nastran_plate_2mode"
 
@@ -117,7 +117,7 @@ def test_an_op2_without_real_eigenvectors(tmp_path):
     op2.read_op2(str(CASE / "0012_flutter.op2"), build_dataframe=False)
     assert op2.eigenvectors  # the real table is there: a copy without it must be refused
     folder = edited_case(tmp_path, 'selection = [1, 2]', 'selection = [1, 2]')
-    from aeroarma.structure import nastran_files
+    from aeroarma.structure.nastran import files as nastran_files
     op2.eigenvectors = {k: v for k, v in op2.eigenvectors.items() if type(v).__name__ != "RealEigenvectorArray"}
     with pytest.raises(CaseError, match="holds no real eigenvectors"):
         nastran_files._eigenvectors(op2, folder / "0012_flutter.op2", None)

@@ -1,4 +1,4 @@
-"""The F06 fallback (structure.nastran_f06) against the OP2 of models/nastran_plate_2mode.
+"""The F06 fallback (structure.nastran.f06) against the OP2 of models/nastran_plate_2mode.
 
 Neither of the case's F06s prints eigenvectors (their run asked for none) and pyNastran's package
 holds no F06 that does, so the printed modes are built from the OP2's own numbers: once by
@@ -20,8 +20,8 @@ pytest.importorskip("pyNastran")
 from aeroarma.case import load_case  # noqa: E402
 from aeroarma.errors import CaseError  # noqa: E402
 from aeroarma.structure.base import structural_model  # noqa: E402
-from aeroarma.structure.nastran_f06 import read_f06_modes  # noqa: E402
-from aeroarma.structure.nastran_files import read_modes  # noqa: E402
+from aeroarma.structure.nastran.f06 import read_f06_modes  # noqa: E402
+from aeroarma.structure.nastran.files import read_modes  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "models" / "nastran_plate_2mode"
 PRINTED = 5.0000001e-7  # relative half-unit of the sixth digit after the point of 1P E13.6

@@ -12,9 +12,9 @@ import pytest
 pytest.importorskip("pyNastran")
 
 from aeroarma.errors import CaseError  # noqa: E402
-from aeroarma.structure.nastran_files import read_modes  # noqa: E402
-from aeroarma.structure.nastran_frames import to_basic  # noqa: E402
-from aeroarma.structure.nastran_op2_writer import write_eigenvector_op2  # noqa: E402
+from aeroarma.structure.nastran.files import read_modes  # noqa: E402
+from aeroarma.structure.nastran.frames import to_basic  # noqa: E402
+from aeroarma.structure.nastran.op2_writer import write_eigenvector_op2  # noqa: E402
 
 # the curvilinear system: origin (1, 2, 3), its z axis along basic x, its x axis along basic y (so its
 # y axis is basic z): i = (0, 1, 0), j = (0, 0, 1), k = (1, 0, 0)

@@ -17,7 +17,7 @@ from aeroarma.aeroelastic.model import make_model
 from aeroarma.case import load_case
 from aeroarma.errors import CaseError
 from aeroarma.structure.outputs import OutputPoint, check_output_points, output_matrix
-from aeroarma.structure.plate import DOFS_PER_NODE
+from aeroarma.structure.plate_wing.plate import DOFS_PER_NODE
 
 MODELS = Path(__file__).parents[1] / "models"
 

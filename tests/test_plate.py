@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeroarma.structure.plate import Material, assemble, clamped_dofs, rectangular_mesh, solve_modes
+from aeroarma.structure.plate_wing.plate import Material, assemble, clamped_dofs, rectangular_mesh, solve_modes
 from aeroarma.geometry.airfoils import airfoil_thickness
 from aeroarma.geometry.planform import Planform
 from aeroarma.geometry.thickness import naca4_thickness
-from aeroarma.structure.wing_mesh import wing_mesh
+from aeroarma.structure.plate_wing.mesh import wing_mesh
 
 # Leissa, Vibration of Plates (NASA SP-160, 1969): C-F-F-F square plate, nu = 0.3,
 # lambda = omega a^2 sqrt(rho h / D) (also Code_Aster SDLS01, after Barton 1951)

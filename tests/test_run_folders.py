@@ -259,7 +259,7 @@ def test_a_manifest_that_cannot_be_written_at_all_leaves_no_empty_run_json(tmp_p
 
 def test_a_log_that_fills_the_disk_says_so_once_and_stops(tmp_path, capsys):
     import logging
-    from aeroarma.commands.logs import RunLog
+    from aeroarma.commands.run_context import RunLog
     handler = RunLog(tmp_path / "run.log")
     handler.stream.close()
     handler.stream = open("/dev/full", "w")  # every write: ENOSPC

@@ -78,11 +78,10 @@ def test_the_steady_command_writes_a_half_wing_s_span_sections(tmp_path):
     from the leading to the trailing edge, and at alpha 0 the two sides alike (the unstructured
     mesh is not symmetric: they agree to its resolution)."""
     import csv
-    from aeroarma.case import load_steady_case
-    from aeroarma.commands.steady import run_steady
-    case = load_steady_case("models/cantilever_wing_steady")
-    run_steady(case, tmp_path)
-    with open(tmp_path / "surface_cp_sections.csv") as f:
+    from aeroarma.commands.cli import main
+    out = tmp_path / "out"
+    assert main(["steady", "models/cantilever_wing_steady", "--out", str(out)]) == 0
+    with open(out / "surface_cp_sections.csv") as f:
         rows = list(csv.DictReader(f))
     assert {r["span_fraction"] for r in rows} == {"0.1", "0.5", "0.9"}
     for fraction in ("0.1", "0.5", "0.9"):
@@ -99,4 +98,4 @@ def test_the_steady_command_writes_a_half_wing_s_span_sections(tmp_path):
         assert np.abs(upper - lower).max() < 0.03
         # the bow shock's compression at the nose, expansion along the chord (supersonic, t/c 12%)
         assert sides["upper"][1][:3].max() > 0.2 and np.interp(0.9, *sides["upper"]) < 0.0
-    assert (tmp_path / "cp.png").stat().st_size > 10_000
+    assert (out / "cp.png").stat().st_size > 10_000

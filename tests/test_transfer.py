@@ -10,7 +10,7 @@ import numpy as np
 from aeroarma.structure.transfer import piston_matrices, transfer_modes
 from aeroarma.geometry.airfoils import airfoil_thickness
 from aeroarma.geometry.planform import Planform, surface_points
-from aeroarma.structure.wing_mesh import wing_mesh
+from aeroarma.structure.plate_wing.mesh import wing_mesh
 
 PLANFORM = Planform(0.5587, 0.3682, 0.762, 45.0)
 THICKNESS = airfoil_thickness("NACA 65A004")
@@ -65,7 +65,7 @@ def test_modes_command_writes_its_files(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
     run = subprocess.run([sys.executable, "-m", "aeroarma", "modes", str(case.parent / "typical_section"),
                           "--out", str(tmp_path / "x")], capture_output=True, text=True)
-    assert run.returncode == 2 and "needs [structure] model = 'plate_wing'" in run.stderr
+    assert run.returncode == 2 and "needs [structure] model = 'nastran' or 'plate_wing'" in run.stderr
 
 
 def test_surface_geometry_of_a_thick_wing():

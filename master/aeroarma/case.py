@@ -14,13 +14,14 @@ import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from .enums import ARRANGEMENTS, EVALUATIONS, F0_SOURCES, HOLDS, MULTISTEP_PATTERNS
 from .errors import CaseError
 from .cfd.schema import CFD_GEOMETRY, CFD_ITERATIONS, CFD_NUMERICS
 from .geometry.kinds import check_geometry
 from .preflight import preflight
+from .registry import Registry
 from .schema import (REQUIRED, Key, Number, each, finite_number, in_range, increasing, non_negative, non_negative_int,
                      one_of, positive, positive_at_most, positive_int, refuse_unknown, validate_section)
 from .structure.outputs import case_outputs, check_output_points, validate_outputs
@@ -103,6 +104,45 @@ class Case:
         return f"Case({self.name!r}, {self.path})"
 
 
+@dataclass(frozen=True)
+class CaseSection:
+    """A case section that a part above the case owns and registers (the flutter boundary's
+    [boundary], the aeroservoelastic design's [flap], [actuator], [control]).
+
+    Parameters
+    ----------
+    name : str
+        The section's name.
+    validate : callable
+        (the parsed section, source) -> the section checked, with its defaults.
+    model_takes : str, optional
+        The attribute of the structural model's registry entry that must be true for a case to
+        have the section (``takes_flap``); otherwise any model's case may.
+    needs : str, optional
+        A section without which it may not be given; with that one it is filled with its defaults.
+    needed_for : str
+        What the needed section is, for messages ("the control surface").
+    absent_is_none : bool
+        Whether a case without it has None there (else the section is left out).
+    """
+
+    name: str
+    validate: Callable[[Any, str], dict]
+    model_takes: str | None = None
+    needs: str | None = None
+    needed_for: str = ""
+    absent_is_none: bool = True
+
+    def __repr__(self) -> str:
+        return f"CaseSection([{self.name}])"
+
+
+CASE_SECTIONS: Registry[CaseSection] = Registry("case section", "section",
+                                                ("aeroarma.boundary.schema", "aeroarma.ase.schema"))
+register_case_section = CASE_SECTIONS.register
+case_sections = CASE_SECTIONS.all
+
+
 def _owners(registry: dict) -> dict[str, str]:
     """section -> the name of the registered model or unit that owns it."""
     return {section: name for name, entry in registry.items() for section in entry.sections}
@@ -114,8 +154,8 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
     from .aero.base import aero_unit, aero_units
     from .structure.base import structural_model, structural_models
     model_owners, unit_owners = _owners(structural_models()), _owners(aero_units())
-    from .boundary.schema import validate_boundary
-    refuse_unknown(raw, [*GENERIC_SECTIONS, "outputs", "boundary", *model_owners, *unit_owners], source)
+    registered = case_sections()
+    refuse_unknown(raw, [*GENERIC_SECTIONS, "outputs", *registered, *model_owners, *unit_owners], source)
     sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in GENERIC_SECTIONS.items()
                 if name != "evaluation"}
     # the held-out run's signal: needed by evaluation = "separate" only (k-fold runs none)
@@ -133,11 +173,30 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
             raise CaseError(f"{source}: section [{name}] needs [aerodynamics] unit = \"{unit_owners[name]}\"")
     sections.update(kind.validate_sections(raw, source))
     sections.update(unit.validate_sections(raw, source))
-    # the Mach numbers of `aeroarma boundary` (boundary/schema.py), if the case has them
-    sections["boundary"] = validate_boundary(raw["boundary"], source) if "boundary" in raw else None
+    # the sections registered by the parts above (the Mach numbers of `aeroarma boundary`, a flap), if the case has them
+    for name, entry in registered.items():
+        _registered_section(entry, raw, sections, kind, source)
     # the physical outputs of aeroelastic.fmu: named points, or the structural model's own
     sections["outputs"] = validate_outputs(raw.get("outputs"), source)
     return sections
+
+
+def _registered_section(entry: CaseSection, raw: dict, sections: dict, kind, source: str) -> None:
+    """Validate a registered section of a parsed case into `sections` (or None, or nothing, when absent)."""
+    name = entry.name
+    if entry.model_takes is not None and not getattr(kind, entry.model_takes, False):
+        if name in raw:
+            raise CaseError(f"{source}: section [{name}] does not apply to [structure] model = {kind.name!r}")
+        return
+    if entry.needs is not None and entry.needs not in raw:
+        if name in raw:
+            why = f" ({entry.needed_for})" if entry.needed_for else ""
+            raise CaseError(f"{source}: section [{name}] needs a [{entry.needs}] section{why}")
+        return
+    if name in raw or entry.needs is not None:
+        sections[name] = entry.validate(raw.get(name, {}), source)
+    elif entry.absent_is_none:
+        sections[name] = None
 
 
 def mode_count(sections: dict) -> int:

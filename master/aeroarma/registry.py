@@ -19,11 +19,11 @@ class Registry(Generic[Entry]):
     ----------
     what : what an entry is, for messages ("aerodynamic unit").
     key : the case key that names an entry ("[aerodynamics] unit").
-    builtin : the module whose import registers the built-in entries.
+    builtin : the module (or modules) whose import registers the built-in entries.
     reserved : names an entry may not take.
     """
 
-    def __init__(self, what: str, key: str, builtin: str, reserved: tuple[str, ...] = ()):
+    def __init__(self, what: str, key: str, builtin: str | tuple[str, ...], reserved: tuple[str, ...] = ()):
         self.what, self.key, self.builtin, self.reserved = what, key, builtin, reserved
         self._entries: dict[str, Entry] = {}
 
@@ -43,7 +43,8 @@ class Registry(Generic[Entry]):
 
     def all(self) -> dict[str, Entry]:
         """Every registered entry by name, the built-in ones included."""
-        importlib.import_module(self.builtin)
+        for module in (self.builtin,) if isinstance(self.builtin, str) else self.builtin:
+            importlib.import_module(module)
         return dict(self._entries)
 
     def get(self, name: str, source: str = "") -> Entry:

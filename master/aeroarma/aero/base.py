@@ -41,6 +41,8 @@ class AeroUnit:
     checkpoint_every : (case) -> steps between checkpoints of its long driven runs (0: none).
     time_march_by_default : whether `flutter` and `ase` time-march through the unit (TM) unless told
         (--tm / --no-tm): yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).
+    surface_pressure : whether `aeroarma pressure` can drive it: a flow solver whose wall the modes
+        move, whose surface pressure has a first harmonic (the CFD unit).
     description : one line for --help and the logs.
     """
 
@@ -51,6 +53,7 @@ class AeroUnit:
     closed_form: bool = False
     checkpoint_every: Callable[[Any], int] = lambda case: 0
     time_march_by_default: bool = True
+    surface_pressure: bool = False
     description: str = ""
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:

@@ -9,7 +9,6 @@ chord 1, a wing's modes at its half wing's wall points from ModalStructure.surfa
 from __future__ import annotations
 
 import logging
-import time
 from pathlib import Path
 
 import numpy as np
@@ -42,27 +41,17 @@ SECTIONS = {
 }
 
 
-def _imports():
-    # the solver's modules load its native library: only when a CFD case runs
-    from ..cfd.solver import EulerSolver
-    from ..cfd.steady import build_mesh, iterate_to_convergence, solver_config, wall_forces
-    return EulerSolver, build_mesh, iterate_to_convergence, solver_config, wall_forces
-
-
 def steady_flow(case, alpha_deg: float = 0.0):
     """The converged steady flow of the case's [geometry] at its Mach number (at zero incidence: the
-    flight condition; another for checks)."""
-    EulerSolver, build_mesh, iterate_to_convergence, solver_config, wall_forces = _imports()
-    geometry, numerics, iterations = case["geometry"], case["numerics"], case["iterations"]
-    start = time.perf_counter()
-    mesh = build_mesh(geometry)
-    solver = EulerSolver(mesh, solver_config(numerics, case["flow"]["mach"], alpha_deg))
-    history = iterate_to_convergence(solver, iterations, floor=1e-13)
-    forces = wall_forces(solver)
-    summary = dict(nodes=len(mesh.points), iterations=len(history.residuals), residual_drop=history.drop,
+    flight condition; another for checks), and cfd_steady.json's content."""
+    from ..cfd.steady import solve_steady  # the solver's modules load its native library: only when a CFD case runs
+    solution = solve_steady(case["geometry"], case["numerics"], case["iterations"], case["flow"]["mach"], alpha_deg,
+                            floor=1e-13)
+    solver, history, forces, iterations = solution.solver, solution.history, solution.forces, case["iterations"]
+    summary = dict(nodes=len(solver.mesh.points), iterations=len(history.residuals), residual_drop=history.drop,
                    stopped=history.stopped, CL=forces.CL, CD=forces.CD, CM=forces.CM,
                    inner_solver=solver.config.inner_solver, residual_evaluations=solver.residual_evaluations,
-                   linear_iterations=solver.linear_iterations, seconds=time.perf_counter() - start)
+                   linear_iterations=solver.linear_iterations, seconds=solution.seconds["total"])
     log.info("step 1: steady Euler flow on %d nodes: %s after %d iterations (%.1f orders), CD %.5f (%.1f s)",
              summary["nodes"], history.stopped, summary["iterations"], history.drop, forces.CD, summary["seconds"])
     if history.stopped != "converged":
@@ -146,5 +135,5 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
 
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,
                                   checkpoint_every=lambda case: case["cfd"]["checkpoint_every"],
-                                  time_march_by_default=False,
+                                  time_march_by_default=False, surface_pressure=True,
                                   description="unsteady Euler CFD with a transpiration wall"))

@@ -33,7 +33,22 @@ def _kinds_of(body_type) -> str:
 
 
 def check_cfd_geometry(sections: dict, source: str, structure_kind) -> None:
-    """Whether the case's [geometry] is a mesh of the structure's geometry (CaseError if not)."""
+    """Whether the case's [geometry] is a mesh of the structure's geometry.
+
+    Parameters
+    ----------
+    sections : dict
+        The case's validated sections ([geometry], [aerodynamics], the structure's).
+    source : str
+        The case file, for messages.
+    structure_kind : StructuralModelKind
+        The case's structural model, whose `geometry(sections)` the mesh must be of.
+
+    Raises
+    ------
+    CaseError
+        If the mesh is not of the structure's geometry.
+    """
     body = structure_kind.geometry(sections)
     kind = geometry_kind(sections["geometry"]["kind"], source)
     _check(body, kind, sections, source)
@@ -84,17 +99,38 @@ def _differ(source: str, key: str, value, section: str, own) -> None:
 
 
 def wall_surface(solver) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A CFD solver's wall entries: their points and unit normals out of the fluid (into the body),
-    and the mask of those entries among all boundary entries."""
+    """A CFD solver's wall entries as surface points.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The solver whose boundary entries are taken.
+
+    Returns
+    -------
+    points, normals, wall : the wall entries' points and unit normals out of the fluid (into the
+        body), and the mask of those entries among all boundary entries.
+    """
     b, wall = solver.boundary, solver.wall_entries()
     area = np.linalg.norm(b.normal[wall], axis=1)
     return solver.mesh.points[b.node[wall]], b.normal[wall] / area[:, None], wall
 
 
 def cfd_wall(structure, solver) -> tuple[np.ndarray, np.ndarray, float]:
-    """The structure's coordinates as shapes on the solver's boundary entries: phi [m] and dnormal
-    per unit coordinate, (entries, N, dim), zero off the wall (a symmetry plane and the far field
-    stay put), and the metres of one mesh length."""
+    """The structure's coordinates as shapes on the solver's boundary entries.
+
+    Parameters
+    ----------
+    structure : ModalStructure
+        The built structure (its `geometry` and `surface_modes`).
+    solver : EulerSolver
+        The solver of a mesh of the structure's geometry (check_cfd_geometry).
+
+    Returns
+    -------
+    phi, dnormal, length_scale : phi [m] and dnormal per unit coordinate, (entries, N, dim), zero
+        off the wall (a symmetry plane and the far field stay put), and the metres of one mesh length.
+    """
     return _wall(structure.geometry, structure, solver)
 
 

@@ -1,4 +1,4 @@
-"""What a run gives other FMI tools (issue 17): the identified aeroelastic system as one FMU, and the
+"""What a run gives other FMI tools: the identified aeroelastic system as one FMU, and the
 coupled units as an SSP package.
 
 - ``fmus/aeroelastic.fmu`` (fmus/aeroelastic): the structure and the ARX surrogate coupled inside one

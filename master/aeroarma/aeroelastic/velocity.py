@@ -1,4 +1,4 @@
-"""The surrogate scaled in velocity (issue 18, part 2): one identification per Mach number, any
+"""The surrogate scaled in velocity: one identification per Mach number, any
 free-stream velocity.
 
 In inviscid flow at a fixed Mach number the speed of sound scales with the velocity, so a change

@@ -18,7 +18,7 @@ from ..aeroelastic.training import identify
 from ..aeroelastic import coupled
 from ..case import Case
 from ..errors import CaseError
-from ..structure.section_model import check_windows
+from .schema import check_windows
 from .. import defaults
 from . import design as ase
 from .controller import controller_fmu

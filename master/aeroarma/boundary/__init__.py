@@ -1,3 +1,3 @@
-"""The flutter boundary over Mach (`aeroarma boundary`, issue 18): per Mach number one
+"""The flutter boundary over Mach (`aeroarma boundary`): per Mach number one
 identification, then the flutter density at the tested velocity and the flutter velocity at the
 tested density from the surrogate scaled in velocity (aeroelastic/velocity.py)."""

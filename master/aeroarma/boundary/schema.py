@@ -3,6 +3,7 @@ free stream, the reference quantities of the flutter speed index, and the experi
 
 from __future__ import annotations
 
+from ..case import CaseSection, register_case_section
 from ..errors import CaseError
 from ..schema import REQUIRED, Number, each, finite_number, in_range, increasing, positive, validate_section
 
@@ -53,3 +54,6 @@ def validate_boundary(given, source: str) -> dict:
         if len(set(sizes.values())) != 1:
             raise CaseError(f"{source}: [boundary] the experiment's lists differ in length: {sizes}")
     return boundary
+
+
+BOUNDARY = register_case_section(CaseSection("boundary", validate_boundary))

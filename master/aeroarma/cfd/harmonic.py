@@ -1,5 +1,6 @@
-"""The unsteady surface pressure of a mode in harmonic motion (issue 18, part 7): the first harmonic
-of Cp per unit generalized coordinate, the quantity oscillating-wing tests plot.
+"""The unsteady surface pressure of a mode in harmonic motion: the first harmonic of Cp per unit
+generalized coordinate, the quantity oscillating-wing tests plot; `harmonic_modes` marches several
+modes in turn and `harmonic_summary` is harmonic_pressure.json's content.
 
 The wall moves as q_mode(t) = A sin(w t) (the other coordinates at rest) from the steady flow, with
 dual time steps of exactly 1 / (f steps_per_cycle); after `cycles` periods the last one's samples give
@@ -9,7 +10,9 @@ exactly; the change of C from the period before tells how periodic the response 
 
 from __future__ import annotations
 
+import logging
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +20,11 @@ import numpy as np
 from .solver import EulerSolver, pressure_coefficient
 from .unsteady import InnerControls, ModalWall, TimeMarching
 
-__all__ = ["HarmonicPressure", "first_harmonic", "harmonic_pressure"]
+__all__ = ["PERIODICITY", "HarmonicPressure", "first_harmonic", "harmonic_pressure", "harmonic_modes", "harmonic_summary"]
+
+log = logging.getLogger(__name__)
+
+PERIODICITY = 0.01  # the largest change of the harmonic between the last two periods taken as periodic
 
 
 @dataclass(frozen=True)
@@ -106,3 +113,95 @@ def harmonic_pressure(solver: EulerSolver, phi: np.ndarray, dnormal: np.ndarray,
     return HarmonicPressure(mode, float(frequency_hz), float(amplitude), steps_per_cycle, cycles, nodal,
                             first_harmonic(np.array(force)[last], phase[last]) * per_unit,
                             float(np.abs(cp_last - cp_before).max() / np.abs(cp_last).max()), iterations / total)
+
+
+def harmonic_modes(solver: EulerSolver, phi: np.ndarray, dnormal: np.ndarray, modes, amplitudes, *,
+                   frequency_hz: float, speed_of_sound: float, length_scale: float, steps_per_cycle: int = 64,
+                   cycles: int = 3, controls: InnerControls = InnerControls()):
+    """Each of `modes` (0-based) in turn from the solver's present (steady) state, at its amplitude
+    of `amplitudes`: yields (HarmonicPressure, seconds, steps, note), the note a warning when the
+    last two periods differ by more than PERIODICITY (else None). The solver is restored to the
+    steady state before each mode.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        A converged steady flow, its limiter frozen.
+    phi, dnormal : ndarray
+        (entries, N, dim) modal shapes per boundary entry, phi in metres per unit q.
+    modes, amplitudes : sequence
+        The 0-based coordinates that move, and the amplitude of each.
+    frequency_hz, speed_of_sound, length_scale : float
+        The motion's frequency, the free stream's a [m/s], the metres of one mesh length.
+    steps_per_cycle, cycles : int
+        The physical steps of a period, and the periods marched.
+    controls : InnerControls
+        The inner iterations of a step.
+    """
+    steady_state = solver.state
+    total = cycles * steps_per_cycle
+    for mode, size in zip(modes, amplitudes):
+        solver.state = steady_state
+
+        def progress(k, total, report, mode=mode):
+            if k % steps_per_cycle == 0 or k == total:
+                log.info("mode %d: step %d of %d (period %d), %d inner iterations", mode + 1, k, total,
+                         k // steps_per_cycle, report.iterations)
+        t0 = time.perf_counter()
+        result = harmonic_pressure(solver, phi, dnormal, mode=mode, amplitude=size, frequency_hz=frequency_hz,
+                                   speed_of_sound=speed_of_sound, length_scale=length_scale,
+                                   steps_per_cycle=steps_per_cycle, cycles=cycles, controls=controls,
+                                   progress=progress)
+        log.info("%r (%.1f s)", result, time.perf_counter() - t0)
+        note = None
+        if result.periodicity > PERIODICITY:
+            note = (f"the last two periods' harmonics differ by {100 * result.periodicity:.1f}% of the largest: not "
+                    f"yet periodic, raise --cycles")
+            log.warning("%s", note)
+        yield result, time.perf_counter() - t0, total, note
+
+
+def harmonic_summary(name: str, flow: dict, solver: EulerSolver, steady: dict, results, notes: dict,
+                     frequency_hz: float, steps_per_cycle: int, cycles: int, length_scale: float, semichord: float,
+                     seconds: float) -> dict:
+    """harmonic_pressure.json's content (docs/results.md) for the modes finished so far: `results`
+    as harmonic_modes yields them (without the notes), `flow` the case's [flow], `steady` the
+    steady flow's summary, `semichord` [m] the reduced frequency's.
+
+    Parameters
+    ----------
+    name : str
+        The case's name.
+    flow : dict
+        The case's [flow].
+    solver : EulerSolver
+        The marched solver (its mesh's dimension).
+    steady : dict
+        The steady flow's summary (aero.cfd.steady_flow).
+    results : list
+        (HarmonicPressure, seconds, steps) per finished mode.
+    notes : dict
+        Warnings by mode.
+    frequency_hz : float
+        The motion's frequency.
+    steps_per_cycle, cycles : int
+        The physical steps of a period, and the periods marched.
+    length_scale, semichord : float
+        The metres of one mesh length, and the reference semichord [m].
+    seconds : float
+        The time so far.
+    """
+    a, speed = flow["speed_of_sound"], flow["mach"] * flow["speed_of_sound"]
+    force_scale = a**2 * length_scale ** (solver.mesh.dim - 1)  # fa / rho, SI, of the solver's forces
+    return {
+        "case": name, "mach": flow["mach"], "speed_of_sound": a, "velocity": speed,
+        "frequency_hz": frequency_hz, "reduced_frequency": 2 * math.pi * frequency_hz * semichord / speed,
+        "reference_semichord": semichord, "steps_per_cycle": steps_per_cycle, "cycles": cycles,
+        "dt": 1.0 / (frequency_hz * steps_per_cycle), "steady_flow": steady,
+        "modes": [{"mode": r.mode + 1, "amplitude": r.amplitude, "periodicity": r.periodicity,
+                   "inner_iterations_per_step": r.inner_iterations, "steps": steps, "seconds": seconds,
+                   "generalized_force_per_density": {"real": (force_scale * r.force.real).tolist(),
+                                                     "imag": (force_scale * r.force.imag).tolist()}}
+                  for r, seconds, steps in results],
+        "notes": dict(notes), "timing_s": {"total": seconds},
+    }

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import dataclass
 from functools import singledispatch
+from typing import Any
 
 import numpy as np
 
@@ -18,21 +20,35 @@ from ..geometry.bodies import HalfWing, UnitChordSection, WedgeChannel
 from ..geometry.kinds import geometry_kind
 from .solver import CflRamp, Mesh, SolverConfig, EulerSolver, pressure_coefficient, run, sonic_pressure_coefficient
 
-__all__ = ["build_mesh", "mesh_body", "Forces", "wall_forces",
+__all__ = ["build_mesh", "mesh_body", "SteadySolution", "solve_steady", "steady_summary", "Forces", "wall_forces",
            "pitch_by_transpiration", "solver_config", "iterate_to_convergence", "reference_geometry",
            "surface_table", "shock_positions"]
 
 log = logging.getLogger(__name__)
 
 def build_mesh(geometry: dict) -> Mesh:
-    """The mesh (gmsh, renumbered) of a [geometry] section: its kind's body meshed by its type."""
+    """The mesh (gmsh, renumbered) of a [geometry] section: its kind's body meshed by its type.
+
+    Parameters
+    ----------
+    geometry : dict
+        A validated [geometry] section.
+    """
     return mesh_body(geometry_kind(geometry["kind"]).body(geometry), geometry)
 
 
 @singledispatch
 def mesh_body(body, geometry: dict) -> Mesh:
     """The mesh of `body` (a geometry.bodies body) with the sizes of its [geometry] section; a new
-    body type registers its mesher (``@mesh_body.register``)."""
+    body type registers its mesher (``@mesh_body.register``).
+
+    Parameters
+    ----------
+    body : object
+        A body of geometry.bodies (or a plugin's type).
+    geometry : dict
+        The [geometry] section (the mesh sizes).
+    """
     raise TypeError(f"no CFD mesh for a body of type {type(body).__name__} ({body!r})")
 
 
@@ -120,8 +136,123 @@ def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float =
 
 
 def reference_geometry(geometry: dict) -> dict:
-    """Reference point, area and chord of the force coefficients of a [geometry] (its kind's)."""
+    """Reference point, area and chord of the force coefficients of a [geometry] (its kind's).
+
+    Parameters
+    ----------
+    geometry : dict
+        A validated [geometry] section.
+    """
     return geometry_kind(geometry["kind"]).reference(geometry)
+
+
+@dataclass
+class SteadySolution:
+    """A steady solve.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The solver in the state reached.
+    history : convergence.History
+        Its iterations.
+    forces : Forces
+        The forces on `reference`.
+    reference : dict
+        The reference point, area and chord of the forces (wall_forces' keywords; empty: its defaults).
+    seconds : dict
+        The times [s] of the mesh, the solve and the whole.
+    """
+
+    solver: EulerSolver
+    history: Any
+    forces: Forces
+    reference: dict
+    seconds: dict
+
+    def __repr__(self) -> str:
+        return (f"SteadySolution({self.history.stopped} after {len(self.history.residuals)} iterations, "
+                f"{self.history.drop:.2f} orders; {self.forces!r})")
+
+
+def solve_steady(geometry: dict, numerics: dict, iterations: dict, mach: float, alpha_deg: float = 0.0,
+                 gamma: float = 1.4, reference: dict | None = None, floor: float = 1e-14,
+                 progress_every: int = 0) -> SteadySolution:
+    """Mesh a [geometry], set the solver up from [numerics] at the free stream and iterate by
+    [iterations] (iterate_to_convergence); the forces on `reference` (wall_forces' defaults: the
+    unit chord's quarter chord, area and chord 1). Whatever the iterations do, the state reached is
+    returned (a divergence stops with the iteration and the node: history.stopped, bad_node).
+
+    Parameters
+    ----------
+    geometry, numerics, iterations : dict
+        The case's [geometry], [numerics] and [iterations].
+    mach, alpha_deg, gamma : float
+        The free stream.
+    reference : dict, optional
+        The reference point, area and chord of the forces.
+    floor : float
+        The residual below which the iterations stop.
+    progress_every : int
+        Log the residual and the forces every so many iterations (0: never).
+    """
+    reference = reference or {}
+    start = time.perf_counter()
+    mesh = build_mesh(geometry)
+    meshed = time.perf_counter()
+    log.info("mesh: %r (%.2f s)", mesh, meshed - start)
+    solver = EulerSolver(mesh, solver_config(numerics, mach, alpha_deg, gamma))
+
+    def progress(k, residual, cfl):
+        if k % progress_every == 0:
+            forces = wall_forces(solver, **reference)
+            log.info("iteration %5d  residual %.3e  CFL %7.1f  CL %.5f  CD %.6f  CM %.5f", k, residual, cfl,
+                     forces.CL, forces.CD, forces.CM)
+
+    t0 = time.perf_counter()
+    history = iterate_to_convergence(solver, iterations, floor=floor, progress=progress if progress_every else None)
+    solve_time = time.perf_counter() - t0
+    forces = wall_forces(solver, **reference)
+    return SteadySolution(solver, history, forces, reference,
+                          {"mesh": meshed - start, "solve": solve_time, "total": time.perf_counter() - start})
+
+
+def steady_summary(case, alpha_deg: float | None = None, progress_every: int = 20) -> tuple[SteadySolution, dict]:
+    """The steady solution of a steady case (case.load_steady_case), at its [flow] alpha_deg or at
+    `alpha_deg`, and steady.json's content (docs/results.md): the forces, the iterations, the mesh,
+    the numerics, the shocks of a kind that reports them, the reference.
+
+    Parameters
+    ----------
+    case : Case
+        A steady case.
+    alpha_deg : float, optional
+        The incidence, instead of [flow] alpha_deg.
+    progress_every : int
+        Log the residual and the forces every so many iterations.
+    """
+    geometry, flow, numerics, iterations = (case[s] for s in ("geometry", "flow", "numerics", "iterations"))
+    if alpha_deg is not None:
+        flow = dict(flow, alpha_deg=alpha_deg)
+    kind = geometry_kind(geometry["kind"])
+    solution = solve_steady(geometry, numerics, iterations, flow["mach"], flow["alpha_deg"], flow["gamma"],
+                            kind.reference(geometry), progress_every=progress_every)
+    solver, history, forces = solution.solver, solution.history, solution.forces
+    log.info("%s after %d iterations (%.1f s): residual drop %.2f orders; %r", history.stopped,
+             len(history.residuals), solution.seconds["solve"], history.drop, forces)
+    result = {
+        "case": case.name, "CL": forces.CL, "CD": forces.CD, "CM": forces.CM,
+        "residual_drop": history.drop, "iterations": len(history.residuals), "stopped": history.stopped,
+        "bad_node": history.bad_node, "limiter_frozen_at": history.frozen_at, "limiter_frozen_by": history.frozen_by,
+        "mach": flow["mach"], "alpha_deg": flow["alpha_deg"],
+        "nodes": len(solver.mesh.points), "elements": len(solver.mesh.elements), "numerics": numerics,
+        "inner_solver": solver.config.inner_solver, "residual_evaluations": solver.residual_evaluations,
+        "linear_iterations": solver.linear_iterations,
+        "timing_s": {"solve": solution.seconds["solve"], "total": solution.seconds["total"]},
+    }
+    result.update(shock_positions(solver) if kind.reports_shocks else {})
+    result["reference"] = solution.reference
+    return solution, result
 
 
 def surface_table(solver: EulerSolver, values: np.ndarray | None = None) -> np.ndarray:

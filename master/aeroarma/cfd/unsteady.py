@@ -196,7 +196,17 @@ def section_shapes(solver: EulerSolver, pivot, scale: float = 1.0) -> tuple[np.n
     """Plunge (down) and pitch (nose up about `pivot`) of a 2D section, per boundary entry: phi and
     dnormal of shape (entries, 2, 2), per unit h and per radian (geometry.rigid_motion). The section
     lies in the x-y plane, x aft, y up, so its (x, y) are the motion's (x, z); nose up turns the
-    section clockwise. `scale`: the units of the pitch's phi per mesh length (the metres of a chord)."""
+    section clockwise.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        A 2D solver.
+    pivot : tuple
+        (x, y) of the pitch axis in mesh lengths.
+    scale : float
+        The units of the pitch's phi per mesh length (the metres of a chord).
+    """
     if solver.mesh.dim != 2:
         raise ValueError("section_shapes is for 2D sections")
     b = solver.boundary

@@ -24,7 +24,7 @@ from ..ase.procedure import ase_study, check_windows, require_flap
 from ..atomic import write_csv, write_json
 from ..case import Case, load_case
 from ..plots import ase as ase_plots
-from .logs import density_text, executor_of, print_closing, run_folder
+from .run_context import density_text, executor_of, print_closing, run_folder
 
 __all__ = ["HELP", "run_ase", "main"]
 

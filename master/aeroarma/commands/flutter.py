@@ -6,18 +6,18 @@ training.csv, root_locus.csv, the PNG plots and the FMUs that were used (fmus/).
 
 from __future__ import annotations
 
-import csv
 import logging
 import time
 from pathlib import Path
 
-from ..aeroelastic.flutter import SWEEP_HEADER, flutter_study
-from ..atomic import atomic_open, write_csv, write_json
+from ..aeroelastic.flutter import flutter_study
+from ..aeroelastic.sweep_files import sweep_csv_writer, write_sweep_results
+from ..atomic import write_json
 from ..case import Case, load_case
 from ..plots import flutter as plots
-from .logs import executor_of, print_closing, run_folder
+from .run_context import executor_of, print_closing, run_folder
 
-__all__ = ["HELP", "run_flutter", "sweep_csv_writer", "write_sweep_results", "write_locus", "main"]
+__all__ = ["HELP", "run_flutter", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -47,46 +47,13 @@ def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
     study = flutter_study(case, out_dir, dt, hold, tm, sweep_csv_writer(out_dir), executor)
     result = study.result
     write_sweep_results(out_dir, "flutter.json", result, study.locus_densities, study.locus)
+    plots.sweep_plots(result, study.locus_densities, study.locus, out_dir)
     plots.time_histories(study.histories, out_dir / "time_histories.png",
                          [f"{c[0]} [{c[1]}]" for c in study.coordinates])
     plots.identification(*study.evaluation, study.dt, out_dir / "identification.png")
     result["timing_s"]["total"] = time.perf_counter() - start
     write_json(out_dir / "flutter.json", result)
     return result
-
-
-def sweep_csv_writer(out_dir: Path):
-    """A callback that adds a row to out_dir/sweep.csv and rewrites it (atomically) as each density
-    finishes; the rows by method (in the order they first came) and density, however they arrive
-    (points finish in any order on an executor's workers)."""
-    rows: list = []
-    methods: list = []
-
-    def on_row(row):
-        if row[0] not in methods:
-            methods.append(row[0])
-        rows.append(row)
-        rows.sort(key=lambda r: (methods.index(r[0]), r[1]))
-        write_csv(out_dir / "sweep.csv", SWEEP_HEADER((len(row) - 2) // 2), rows)
-    return on_row
-
-
-def write_sweep_results(out_dir: Path, name: str, result: dict, locus_densities, locus) -> None:
-    """What `flutter` and `sweep` both write: root_locus.csv, the result JSON, the damping and root-locus plots."""
-    write_locus(out_dir / "root_locus.csv", locus_densities, locus)
-    write_json(out_dir / name, result)
-    plots.damping_and_frequency(result, out_dir / "damping_vs_density.png")
-    plots.root_locus(locus_densities, locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
-
-
-def write_locus(path: Path, densities, roots) -> None:
-    """root_locus.csv: each root (real, imaginary) of G_sa at each density, atomically."""
-    with atomic_open(path, newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["density", "root", "real", "imag"])
-        for rho, row in zip(densities, roots):
-            for j, z in enumerate(row):
-                writer.writerow([f"{rho:.9g}", j, f"{z.real:.15g}", f"{z.imag:.15g}"])
 
 
 def main(args) -> int:

@@ -1,4 +1,5 @@
-"""`aeroarma modes`: the FE modal analysis of a plate-wing case and its files.
+"""`aeroarma modes`: the modes of a case's structural model and their files (what its registry
+entry's modes_output writes: a plate wing's FE modes, NASTRAN's modes read).
 
 DIR/modes.json (documented in docs/results.md), DIR/modes.vtu (the plate mesh with thickness and the
 w, bx, by of every mode, for ParaView), DIR/surface_modes.vtu (the surface points with the displacement
@@ -12,9 +13,8 @@ from pathlib import Path
 from ..case import load_case
 from ..errors import CaseError
 from ..plots.modes import plot_modes
-from ..structure.base import structural_model
-from ..structure.modes_files import modes_report, write_vtu
-from .logs import run_folder
+from ..structure.base import structural_model, structural_models
+from .run_context import run_folder
 from ..atomic import write_json
 
 __all__ = ["HELP", "run_modes", "main"]
@@ -25,36 +25,34 @@ lowest [modes] count modes by shift-invert Lanczos, carry the kept ones to the a
 points, and write modes.json, modes.vtu, surface_modes.vtu and modes.png."""
 
 
-def require_fe_model(case) -> None:
-    """`modes` needs a structural model with finite-element modes (its registry entry says so)."""
-    if not getattr(structural_model(case["structure"]["model"]), "finite_elements", False) and \
-            case["structure"]["model"] != "nastran":
-        raise CaseError(f"{case.path}: `modes` needs [structure] model = 'plate_wing' (an FE model) or 'nastran'; this case is "
-                        f"{case['structure']['model']!r}")
+def modes_output(case):
+    """What `modes` writes of the case's model (its registry entry's modes_output); CaseError for a
+    model without modes to report."""
+    model = case["structure"]["model"]
+    output = getattr(structural_model(model), "modes_output", None)
+    if output is None:
+        having = [name for name, kind in structural_models().items() if getattr(kind, "modes_output", None)]
+        raise CaseError(f"{case.path}: `modes` needs [structure] model = {' or '.join(map(repr, having))} (a model "
+                        f"with modes to report); this case is {model!r}")
+    return output
 
 
 def run_modes(case, out: Path) -> dict:
-    """Build the case's FE model and modes; write modes.json, the VTU files and modes.png."""
-    require_fe_model(case)
-    wing = structural_model(case["structure"]["model"]).build(case)
+    """Build the case's structure; write modes.json, the VTU files and modes.png."""
+    output = modes_output(case)
+    structure = structural_model(case["structure"]["model"]).build(case)
     out.mkdir(parents=True, exist_ok=True)
-    if case["structure"]["model"] == "nastran":  # the modes read, not computed
-        from ..structure.nastran_output import nastran_modes_report, write_nastran_modes
-        report = nastran_modes_report(wing)
-        write_json(out / "modes.json", report, indent=None)
-        write_nastran_modes(wing, out)
-        return report
-    report = modes_report(wing)
+    report = output.report(structure)
     write_json(out / "modes.json", report, indent=None)
-    write_vtu(wing, out)
-    plot_modes(wing, out / "modes.png")
+    output.write_files(structure, out)
+    plot_modes(output.grid(structure), out / "modes.png")
     return report
 
 
 def main(args) -> int:
     """`aeroarma modes CASE --out DIR`."""
     case = load_case(args.case)
-    require_fe_model(case)
+    modes_output(case)
     with run_folder(args, 'modes', case.path) as run:
         report = run_modes(case, run.path)
     print("frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in report["frequencies_hz"]))

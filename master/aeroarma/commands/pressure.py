@@ -7,25 +7,19 @@ surface_cp_harmonic_sections.csv (true span sections), surface_harmonic.vtu, cp_
 
 from __future__ import annotations
 
-import csv
 import logging
 import math
 import time
 from pathlib import Path
 
-import numpy as np
-
-from ..atomic import atomic_open, write_json
+from ..atomic import write_json
 from ..case import Case, load_case
 from ..errors import CaseError
-from .logs import print_closing, run_folder
-from .steady import write_surface_vtu
+from .run_context import print_closing, run_folder
 
 __all__ = ["HELP", "run_pressure", "main"]
 
 log = logging.getLogger(__name__)
-
-PERIODICITY = 0.01  # the largest change of the harmonic between the last two periods taken as periodic
 
 HELP = """\
 The unsteady surface pressure of a CFD case's modes: from the converged steady flow (as cfd.fmu
@@ -51,9 +45,12 @@ def _modes(case: Case, asked) -> list[int]:
 
 def check_arguments(case: Case, args) -> None:
     """Refuse what cannot run, before any folder is touched."""
-    if case["aerodynamics"]["unit"] != "cfd":
-        raise CaseError(f"{case.path}: `aeroarma pressure` needs [aerodynamics] unit = \"cfd\" (this case's is "
-                        f"{case['aerodynamics']['unit']!r})")
+    from ..aero.base import aero_unit, aero_units
+    unit = case["aerodynamics"]["unit"]
+    if not aero_unit(unit).surface_pressure:
+        having = " or ".join(f'"{name}"' for name, entry in aero_units().items() if entry.surface_pressure)
+        raise CaseError(f"{case.path}: `aeroarma pressure` needs [aerodynamics] unit = {having} (this case's is "
+                        f"{unit!r})")
     if not (math.isfinite(args.frequency) and args.frequency > 0):
         raise CaseError(f"--frequency {args.frequency}: must be a finite number of Hz > 0")
     if args.amplitude is not None and not (math.isfinite(args.amplitude) and args.amplitude > 0):
@@ -73,98 +70,40 @@ def _reference_semichord(case: Case, length_scale: float) -> float:
 
 def run_pressure(case: Case, out_dir: Path, frequency_hz: float, modes=None, amplitude: float | None = None,
                  steps_per_cycle: int = 64, cycles: int = 3) -> dict:
-    """The harmonic pressure of `modes` (1-based; all by default); return harmonic_pressure.json's content."""
+    """The harmonic pressure of `modes` (1-based; all by default), written as each mode finishes (a
+    later mode's failure loses no finished one); return harmonic_pressure.json's content."""
     from ..aero.cfd import inner_controls, steady_flow
     from ..aero.cfd_wall import cfd_wall
     from ..aeroelastic.model import make_model
-    from ..cfd.harmonic import harmonic_pressure
+    from ..cfd.files import write_harmonic_files
+    from ..cfd.harmonic import harmonic_modes, harmonic_summary
     start = time.perf_counter()
     out_dir = Path(out_dir)
     model = make_model(case)
     solver, steady = steady_flow(case)
-    steady_state = solver.state
     phi, dnormal, length_scale = cfd_wall(model.structure, solver)
-    a = case["flow"]["speed_of_sound"]
     semichord = _reference_semichord(case, length_scale)
+    chosen = _modes(case, modes)
+    sizes = [amplitude if amplitude is not None else case["training"]["amplitude"][mode] for mode in chosen]
     results, notes = [], {}
-    for mode in _modes(case, modes):
-        solver.state = steady_state
-        size = amplitude if amplitude is not None else case["training"]["amplitude"][mode]
-        total = cycles * steps_per_cycle
-
-        def progress(k, total, report, mode=mode):
-            if k % steps_per_cycle == 0 or k == total:
-                log.info("mode %d: step %d of %d (period %d), %d inner iterations", mode + 1, k, total,
-                         k // steps_per_cycle, report.iterations)
-        t0 = time.perf_counter()
-        result = harmonic_pressure(solver, phi, dnormal, mode=mode, amplitude=size, frequency_hz=frequency_hz,
-                                   speed_of_sound=a, length_scale=length_scale, steps_per_cycle=steps_per_cycle,
-                                   cycles=cycles, controls=inner_controls(case), progress=progress)
-        log.info("%r (%.1f s)", result, time.perf_counter() - t0)
-        if result.periodicity > PERIODICITY:
-            notes[f"mode {mode + 1}"] = (f"the last two periods' harmonics differ by {100 * result.periodicity:.1f}% "
-                                         f"of the largest: not yet periodic, raise --cycles")
-            log.warning("%s", notes[f"mode {mode + 1}"])
-        results.append((result, time.perf_counter() - t0, total))
-        # what is finished is on disk: a later mode's failure loses no finished one
-        summary = _summary(case, solver, steady, results, notes, frequency_hz, steps_per_cycle, cycles, length_scale,
-                           semichord, time.perf_counter() - start)
-        _write_tables(solver, case, results, out_dir)
+    for result, seconds, steps, note in harmonic_modes(
+            solver, phi, dnormal, chosen, sizes, frequency_hz=frequency_hz, speed_of_sound=case["flow"]["speed_of_sound"],
+            length_scale=length_scale, steps_per_cycle=steps_per_cycle, cycles=cycles, controls=inner_controls(case)):
+        if note is not None:
+            notes[f"mode {result.mode + 1}"] = note
+        results.append((result, seconds, steps))
+        summary = harmonic_summary(case.name, case["flow"], solver, steady, results, notes, frequency_hz,
+                                   steps_per_cycle, cycles, length_scale, semichord, time.perf_counter() - start)
+        table, per_mode = write_harmonic_files(solver, case["geometry"], results, out_dir)
+        _plot(solver, table, per_mode, results, out_dir)
         write_json(out_dir / "harmonic_pressure.json", summary)
     return summary
 
 
-def _summary(case: Case, solver, steady: dict, results, notes: dict, frequency_hz: float, steps_per_cycle: int,
-             cycles: int, length_scale: float, semichord: float, seconds: float) -> dict:
-    """harmonic_pressure.json's content for the modes finished so far."""
-    flow = case["flow"]
-    a, speed = flow["speed_of_sound"], flow["mach"] * flow["speed_of_sound"]
-    force_scale = a**2 * length_scale ** (solver.mesh.dim - 1)  # fa / rho, SI, of the solver's forces
-    return {
-        "case": case.name, "mach": flow["mach"], "speed_of_sound": a, "velocity": speed,
-        "frequency_hz": frequency_hz, "reduced_frequency": 2 * math.pi * frequency_hz * semichord / speed,
-        "reference_semichord": semichord, "steps_per_cycle": steps_per_cycle, "cycles": cycles,
-        "dt": 1.0 / (frequency_hz * steps_per_cycle), "steady_flow": steady,
-        "modes": [{"mode": r.mode + 1, "amplitude": r.amplitude, "periodicity": r.periodicity,
-                   "inner_iterations_per_step": r.inner_iterations, "steps": steps, "seconds": seconds,
-                   "generalized_force_per_density": {"real": (force_scale * r.force.real).tolist(),
-                                                     "imag": (force_scale * r.force.imag).tolist()}}
-                  for r, seconds, steps in results],
-        "notes": dict(notes), "timing_s": {"total": seconds},
-    }
-
-
-def _write_tables(solver, case: Case, results, out_dir: Path) -> None:
-    from ..cfd.steady import surface_table
+def _plot(solver, table, per_mode, results, out_dir: Path) -> None:
+    """cp_harmonic.png: the first harmonic on the section, or on a half wing's span sections."""
     from ..plots import steady as plots
-    mesh, dim = solver.mesh, solver.mesh.dim
-    names = [f"mode{r.mode + 1}_{part}" for r, _, _ in results for part in ("re", "im")]
-    columns = np.column_stack([getattr(r.cp, part) for r, _, _ in results for part in ("real", "imag")])
-    table = surface_table(solver, columns)
-    with atomic_open(out_dir / "surface_cp_harmonic.csv", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["x", "y"] + (["z"] if dim == 3 else []) + names + ["upper"])
-        writer.writerows([[f"{v:.9g}" for v in row[:-1]] + [int(row[-1])] for row in table])
-    write_surface_vtu(mesh, out_dir / "surface_harmonic.vtu",
-                      {f"Cp1 mode {r.mode + 1} {part}": getattr(r.cp, part) for r, _, _ in results
-                       for part in ("real", "imag")})
-    from ..geometry.kinds import geometry_kind
-    planform = geometry_kind(case["geometry"]["kind"]).planform(case["geometry"])
-    if dim == 3 and planform is not None:
-        from ..cfd.sections import planform_sections
-        per_mode = [(r.mode + 1, planform_sections(mesh, planform, r.cp.real),
-                     planform_sections(mesh, planform, r.cp.imag)) for r, _, _ in results]
-        with atomic_open(out_dir / "surface_cp_harmonic_sections.csv", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(["mode", "y", "span_fraction", "side", "x_over_c", "cp_re", "cp_im", "magnitude",
-                             "phase_deg"])
-            for mode, real, imag in per_mode:
-                for (fraction, re_sides), (_, im_sides) in zip(real, imag):
-                    for re_side, im_side in zip(re_sides, im_sides):
-                        for xc, re, im in zip(re_side.x_over_c, re_side.values, im_side.values):
-                            writer.writerow([mode, f"{re_side.station:.9g}", f"{fraction:g}", re_side.side,
-                                             f"{xc:.9g}", f"{re:.9g}", f"{im:.9g}", f"{math.hypot(re, im):.9g}",
-                                             f"{math.degrees(math.atan2(im, re)):.6g}"])
+    if per_mode is not None:
         plots.harmonic_sections(per_mode, solver.config, out_dir / "cp_harmonic.png")
     else:
         plots.harmonic_section(table, [r.mode + 1 for r, _, _ in results], solver.config, out_dir / "cp_harmonic.png")

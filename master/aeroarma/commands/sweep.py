@@ -12,13 +12,14 @@ import time
 from pathlib import Path
 
 from ..aeroelastic.resweep import finished_run, parse_densities, resweep
+from ..aeroelastic.sweep_files import sweep_csv_writer, write_sweep_results
+from ..plots.flutter import sweep_plots
 from ..atomic import write_json
 from ..errors import CaseError
 from ..preflight import check_sweep
 from ..runs import reading_run
 from ..structure.base import structural_model
-from .flutter import sweep_csv_writer, write_sweep_results
-from .logs import density_text, executor_of, print_closing, run_folder
+from .run_context import density_text, executor_of, print_closing, run_folder
 
 __all__ = ["HELP", "run_sweep", "check_out", "main"]
 
@@ -41,6 +42,7 @@ def run_sweep(run_dir: Path, out_dir: Path, densities, hold=None, duration=None,
     swept = resweep(run_dir, out_dir, densities, hold, duration, refine, sweep_csv_writer(out_dir), executor)
     result = swept.result
     write_sweep_results(out_dir, "sweep.json", result, swept.locus_densities, swept.locus)
+    sweep_plots(result, swept.locus_densities, swept.locus, out_dir)
     result["timing_s"]["total"] = time.perf_counter() - start
     write_json(out_dir / "sweep.json", result)
     return result

@@ -208,7 +208,13 @@ def _numbers(where: str, name: str, values: list[str]) -> np.ndarray:
 
 
 def modal_coordinates(n: int) -> tuple:
-    """Labels of n mass-normalized modal coordinates (q in kg^0.5 m)."""
+    """Labels of n mass-normalized modal coordinates (q in kg^0.5 m).
+
+    Parameters
+    ----------
+    n : int
+        How many.
+    """
     return tuple((f"mode {i}", "kg0.5.m", "kg0.5.m/s", "kg0.5.m/s2", f"generalized coordinate of mode {i}")
                  for i in range(1, n + 1))
 

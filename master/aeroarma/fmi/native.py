@@ -1,7 +1,7 @@
 """The package's native libraries (the units' and the cores'), found and loaded in one place.
 
 CMake installs them into aeroarma/binaries/<platform>/ when the package is built; the FMU builder
-copies a unit's library into its FMU, and the ctypes bindings (cfd.solver, structure.plate) load
+copies a unit's library into its FMU, and the ctypes bindings (cfd.solver, structure.plate_wing.plate) load
 them through `library`.
 """
 

@@ -14,7 +14,13 @@ __all__ = ["airfoil_thickness", "airfoil_section", "check_airfoil"]
 
 def airfoil_thickness(name: str):
     """The thickness function (x/c -> t/c) of an airfoil named like "NACA 0012" or "NACA 65A004", or
-    of a coordinate file "file:PATH" (an absolute PATH: the case check resolves it)."""
+    of a coordinate file "file:PATH" (an absolute PATH: the case check resolves it).
+
+    Parameters
+    ----------
+    name : str
+        The airfoil value.
+    """
     if is_section_file(name):
         return read_section(section_file_path(name, None)).thickness
     return formula_thickness(name)
@@ -22,7 +28,15 @@ def airfoil_thickness(name: str):
 
 def airfoil_section(airfoil: str, folder: Path | str | None = None):
     """The section an airfoil value names: a Section read from "file:PATH" (relative to `folder`,
-    the case's), else the thickness function of a formula ("NACA 0012", "NACA 65A004")."""
+    the case's), else the thickness function of a formula ("NACA 0012", "NACA 65A004").
+
+    Parameters
+    ----------
+    airfoil : str
+        The airfoil value.
+    folder : Path or str, optional
+        The case's folder, against which a relative PATH is read.
+    """
     if is_section_file(airfoil):
         return read_section(section_file_path(airfoil, folder))
     return formula_thickness(airfoil)
@@ -32,6 +46,13 @@ def check_airfoil(geometry: dict, source: str) -> None:
     """The [geometry] airfoil is a known formula or a readable coordinate file; a file's path is
     resolved against the case's folder in place (as the NASTRAN files are), so that a mesh is built
     from it wherever the run starts.
+
+    Parameters
+    ----------
+    geometry : dict
+        The [geometry] section (its airfoil resolved in place).
+    source : str
+        The case file.
 
     Raises
     ------

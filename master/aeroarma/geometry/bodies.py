@@ -14,22 +14,41 @@ __all__ = ["WedgeChannel", "UnitChordSection", "HalfWing", "RigidSection", "Wing
 
 @dataclass(frozen=True)
 class WedgeChannel:
-    """A channel whose floor turns up by `angle_deg` at x = 0 (the oblique shock's check)."""
+    """A channel whose floor turns up at x = 0 (the oblique shock's check).
+
+    Parameters
+    ----------
+    angle_deg : float
+        The wedge's angle.
+    """
 
     angle_deg: float
 
 
 @dataclass(frozen=True)
 class UnitChordSection:
-    """A 2D section of unit chord, leading edge at the origin, x aft and y up: `section` is a
-    thickness function (x/c -> t/c) of a symmetric formula or a coordinate file's Section."""
+    """A 2D section of unit chord, leading edge at the origin, x aft and y up.
+
+    Parameters
+    ----------
+    section : callable or Section
+        A thickness function (x/c -> t/c) of a symmetric formula or a coordinate file's Section.
+    """
 
     section: Any
 
 
 @dataclass(frozen=True)
 class HalfWing:
-    """A half wing of `planform` (in metres, root at y = 0) and the airfoil `section` along it."""
+    """A half wing in metres, root at y = 0.
+
+    Parameters
+    ----------
+    planform : Planform
+        Its planform.
+    section : callable or Section
+        The airfoil along it (as UnitChordSection's).
+    """
 
     planform: Planform
     section: Any

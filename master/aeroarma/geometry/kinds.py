@@ -50,7 +50,13 @@ class GeometryKind:
 
     def reference(self, geometry: dict) -> dict:
         """Reference point, area and chord of the force coefficients: the quarter chord of the unit
-        chord of a 2D body, the quarter chord of a wing's root with its planform area."""
+        chord of a 2D body, the quarter chord of a wing's root with its planform area.
+
+        Parameters
+        ----------
+        geometry : dict
+            A validated [geometry] section of this kind.
+        """
         planform = self.planform(geometry)
         if planform is None:
             return dict(reference=(0.25, 0.0, 0.0), area=1.0, chord=1.0)
@@ -68,7 +74,13 @@ geometry_kind = GEOMETRY_KINDS.get
 
 
 def known_geometry_kind(name: str) -> tuple[bool, str]:
-    """The schema check of ``[geometry] kind``: a registered kind's name."""
+    """The schema check of ``[geometry] kind``: a registered kind's name.
+
+    Parameters
+    ----------
+    name : str
+        The value of ``[geometry] kind``.
+    """
     names = geometry_kinds()
     return name in names, f"must be one of {', '.join(map(repr, names))}"
 
@@ -96,6 +108,14 @@ register_geometry_kind(GeometryKind(
 
 def check_geometry(geometry: dict, source: str) -> None:
     """Checks of a validated [geometry] across its keys: the airfoil of a kind that takes one is a
-    known formula or a readable coordinate file (its path resolved in place: geometry.airfoils)."""
+    known formula or a readable coordinate file (its path resolved in place: geometry.airfoils).
+
+    Parameters
+    ----------
+    geometry : dict
+        The validated [geometry] section.
+    source : str
+        The case file.
+    """
     if geometry_kind(geometry["kind"], source).takes_airfoil:
         check_airfoil(geometry, source)

@@ -33,8 +33,14 @@ def pitch_shape(points, normals, pivot, scale: float = 1.0) -> tuple[np.ndarray,
 
 
 def plunge_and_pitch(points, normals, pivot, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Plunge h (down, per unit h) and pitch alpha (nose up about `pivot`, per radian; see
-    pitch_shape) at surface points: phi and dnormal of shape (P, 2, 3)."""
+    """Plunge h (down, per unit h) and pitch alpha (nose up about `pivot`, per radian) at surface
+    points: phi and dnormal of shape (P, 2, 3).
+
+    Parameters
+    ----------
+    points, normals, pivot, scale
+        As pitch_shape's.
+    """
     points = np.asarray(points, float)
     phi, dnormal = np.zeros((len(points), 2, 3)), np.zeros((len(points), 2, 3))
     phi[:, 0, 2] = -1.0

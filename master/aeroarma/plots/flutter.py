@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 from . import save_figure  # noqa: E402
 
-__all__ = ["STYLE", "damping_and_frequency", "draw_root_locus", "root_locus", "time_histories",
+__all__ = ["STYLE", "damping_and_frequency", "sweep_plots", "draw_root_locus", "root_locus", "time_histories",
            "identification"]
 
 STYLE = {"tm": dict(marker="s", ls="-", label="TM (structure.fmu + aerodynamic unit)"),
@@ -64,6 +64,12 @@ def draw_root_locus(fig, ax, densities, roots, title: str) -> None:
     inset.scatter(roots.real[near], roots.imag[near], c=np.broadcast_to(densities[:, None], roots.shape)[near], s=3)
     inset.set_xlim(0.94, 1.02)
     inset.set_ylim(0.0, 0.16)
+
+
+def sweep_plots(result: dict, locus_densities, locus, out_dir: Path) -> None:
+    """What `flutter` and `sweep` both plot: damping_vs_density.png and root_locus.png."""
+    damping_and_frequency(result, out_dir / "damping_vs_density.png")
+    root_locus(locus_densities, locus, out_dir / "root_locus.png", result["flutter_density"]["arma"])
 
 
 def root_locus(densities, roots, path: Path, flutter_density: float) -> None:

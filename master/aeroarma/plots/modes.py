@@ -1,4 +1,4 @@
-"""The plot of `aeroarma modes`: the first plate modes over the planform."""
+"""The plot of `aeroarma modes`: the first modes over the planform, as a model's modes_output gives them."""
 
 from __future__ import annotations
 
@@ -6,31 +6,29 @@ from pathlib import Path
 
 import numpy as np
 
-from ..structure.plate import DOFS_PER_NODE
-from ..structure.plate_wing import WingModes
+from ..structure.base import ModesGrid
 from .flutter import plt
 
 from . import save_figure
 
-__all__ = ["plot_modes", "plot_grid_modes", "mode_panels"]
+__all__ = ["plot_modes", "mode_panels"]
 
 
-def plot_modes(wing: WingModes, path: Path, count: int = 6) -> None:
-    """The first plate modes' w over the planform, with their node lines."""
-    m, mesh = wing.modes, wing.mesh
-
-    def draw(ax, x, y, w):
-        ax.tricontourf(x, y, w / np.abs(w).max(), levels=21, cmap="RdBu_r", vmin=-1, vmax=1)
-        ax.tricontour(x, y, w, levels=[0.0], colors="k", linewidths=0.8)  # the node line
-    mode_panels(mesh.nodes, m.shapes[0::DOFS_PER_NODE], np.arange(1, len(m.frequencies_hz) + 1), m.frequencies_hz,
-                wing.selection, "y [m] (root clamped at y = 0)", draw, path, count)
+def _field(ax, x, y, w):
+    """A mesh's deflection as a field, with its node line."""
+    ax.tricontourf(x, y, w / np.abs(w).max(), levels=21, cmap="RdBu_r", vmin=-1, vmax=1)
+    ax.tricontour(x, y, w, levels=[0.0], colors="k", linewidths=0.8)  # the node line
 
 
-def plot_grid_modes(xy, w, numbers, frequencies_hz, selection, path: Path, count: int = 6) -> None:
-    """Modes given at grids (NASTRAN's T3): each grid coloured by its deflection."""
-    def draw(ax, x, y, values):
-        ax.scatter(x, y, c=values / (np.abs(values).max() or 1.0), cmap="RdBu_r", vmin=-1, vmax=1, s=12)
-    mode_panels(xy, w, numbers, frequencies_hz, selection, "y [m] (T3, basic system)", draw, path, count)
+def _points(ax, x, y, values):
+    """Grids coloured each by its deflection."""
+    ax.scatter(x, y, c=values / (np.abs(values).max() or 1.0), cmap="RdBu_r", vmin=-1, vmax=1, s=12)
+
+
+def plot_modes(grid: ModesGrid, path: Path, count: int = 6) -> None:
+    """The first `count` modes of a ModesGrid over the planform."""
+    mode_panels(grid.xy, grid.w, grid.numbers, grid.frequencies_hz, grid.selection, grid.ylabel,
+                _field if grid.continuous else _points, path, count)
 
 
 def mode_panels(xy, w, numbers, frequencies_hz, selection, ylabel: str, draw, path: Path, count: int) -> None:

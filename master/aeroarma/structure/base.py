@@ -18,14 +18,16 @@ structure/builtin.py (docs/architecture.md).
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..fmi.build import modal_coordinates  # noqa: F401  (here too: the labels of a modal structure)
 from ..registry import Registry
 
-__all__ = ["StructuralModelKind", "ModalStructure", "MODELS", "register_structural_model", "unregister_structural_model",
+__all__ = ["StructuralModelKind", "ModalStructure", "ModesGrid", "ModesOutput", "MODELS", "register_structural_model", "unregister_structural_model",
            "structural_model",
            "structural_models", "modal_coordinates"]
 
@@ -63,6 +65,54 @@ class ModalStructure(Protocol):
 
 
 
+@dataclass(frozen=True)
+class ModesGrid:
+    """A model's modes as `aeroarma modes` plots them.
+
+    Parameters
+    ----------
+    xy : ndarray
+        Points of the planform, (points, 2 or more): x, y first.
+    w : ndarray
+        The deflection at them, (points, modes).
+    numbers, frequencies_hz : ndarray
+        Each mode's number and frequency.
+    selection : ndarray
+        The 0-based indices of the kept modes.
+    ylabel : str
+        The y axis's label.
+    continuous : bool
+        Drawn as a field over the points (a mesh's nodes), or point by point (a model's grids).
+    """
+
+    xy: np.ndarray
+    w: np.ndarray
+    numbers: np.ndarray       # each mode's number
+    frequencies_hz: np.ndarray
+    selection: np.ndarray     # 0-based indices of the kept modes
+    ylabel: str
+    continuous: bool
+
+    def __repr__(self) -> str:
+        return f"ModesGrid({len(self.xy)} points, {self.w.shape[1]} modes, kept {self.selection.tolist()})"
+
+
+@dataclass(frozen=True)
+class ModesOutput:
+    """What `aeroarma modes` writes of a model's modes (a registry entry's `modes_output`).
+
+    Parameters
+    ----------
+    report : (structure) -> modes.json's content.
+    write_files : (structure, folder) -> None, its data files (modes.vtu, surface_modes.vtu).
+    grid : (structure) -> the ModesGrid that modes.png plots.
+    """
+
+    report: Callable[[Any], dict]
+    write_files: Callable[[Any, Path], None]
+    grid: Callable[[Any], ModesGrid]
+
+
 class StructuralModelKind(Protocol):
     """A registered structural model: its case sections, checks and builder."""
 
@@ -90,6 +140,12 @@ class StructuralModelKind(Protocol):
 
     def build(self, case) -> ModalStructure:
         """Step 0: the modal structure of a validated case."""
+
+    # Optional: what `aeroarma modes` writes of its modes (a model without it has none to report)
+    modes_output: ModesOutput
+    # Optional: whether its cases may have a trailing-edge [flap] (and [actuator], [control]:
+    # ase/schema.py registers them for a model that takes a flap)
+    takes_flap: bool
 
     # Optional, for the physical outputs of aeroelastic.fmu (structure/outputs.py): a model without
     # them has none by default and refuses an [outputs] section.

@@ -1,5 +1,6 @@
 """``[structure] model = "typical_section"``: the pitch-plunge section (typical_section.py) as a
-structural model of the procedure, with an optional trailing-edge flap and its actuator."""
+structural model of the procedure, with an optional trailing-edge flap and its actuator (the
+[flap], [actuator] and [control] sections are ase/schema.py's; the section takes them)."""
 
 from __future__ import annotations
 
@@ -9,16 +10,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CaseError
-from ..enums import MEASUREMENTS
-from ..schema import (REQUIRED, Number, each, finite_number, in_range, non_negative, one_of, positive,
-                      positive_at_most, validate_section)
-from ..defaults import ENVELOPE_WINDOW
+from ..schema import REQUIRED, Number, each, finite_number, in_range, positive_at_most, validate_section
 from ..geometry.bodies import RigidSection
 from ..geometry.rigid_motion import pitch_shape
 from .base import register_structural_model
 from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
 
-__all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS", "check_windows"]
+__all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS"]
 
 SECTIONS = {
     "typical_section": {
@@ -32,42 +30,7 @@ SECTIONS = {
         "off_chord": (bool, False, None),  # true: the elastic axis or the centre of mass may lie off the chord
         "damping_ratios": (list, [0.0, 0.0], each(finite_number(lambda x: (0 <= x < 1, "must be in [0, 1)")))),
     },
-    # a trailing-edge flap on the typical section, its actuator, and the control design (aeroarma ase)
-    "flap": {
-        "hinge": (Number, 0.8, in_range(0.05, 0.95)),  # fraction of the chord from the leading edge
-    },
-    "actuator": {
-        "frequency_hz": (Number, 50.0, positive),
-        "damping_ratio": (Number, 0.7, positive),
-        "stroke": (Number, 0.2618, positive),       # rad (15 deg)
-        "rate_limit": (Number, 3.491, positive),    # rad/s (200 deg/s)
-    },
-    "control": {
-        "design_density_factor": (Number, 1.3, in_range(1.0, 100.0)),
-        "measurements": (str, "q_qdot", one_of(*MEASUREMENTS)),
-        "control_weight": (Number, 1e5, positive),
-        "force_noise": (Number, 1.0, positive),
-        "input_noise": (Number, 100.0, non_negative),
-        "measurement_noise": (Number, 1e-6, positive),
-        "switch_on_time": (Number, 1.0, non_negative),
-        "response_density_factor": (Number, 1.1, positive),
-        "response_duration": (Number, 3.0, positive),  # its steps are in the memory estimate
-        "disturbance": (list, None, each(finite_number())),
-        "max_density_factor": (Number, 3.0, lambda x: (math.isfinite(x) and x > 1, "must be finite and > 1")),
-        "density_points": (int, 300, in_range(10, 100_000)),
-    },
 }
-# sections that exist only with [flap] (filled with their defaults when it is there)
-FLAP_SECTIONS = ("flap", "actuator", "control")
-
-
-def check_windows(config: dict, window: float = ENVELOPE_WINDOW, source: str = "") -> None:
-    """The [control] envelope windows must fit: two before the switch-on, one after it."""
-    t_on, duration = config["switch_on_time"], config["response_duration"]
-    if not 2 * window <= t_on <= duration - window:
-        raise CaseError(f"{source}{': ' if source else ''}[control] switch_on_time = {t_on:g} s must lie in [{2 * window:g}, {duration - window:g}] s "
-                         f"(response_duration = {duration:g} s): the envelope is compared over {window:g} s windows "
-                         "before and after it")
 
 
 def section_geometry(section: TypicalSection, flapped: bool) -> RigidSection:
@@ -129,16 +92,19 @@ class TypicalSectionKind:
 
     name = "typical_section"
     sections = tuple(SECTIONS)
+    takes_flap = True  # a case of it may have [flap] (and [actuator], [control]: ase/schema.py)
 
     def validate_sections(self, raw: dict, source: str) -> dict:
-        out = {}
-        for name, keys in SECTIONS.items():
-            if name in FLAP_SECTIONS and "flap" not in raw:
-                if name in raw:
-                    raise CaseError(f"{source}: section [{name}] needs a [flap] section (the control surface)")
-                continue
-            out[name] = validate_section(name, keys, raw.get(name, {}), source)
-        return out
+        """Its [typical_section], checked, with defaults filled in.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed case.
+        source : str
+            The case file.
+        """
+        return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
 
     def coordinate_count(self, sections: dict) -> int:
         return 2 + ("flap" in sections)
@@ -161,8 +127,6 @@ class TypicalSectionKind:
                 if not -1.0 < x < 1.0:
                     raise CaseError(f"{source}: [typical_section] {what} = {x:g} semichords from mid-chord is off "
                                     "the chord (-1, 1); set off_chord = true if that is meant")
-        if "control" in sections:
-            check_windows(sections["control"], source=source)
         n_free = self.coordinate_count(sections) - self.commanded_count(sections)
         given = len(sections["typical_section"]["damping_ratios"])
         if given != n_free:

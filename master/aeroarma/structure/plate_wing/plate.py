@@ -15,7 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import eigsh
 
-from ..fmi.native import library, pointer as _pointer
+from ...fmi.native import library, pointer as _pointer
 
 __all__ = ["DOFS_PER_NODE", "Material", "PlateMesh", "assemble", "Modes", "solve_modes", "rectangular_mesh",
            "clamped_dofs"]

@@ -9,18 +9,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..enums import FIBRES
-from ..errors import CaseError
-from ..schema import REQUIRED, Number, each, in_range, is_number, one_of, positive, positive_int, validate_section
-from .base import register_structural_model
+from ...enums import FIBRES
+from ...errors import CaseError
+from ...schema import REQUIRED, Number, each, in_range, is_number, one_of, positive, positive_int, validate_section
+from ..base import register_structural_model
 
 from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
-from .transfer import SurfaceModes, piston_matrices, transfer_modes
-from ..geometry.airfoils import airfoil_thickness
-from ..geometry.bodies import WingSurface
-from ..geometry.coordinate_files import resolved
-from ..geometry.planform import Planform, surface_points
-from .wing_mesh import wing_mesh
+from .modes_files import PLATE_MODES
+from ..transfer import SurfaceModes, piston_matrices, transfer_modes
+from ...geometry.airfoils import airfoil_thickness
+from ...geometry.bodies import WingSurface
+from ...geometry.coordinate_files import resolved
+from ...geometry.planform import Planform, surface_points
+from .mesh import wing_mesh
 
 __all__ = ["WingModes", "PlateWingKind", "build_wing_modes", "kept_deflections", "SECTIONS"]
 
@@ -184,7 +185,7 @@ class PlateWingKind:
 
     name = "plate_wing"
     sections = tuple(SECTIONS)
-    finite_elements = True  # `aeroarma modes` writes its FE modes
+    modes_output = PLATE_MODES  # `aeroarma modes` writes its FE modes
 
     def validate_sections(self, raw: dict, source: str) -> dict:
         """The sections checked, a coordinate file's path in [wing] airfoil resolved against the case's folder."""
@@ -217,7 +218,7 @@ class PlateWingKind:
 
     def default_outputs(self, sections: dict) -> tuple:
         """Without [outputs]: the deflection and twist at the tip's leading and trailing edges."""
-        from .outputs import QUANTITIES, OutputPoint
+        from ..outputs import QUANTITIES, OutputPoint
         planform = _planform(sections["wing"])
         tip = planform.semispan
         leading = float(planform.leading_edge(tip))

@@ -1,8 +1,9 @@
-"""The files of an FE modal analysis of a plate wing (`aeroarma modes`, commands/modes.py).
+"""What `aeroarma modes` writes of a plate wing's FE modes (its registry entry's modes_output).
 
 DIR/modes.json (documented in docs/results.md), DIR/modes.vtu (the plate mesh with thickness and the
 w, bx, by of every mode, for ParaView), DIR/surface_modes.vtu (the surface points with the displacement
-and normal change of the selected modes) and DIR/modes.png (the first modes over the planform).
+and normal change of the selected modes), and the grid of DIR/modes.png (the first modes over the
+planform, plots.modes).
 """
 
 from __future__ import annotations
@@ -12,16 +13,23 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from ..base import ModesGrid, ModesOutput
 from .plate import DOFS_PER_NODE
-from .plate_wing import WingModes
-from .transfer import SurfaceModes
-from ..atomic import write_mesh
+from ..surface_files import surface_report, write_surface_vtu
+from ...atomic import write_mesh
 
-__all__ = ["modes_report", "write_vtu", "write_surface_vtu", "surface_report"]
+__all__ = ["modes_report", "write_vtu", "plate_grid", "PLATE_MODES"]
 
 
-def modes_report(wing: WingModes) -> dict:
-    """modes.json's content (docs/results.md): frequencies, generalized matrices, shapes."""
+def modes_report(wing) -> dict:
+    """modes.json's content of a plate wing's modes (docs/results.md): frequencies, generalized
+    matrices, shapes.
+
+    Parameters
+    ----------
+    wing : WingModes
+        The built plate wing.
+    """
     m = wing.modes
     shapes = m.shapes.reshape(len(wing.mesh.nodes), DOFS_PER_NODE, -1)
     return {
@@ -38,8 +46,17 @@ def modes_report(wing: WingModes) -> dict:
     }
 
 
-def write_vtu(wing: WingModes, out: Path) -> None:
-    """modes.vtu (the plate with every mode's w, bx, by) and surface_modes.vtu (the kept modes at the surface points)."""
+def write_vtu(wing, out: Path) -> None:
+    """modes.vtu (the plate with every mode's w, bx, by) and surface_modes.vtu (the kept modes at the
+    surface points).
+
+    Parameters
+    ----------
+    wing : WingModes
+        The built plate wing.
+    out : Path
+        The folder of the files.
+    """
     m, mesh = wing.modes, wing.mesh
     points = np.column_stack([mesh.nodes, np.zeros(len(mesh.nodes))])
     data = {"thickness": mesh.thickness}
@@ -50,17 +67,17 @@ def write_vtu(wing: WingModes, out: Path) -> None:
     write_surface_vtu(wing.surface, [k + 1 for k in wing.selection], out / "surface_modes.vtu")
 
 
-def write_surface_vtu(s: SurfaceModes, numbers, path: Path) -> None:
-    """The kept modes (numbered `numbers`) at the surface points: displacement and normal change."""
-    surface_data = {"normal": s.normal, "area": s.area}
-    for j, number in enumerate(numbers):
-        surface_data[f"mode{number}_displacement"] = s.phi[:, j]
-        surface_data[f"mode{number}_dnormal"] = s.dnormal[:, j]
-    vertices = np.arange(len(s.points))[:, None]
-    write_mesh(path, meshio.Mesh(s.points, [("vertex", vertices)], point_data=surface_data))
+def plate_grid(wing) -> ModesGrid:
+    """The plate's w of every mode at its nodes, for modes.png.
+
+    Parameters
+    ----------
+    wing : WingModes
+        The built plate wing.
+    """
+    m = wing.modes
+    return ModesGrid(wing.mesh.nodes, m.shapes[0::DOFS_PER_NODE], np.arange(1, len(m.frequencies_hz) + 1),
+                     m.frequencies_hz, wing.selection, "y [m] (root clamped at y = 0)", continuous=True)
 
 
-def surface_report(s: SurfaceModes) -> dict:
-    """modes.json's surface_points: points, normals, areas and the kept modes' phi and dnormal."""
-    return {"points": s.points.tolist(), "normal": s.normal.tolist(), "area": s.area.tolist(),
-            "phi": np.moveaxis(s.phi, 1, 0).tolist(), "dnormal": np.moveaxis(s.dnormal, 1, 0).tolist()}
+PLATE_MODES = ModesOutput(modes_report, write_vtu, plate_grid)

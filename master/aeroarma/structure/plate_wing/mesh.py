@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..geometry.planform import Planform, chordwise_stations
+from ...geometry.planform import Planform, chordwise_stations
 from .plate import PlateMesh
 
 __all__ = ["wing_mesh"]
@@ -14,8 +14,16 @@ __all__ = ["wing_mesh"]
 def wing_mesh(planform: Planform, thickness, chordwise: int, spanwise: int, fibre_angle_rad) -> PlateMesh:
     """The structured plate mesh: `chordwise` x `spanwise` quadrilaterals, clamped at the root.
 
-    thickness : x/c -> t/c of the airfoil. fibre_angle_rad : one angle for every element, or a function
-    of the element centre (x, y) returning it.
+    Parameters
+    ----------
+    planform : Planform
+        The wing's planform.
+    thickness : callable
+        x/c -> t/c of the airfoil.
+    chordwise, spanwise : int
+        The elements along the chord and the span (at least 2 each).
+    fibre_angle_rad : float or callable
+        One angle for every element, or a function of the element centre (x, y) returning it.
     """
     if chordwise < 2 or spanwise < 2:
         raise ValueError(f"mesh of {chordwise} x {spanwise} elements is too coarse: at least 2 x 2")

@@ -1,5 +1,5 @@
 """NASTRAN files read with pyNastran: a BDF deck's grids and a SOL 103/145 result's
-real eigenvectors (an OP2, or an F06 read by structure.nastran_f06), converted to SI.
+real eigenvectors (an OP2, or an F06 read by structure.nastran.f06), converted to SI.
 
 What is read:
 
@@ -8,11 +8,11 @@ What is read:
   EIGRL/EIGR normalization and the modal damping of the TABDMP1 its SDAMPING names;
 - the OP2: the first subcase (or the one named) with real eigenvectors (OUGV1/BOPHIG), its modes'
   eigenvalues omega^2, the translations and rotations at every grid, turned from each grid's CD
-  system (rectangular, cylindrical or spherical: structure.nastran_frames) into the basic system;
+  system (rectangular, cylindrical or spherical: structure.nastran.frames) into the basic system;
   the generalized masses from the LAMA table when the OP2 has one, otherwise from the
   normalization of the deck's EIGRL/EIGR (MASS: 1 each; MAX and POINT leave them unknown, an
   error);
-- or, as the fallback, an F06 with the same printed (structure.nastran_f06): its eigenvector blocks,
+- or, as the fallback, an F06 with the same printed (structure.nastran.f06): its eigenvector blocks,
   their eigenvalues, and the generalized masses of its eigenvalue table (else the normalization's).
 
 NASTRAN decks carry no units: `UNIT_SYSTEMS` gives the length and force of each system the case may
@@ -31,9 +31,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CaseError
-from .nastran_f06 import ResultModes, read_f06_modes
-from .nastran_frames import to_basic
+from ...errors import CaseError
+from .f06 import ResultModes, read_f06_modes
+from .frames import to_basic
 
 __all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes"]
 
@@ -231,7 +231,7 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     ----------
     bdf_path : the deck (GRIDs, coordinate systems, INCLUDEs, SET1, CAERO1, EIGRL).
     results_path : the OP2 of a SOL 103 or 145 run with real eigenvectors, or its F06 with printed
-        real eigenvectors (structure.nastran_f06), told apart by the suffix.
+        real eigenvectors (structure.nastran.f06), told apart by the suffix.
     units : a key of `UNIT_SYSTEMS`, the deck's units.
     subcase : the subcase to read (None: the first with real eigenvectors).
 

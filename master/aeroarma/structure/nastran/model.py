@@ -1,5 +1,5 @@
 """``[structure] model = "nastran"``: real modes from a NASTRAN BDF and OP2 (read by pyNastran in
-structure.nastran_files) or F06 (structure.nastran_f06) as a structural model.
+structure.nastran.files) or F06 (structure.nastran.f06) as a structural model.
 
 The modes are carried to aerodynamic points (piston theory's, a CFD wall's) by the plate wing's
 thin-plate spline (structure.transfer) of the translation T3 at a chosen set of grids (a SET1 of the
@@ -23,12 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CaseError
-from ..geometry.bodies import WingSurface
-from ..schema import REQUIRED, Number, each, finite_number, in_range, one_of, positive_int, validate_section
-from .base import register_structural_model
-from .nastran_files import UNIT_SYSTEMS, NastranModes, read_modes
-from .transfer import SurfaceModes, piston_matrices, transfer_modes
+from ...errors import CaseError
+from ...geometry.bodies import WingSurface
+from ...schema import REQUIRED, Number, each, finite_number, in_range, one_of, positive_int, validate_section
+from ..base import register_structural_model
+from .files import UNIT_SYSTEMS, NastranModes, read_modes
+from .modes_files import NASTRAN_MODES
+from ..transfer import SurfaceModes, piston_matrices, transfer_modes
 
 __all__ = ["NastranStructure", "NastranKind", "SECTIONS", "load_modes"]
 
@@ -175,7 +176,7 @@ class NastranKind:
 
     name = "nastran"
     sections = tuple(SECTIONS)
-    finite_elements = False  # `aeroarma modes` reports the modes read (structure.modes_files)
+    modes_output = NASTRAN_MODES  # `aeroarma modes` reports the modes read
 
     def validate_sections(self, raw: dict, source: str) -> dict:
         """The sections checked, with the file names resolved against the case's folder."""

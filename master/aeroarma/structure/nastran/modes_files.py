@@ -1,9 +1,10 @@
-"""The files of `aeroarma modes` on a NASTRAN case: the modes read, as for a plate wing.
+"""What `aeroarma modes` writes of NASTRAN modes (the modes read, as for a plate wing; its registry
+entry's modes_output).
 
 DIR/modes.json (frequencies, mode numbers, generalized masses and stiffnesses in SI, the files read,
 the shapes at every grid and at the surface points), DIR/modes.vtu (the grids as vertices with each
 mode's translation and rotation), DIR/surface_modes.vtu (the kept modes at piston theory's points,
-structure.modes_files) and DIR/modes.png (T3 of the first modes over the grids' x, y).
+structure.surface_files) and the grid of DIR/modes.png (T3 of the first modes over the grids' x, y).
 """
 
 from __future__ import annotations
@@ -13,16 +14,21 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from ..atomic import write_mesh
-from ..plots.modes import plot_grid_modes
-from .modes_files import surface_report, write_surface_vtu
-from .nastran import NastranStructure
+from ...atomic import write_mesh
+from ..base import ModesGrid, ModesOutput
+from ..surface_files import surface_report, write_surface_vtu
 
-__all__ = ["nastran_modes_report", "write_nastran_modes"]
+__all__ = ["nastran_modes_report", "write_nastran_modes", "nastran_grid", "NASTRAN_MODES"]
 
 
-def nastran_modes_report(structure: NastranStructure) -> dict:
-    """modes.json's content for NASTRAN modes (SI, basic system)."""
+def nastran_modes_report(structure) -> dict:
+    """modes.json's content for NASTRAN modes (SI, basic system).
+
+    Parameters
+    ----------
+    structure : NastranStructure
+        The built structure.
+    """
     m = structure.modes
     return {
         "frequencies_hz": m.frequencies_hz.tolist(),
@@ -39,8 +45,16 @@ def nastran_modes_report(structure: NastranStructure) -> dict:
     }
 
 
-def write_nastran_modes(structure: NastranStructure, out: Path, count: int = 6) -> None:
-    """modes.vtu, surface_modes.vtu and modes.png of NASTRAN modes in `out`."""
+def write_nastran_modes(structure, out: Path) -> None:
+    """modes.vtu and surface_modes.vtu of NASTRAN modes.
+
+    Parameters
+    ----------
+    structure : NastranStructure
+        The built structure.
+    out : Path
+        The folder of the files.
+    """
     m = structure.modes
     data = {}
     for k, number in enumerate(m.mode_numbers):
@@ -50,5 +64,19 @@ def write_nastran_modes(structure: NastranStructure, out: Path, count: int = 6) 
     write_mesh(out / "modes.vtu", meshio.Mesh(m.positions, [("vertex", vertices)],
                                               point_data=dict(data, grid=m.grids.astype(float))))
     write_surface_vtu(structure.surface, m.mode_numbers[structure.selection].tolist(), out / "surface_modes.vtu")
-    plot_grid_modes(m.positions, m.shapes[:, :, 2], m.mode_numbers, m.frequencies_hz, structure.selection,
-                    out / "modes.png", count)
+
+
+def nastran_grid(structure) -> ModesGrid:
+    """T3 of every mode at the grids, for modes.png.
+
+    Parameters
+    ----------
+    structure : NastranStructure
+        The built structure.
+    """
+    m = structure.modes
+    return ModesGrid(m.positions, m.shapes[:, :, 2], m.mode_numbers, m.frequencies_hz, structure.selection,
+                     "y [m] (T3, basic system)", continuous=False)
+
+
+NASTRAN_MODES = ModesOutput(nastran_modes_report, write_nastran_modes, nastran_grid)

@@ -1,4 +1,5 @@
-"""A command's run: its output folder (runs.RunFolder) and its log, to the terminal and to OUT/run.log."""
+"""What every command's run shares: its output folder (runs.RunFolder) and its log, to the terminal
+and to OUT/run.log; the executor of its sweeps; the closing lines it prints."""
 
 from __future__ import annotations
 

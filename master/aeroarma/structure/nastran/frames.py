@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CaseError
+from ...errors import CaseError
 
 __all__ = ["output_frames", "to_basic"]
 

@@ -4,7 +4,7 @@ pyNastran's ``RealEigenvectorArray.add_modal_case`` marks the table with the dis
 (1), so the file it writes reads back as displacements; the eigenvector code (7) is set here. The
 writer writes single precision (the components are stored as float32, as NASTRAN's OP2s hold them)
 and no eigenvalue (LAMA) table: the generalized masses of a file written here come from the deck's
-EIGRL/EIGR normalization when read (structure.nastran_files).
+EIGRL/EIGR normalization when read (structure.nastran.files).
 """
 
 from __future__ import annotations

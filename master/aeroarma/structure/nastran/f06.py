@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CaseError
+from ...errors import CaseError
 
 __all__ = ["ResultModes", "read_f06_modes"]
 
