@@ -30,16 +30,18 @@ State<D> BoundaryFluxes<D, V>::flux(long k, const State<D>& w) const {
 }
 
 template <int D, int V>
-void BoundaryFluxes<D, V>::add_boundary_fluxes(const Flow<D, V>& flow, double* out) const {
+bool BoundaryFluxes<D, V>::boundary_fluxes(const Flow<D, V>& flow, double* out, bool first) const {
     const long nb = (long)mesh_.boundary.size();
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < nb; k++) {
         const BoundaryNode& b = mesh_.boundary[k];
         const State<D> w = flow.primitive(b.node);
         const State<D> f = flux(k, w);
-        for (int v = 0; v < D + 2; v++) out[(V + 1) * k + v] += f[v];
-        out[(V + 1) * k + V] += spectral_radius<D>(w, w, boundary_normal<D>(b), gas_);
+        for (int v = 0; v < D + 2; v++) put(out[(V + 1) * k + v], f[v], first);
+        for (int v = D + 2; v < V; v++) put(out[(V + 1) * k + v], 0.0, first);
+        put(out[(V + 1) * k + V], spectral_radius<D>(w, w, boundary_normal<D>(b), gas_), first);
     }
+    return true;
 }
 
 template <int D, int V>

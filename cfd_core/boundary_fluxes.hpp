@@ -18,7 +18,7 @@ class BoundaryFluxes final : public Term<D, V> {
     // the table does not have or a boundary entry whose tag has no condition
     BoundaryFluxes(const DualMesh& mesh, const std::vector<std::string>& conditions, const Gas& gas,
                    const State<D>& free_stream, RiemannSolver<D> riemann, double entropy_fix);
-    void add_boundary_fluxes(const Flow<D, V>& flow, double* flux) const override;
+    bool boundary_fluxes(const Flow<D, V>& flow, double* flux, bool first) const override;
     size_t memory_bytes() const override;
 
     // the flux out of boundary entry k's node for the interior primitive state w

@@ -18,7 +18,7 @@ State<D> InviscidFlux<D, V>::reconstruct(const Flow<D, V>& flow, long i, const V
 }
 
 template <int D, int V>
-void InviscidFlux<D, V>::add_edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius) const {
+bool InviscidFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius, bool first) const {
     constexpr int P = D + 1;  // the pressure's index
     const DualMesh& mesh = flow.mesh;
     const long ne = mesh.n_edges();
@@ -34,11 +34,13 @@ void InviscidFlux<D, V>::add_edge_fluxes(const Flow<D, V>& flow, double* flux, d
             wR = flow.primitive(j);
         }
         const State<D> f = riemann_(wL, wR, n, flow.gas, entropy_fix_);
-        for (int v = 0; v < D + 2; v++) flux[V * e + v] += f[v];
+        for (int v = 0; v < D + 2; v++) put(flux[V * e + v], f[v], first);
+        for (int v = D + 2; v < V; v++) put(flux[V * e + v], 0.0, first);
         double un = 0.0;
         for (int k = 0; k < D; k++) un += 0.5 * (flow.w[V * i + 1 + k] + flow.w[V * j + 1 + k]) * n[k];
-        radius[e] += std::fabs(un) + 0.5 * (flow.sound[i] + flow.sound[j]) * norm<D>(n);
+        put(radius[e], std::fabs(un) + 0.5 * (flow.sound[i] + flow.sound[j]) * norm<D>(n), first);
     }
+    return true;
 }
 
 template class InviscidFlux<2, 4>;

@@ -15,7 +15,7 @@ class InviscidFlux final : public Term<D, V> {
   public:
     InviscidFlux(RiemannSolver<D> riemann, double entropy_fix, int order)
         : riemann_(riemann), entropy_fix_(entropy_fix), order_(order) {}
-    void add_edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius) const override;
+    bool edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius, bool first) const override;
 
     // the Riemann solver and its entropy fix (the upwind Jacobian and the far field use them too)
     RiemannSolver<D> riemann() const { return riemann_; }

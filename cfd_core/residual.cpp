@@ -1,5 +1,7 @@
 #include "residual.hpp"
 
+#include <algorithm>
+
 
 namespace cfd {
 
@@ -15,13 +17,11 @@ template <int D, int V>
 void Residual<D, V>::evaluate(const Flow<D, V>& flow) {
     const DualMesh& mesh = flow.mesh;
     const EdgeGraph& graph = flow.graph;
-    const long n = mesh.n_nodes, ne = mesh.n_edges();
-#pragma omp parallel for schedule(static)
-    for (long e = 0; e < ne; e++) {
-        for (int v = 0; v < V; v++) edge_flux[V * e + v] = 0.0;
-        edge_radius[e] = 0.0;
-    }
-    for (const Term<D, V>* term : terms_) term->add_edge_fluxes(flow, edge_flux.data(), edge_radius.data());
+    const long n = mesh.n_nodes;
+    bool first = true;
+    for (const Term<D, V>* term : terms_)
+        if (term->edge_fluxes(flow, edge_flux.data(), edge_radius.data(), first)) first = false;
+    if (first) std::fill(edge_flux.begin(), edge_flux.end(), 0.0), std::fill(edge_radius.begin(), edge_radius.end(), 0.0);
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < n; i++) {  // gather in the fixed order of the edge graph
         double r[V] = {};
@@ -36,8 +36,11 @@ void Residual<D, V>::evaluate(const Flow<D, V>& flow) {
         radius[i] = sum;
     }
     const long nb = (long)mesh.boundary.size();
-    boundary_flux.assign((V + 1) * nb, 0.0);
-    for (const Term<D, V>* term : terms_) term->add_boundary_fluxes(flow, boundary_flux.data());
+    boundary_flux.resize((V + 1) * nb);
+    first = true;
+    for (const Term<D, V>* term : terms_)
+        if (term->boundary_fluxes(flow, boundary_flux.data(), first)) first = false;
+    if (first) std::fill(boundary_flux.begin(), boundary_flux.end(), 0.0);
     for (long k = 0; k < nb; k++) {
         const long i = mesh.boundary[k].node;
         for (int v = 0; v < V; v++) residual[V * i + v] += boundary_flux[(V + 1) * k + v];

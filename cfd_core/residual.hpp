@@ -15,16 +15,20 @@
 
 namespace cfd {
 
+// The first term with edge (or boundary) contributions writes the arrays and the others add to them:
+// no pass zeroes them first, as the residual's evaluations are Newton-Krylov's cost.
+inline void put(double& target, double value, bool first) { target = first ? value : target + value; }
+
 template <int D, int V>
 class Term {
   public:
     virtual ~Term() = default;
-    // Adds per edge e its flux from the edge's first node to its second (flux[V e + v]) and its
-    // spectral radius (radius[e]).
-    virtual void add_edge_fluxes(const Flow<D, V>&, double* /*flux*/, double* /*radius*/) const {}
-    // Adds per boundary entry k the flux out of its node through the boundary face
-    // (flux[(V + 1) k + v]) and its spectral radius (flux[(V + 1) k + V]).
-    virtual void add_boundary_fluxes(const Flow<D, V>&, double* /*flux*/) const {}
+    // Per edge e its flux from the edge's first node to its second (flux[V e + v], all V) and its
+    // spectral radius (radius[e]), written if `first`, else added (put); false: the term has none.
+    virtual bool edge_fluxes(const Flow<D, V>&, double* /*flux*/, double* /*radius*/, bool /*first*/) const { return false; }
+    // Per boundary entry k the flux out of its node through the boundary face (flux[(V + 1) k + v])
+    // and its spectral radius (flux[(V + 1) k + V]), written if `first`, else added; false: none.
+    virtual bool boundary_fluxes(const Flow<D, V>&, double* /*flux*/, bool /*first*/) const { return false; }
     // Adds its part of each node's residual (residual[V i + v]).
     virtual void add_node_residual(const Flow<D, V>&, double* /*residual*/) const {}
     virtual size_t memory_bytes() const { return 0; }
