@@ -4,6 +4,8 @@
  *   fmi2_cosim.c  the FMI entry points and the call-sequence state machine (FMI 2.0, section 4.2.4)
  *   variables.c   the variable table (UnitBuilder, unit_add_*), loading a unit, aeroarma_describe
  *   fmu_state.c   the FMU state: get/set/free, serialize/deserialize
+ * Only the two entry-point files name FMI 2.0's types; this header and variables.c use the seam's
+ * (fmi_version.h), since the variable table is what every unit declares into, in either version.
  */
 #ifndef AEROARMA_INSTANCE_H
 #define AEROARMA_INSTANCE_H

@@ -1,8 +1,9 @@
-/* logger.h: messages through the FMI 2.0 logger callback, with the standard status categories. */
+/* logger.h: messages through the master's logger callback, with the standard status categories, in
+ * the types of the FMI-version seam (fmi_version.h): the same calls log under FMI 2.0 or 3.0. */
 #ifndef AEROARMA_LOGGER_H
 #define AEROARMA_LOGGER_H
 
-#include "fmi2Functions.h"
+#include "fmi_version.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -17,10 +18,10 @@ enum {
 };
 
 typedef struct {
-    fmi2CallbackLogger callback; /* may be NULL: messages are then dropped */
-    fmi2ComponentEnvironment environment;
-    const char *instance_name;
-    unsigned categories; /* enabled by fmi2SetDebugLogging; errors are always sent */
+    FmiLogger callback; /* may be NULL: messages are then dropped */
+    FmiEnvironment environment;
+    const char *instance_name; /* sent with each message under FMI 2.0 (FMI 3.0's callback has none) */
+    unsigned categories; /* enabled by SetDebugLogging; errors are always sent */
     char *last_error;    /* optional buffer (size last_error_size) that keeps the last error text */
     size_t last_error_size;
 } Logger;

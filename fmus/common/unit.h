@@ -1,4 +1,8 @@
-/* unit.h: the small per-model API under the one generic FMI 2.0 Co-Simulation layer (fmus/common).
+/* unit.h: the small per-model API under the one generic FMI Co-Simulation layer (fmus/common).
+ *
+ * The layer's entry points are FMI 2.0's (fmi2_cosim.c, fmu_state.c). This header and all it includes
+ * name only the types of the FMI-version seam (fmi_version.h), never fmi2* or fmi3*, so that a unit's
+ * .cpp compiles for FMI_VERSION 2 or 3 unchanged (a ctest compiles every unit for 3).
  *
  * A unit (structure, arma, piston, ...) declares its variables while it loads its data from
  * resources/, and supplies five functions. Everything the FMI standard asks of a co-simulation

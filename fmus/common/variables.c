@@ -1,4 +1,4 @@
-/* variables.c: the variable table of the generic FMI 2.0 Co-Simulation layer.
+/* variables.c: the variable table of the generic FMI Co-Simulation layer (in the seam's types, fmi_version.h).
  *
  * A unit declares its variables (unit_add_*) into a UnitBuilder while it loads its data; the value
  * references are consecutive from 0 in the order of declaration. The same table serves the FMI
@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmi2Functions.h"
 #include "instance.h"
 
 /* ---- the variable table --------------------------------------------------------------------------------- */
@@ -152,7 +151,7 @@ void unit_builder_free(UnitBuilder *b) {
    Returns the number of bytes needed (excluding the terminator), or -1 with the error text in buffer.
    Not part of FMI: the master calls it through ctypes so the C unit stays the one source of its
    variables. */
-FMI2_Export long aeroarma_describe(const char *resource_dir, char *buffer, size_t size) {
+FMI_EXPORT long aeroarma_describe(const char *resource_dir, char *buffer, size_t size) {
     static const char *causality[] = {"parameter", "input", "output"};
     static const char *variability[] = {"fixed", "tunable", "continuous", "discrete"};
     UnitBuilder builder;

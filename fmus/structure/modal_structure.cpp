@@ -163,8 +163,8 @@ int ModalStructure::rediscretize(double t, double h, const Logger* log) {
         modal_state_space(M, C, K, A, B);
         const double turn = h * A.cwiseAbs().colwise().sum().maxCoeff();
         if (!(turn <= 1.0 / DBL_EPSILON)) {
-            log_error(log, "%s: fmi2DoStep at t = %.10g s: communicationStepSize = %g is too long: the modes turn by "
-                      "|A| h = %.3g over it, past the precision of a double (%.3g)", who_, t, h, turn,
+            log_error(log, "%s: " FMI_NAME_DO_STEP " at t = %.10g s: communicationStepSize = %g is too long: "
+                      "the modes turn by |A| h = %.3g over it, past the precision of a double (%.3g)", who_, t, h, turn,
                       1.0 / DBL_EPSILON);
             return -1;
         }
@@ -176,8 +176,8 @@ int ModalStructure::rediscretize(double t, double h, const Logger* log) {
     const auto& d = discrete_;
     if (!d.G.allFinite() || !d.H.allFinite() || !d.R.allFinite() || !d.Hu.allFinite()) {
         discrete_ = ModalDiscretization();  // not kept for the next step
-        log_error(log, "%s: fmi2DoStep at t = %.10g s: communicationStepSize = %g is too long: the discrete state "
-                  "space (the exponential of the modes over the step) is not finite", who_, t, h);
+        log_error(log, "%s: " FMI_NAME_DO_STEP " at t = %.10g s: communicationStepSize = %g is too long: "
+                  "the discrete state space (the exponential of the modes over the step) is not finite", who_, t, h);
         return -1;
     }
     log_event(log, "%s: discretized for step size %.17g", who_, h);
