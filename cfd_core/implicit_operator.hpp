@@ -4,10 +4,11 @@
 //   rusanov  on edge e = (i, j) with spectral radius lambda, dF/dq_i = (A_i + lambda I) / 2 and
 //            dF/dq_j = (A_j - lambda I) / 2; only the diagonal blocks are stored (inverted), the
 //            off-diagonal products are formed when the sweeps need them, so the operator costs no
-//            memory per edge (the gauss_seidel inner solver's)
+//            memory per edge (the gauss_seidel inner solver's; Newton-Krylov's if krylov_preconditioner
+//            says "rusanov")
 //   upwind   the case's own Riemann solver differentiated per edge by differences, both blocks stored
 //            in bfloat16: closer to the second-order residual's Jacobian (Rusanov over-damps the
-//            entropy and shear waves by the speed of sound); Newton-Krylov's preconditioner
+//            entropy and shear waves by the speed of sound); Newton-Krylov's preconditioner by default
 //
 // and the boundary conditions' blocks by differences of their pure functions, per entry. It is
 // solved approximately by the sweeps (sweeps.hpp).

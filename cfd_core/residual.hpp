@@ -4,9 +4,10 @@
 //
 // A term is a part that adds its own contributions (the inviscid flux, the boundary conditions, the
 // time derivative; later a viscous flux, a turbulence model's transport and sources): a new one is
-// a new class, added to the list, and nothing else changes. The edge and boundary contributions are
-// computed in parallel into arrays and gathered in a fixed order, so the results do not depend on
-// the number of threads.
+// a new class added to the solver's list, and no other term changes. The implicit operator sees a
+// new term through the spectral radii (its own Jacobian blocks, if it needs them, would join
+// implicit_operator). The edge and boundary contributions are computed in parallel into arrays and
+// gathered in a fixed order, so the results do not depend on the number of threads.
 #pragma once
 
 #include <vector>
