@@ -1,10 +1,14 @@
 # One generic FMI 2.0 Co-Simulation layer (common/), linked into one shared library per unit: the entry
-# points and call sequence (fmi2_cosim.c), the variable table and aeroarma_describe (variables.c), the
-# FMU state (fmu_state.c), sharing the private instance.h; the aerodynamic units' common variables
-# (aero_interface.c); logging, data files and resource URIs. All but the entry points are written in
-# the FMI-version seam's types (fmi_version.h, FMI_VERSION 2 by default).
-set(FMI2_COMMON_SOURCES common/fmi2_cosim.c common/variables.c common/fmu_state.c common/aero_interface.c
-    common/logger.c common/data_file.c common/resource_uri.c)
+# points of an instance's life and the call sequence (fmi2_cosim.c), of get and set (fmi2_values.c), of
+# the step and the status (fmi2_step.c) and of the FMU state (fmu_state.c), each calling what every
+# entry point does to an instance (instance.c: call-sequence check, time, lazy feedthrough) and the
+# variable table with aeroarma_describe (variables.c), never one another; all share the private
+# instance.h. Then the aerodynamic units' common variables (aero_interface.c); logging, data files and
+# resource URIs. All but the entry points are written in the FMI-version seam's types (fmi_version.h,
+# FMI_VERSION 2 by default).
+set(FMI2_COMMON_SOURCES common/fmi2_cosim.c common/fmi2_values.c common/fmi2_step.c common/fmu_state.c
+    common/instance.c common/variables.c common/aero_interface.c common/logger.c common/data_file.c
+    common/resource_uri.c)
 add_library(fmi2_common OBJECT ${FMI2_COMMON_SOURCES})
 target_include_directories(fmi2_common PUBLIC common "${FMI_HEADERS}")
 
@@ -43,13 +47,14 @@ add_unit(cfd cfd/cfd.cpp)  # the Euler solver (cfd_core) as an aerodynamic unit
 target_link_libraries(cfd PRIVATE cfd_solver)
 
 # The FMI-version seam (common/fmi_version.h): every unit's sources (each add_unit above), the models
-# they share and the common code the units see, compiled again with FMI_VERSION=3 against the FMI 3.0
-# headers, as objects only (no FMU is linked: FMI 3.0 entry points are not written yet). Not part of
-# the default build; the ctest common_fmi3_seam_compiles builds it, so the seam cannot rot.
+# they share, the common code the units see and instance.c (the entry points' shared part, in the
+# seam's types so that FMI 3.0 entry points can call it), compiled again with FMI_VERSION=3 against
+# the FMI 3.0 headers, as objects only (no FMU is linked: FMI 3.0 entry points are not written yet).
+# Not part of the default build; the ctest common_fmi3_seam_compiles builds it, so the seam cannot rot.
 if(EXISTS "${FMI_HEADERS}/fmi3Functions.h")
   add_library(fmi3_seam OBJECT EXCLUDE_FROM_ALL ${UNIT_SOURCES} structure/modal_structure.cpp
-              arma/arx_surrogate.cpp common/variables.c common/aero_interface.c common/logger.c
-              common/data_file.c common/resource_uri.c)
+              arma/arx_surrogate.cpp common/instance.c common/variables.c common/aero_interface.c
+              common/logger.c common/data_file.c common/resource_uri.c)
   target_compile_definitions(fmi3_seam PRIVATE FMI_VERSION=3)
   target_include_directories(fmi3_seam PRIVATE common structure arma "${FMI_HEADERS}")
   target_link_libraries(fmi3_seam PRIVATE Eigen3::Eigen structure_core cfd_solver)

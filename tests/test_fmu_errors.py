@@ -212,7 +212,7 @@ def test_corrupt_serialized_state_is_refused(arma_fmu):
     with CoSimUnit(arma_fmu) as u:
         u.initialize()
         good = serialize(u, get_state(u))
-        # layout (fmi2_cosim.c StateHeader): magic, version, identifier[16], n_values, n_internal,
+        # layout (fmu_state.c StateHeader): magic, version, identifier[16], n_values, n_internal,
         # step_count, start_time, step_size, outputs_valid, needs_initialize, phase (offset 72), pad;
         # the values start at 80 with vr 0 = q[1]
         for offset, value, expected in ((72, b"\x00\x00\x00\x00", "corrupt state header"),

@@ -26,6 +26,8 @@
  *          .  8 ni  internal state (double)
  *          .   128  the unit's GUID, NUL-padded (the GUID of modelDescription.xml)
  *   size - 8     8  checksum: 64-bit FNV-1a of every byte before it
+ *
+ * It calls instance.c (the call-sequence check, the hash), never another entry-point file.
  */
 #include <math.h>
 #include <stdint.h>
@@ -35,16 +37,6 @@
 
 #include "fmi2Functions.h"
 #include "instance.h"
-
-uint64_t fnv1a64(uint64_t hash, const void *bytes, size_t size) {
-    const unsigned char *p = (const unsigned char *)bytes;
-    size_t i;
-    for (i = 0; i < size; i++) {
-        hash ^= p[i];
-        hash *= 0x100000001b3ull;
-    }
-    return hash;
-}
 
 /* ---- FMU state: a deep copy by value, marked with its owner ------------------------------------------- */
 

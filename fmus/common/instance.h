@@ -1,11 +1,17 @@
 /* instance.h: private to the generic FMI 2.0 Co-Simulation layer (not for units, which see unit.h).
  *
- * The layer is three files that share the structs below:
- *   fmi2_cosim.c  the FMI entry points and the call-sequence state machine (FMI 2.0, section 4.2.4)
- *   variables.c   the variable table (UnitBuilder, unit_add_*), loading a unit, aeroarma_describe
+ * The layer's files share the structs below:
+ *   instance.c    what every entry point does to an instance: the call-sequence check, the error
+ *                 state, time keeping, the finite-value checks, lazy direct feedthrough, the FNV-1a hash
+ *   fmi2_cosim.c  the entry points of the instance's life: instantiate, free, logging, the
+ *                 experiment, initialization, terminate, reset (the CS state machine, FMI 2.0 4.2.4)
+ *   fmi2_values.c the entry points that get and set variables
+ *   fmi2_step.c   the entry points of the step: doStep, cancelStep, the status inquiries
  *   fmu_state.c   the FMU state: get/set/free, serialize/deserialize
- * Only the two entry-point files name FMI 2.0's types; this header and variables.c use the seam's
- * (fmi_version.h), since the variable table is what every unit declares into, in either version.
+ *   variables.c   the variable table (UnitBuilder, unit_add_*), loading a unit, aeroarma_describe
+ * The entry-point files call instance.c and variables.c, never one another. Only they name FMI 2.0's
+ * types; this header, instance.c and variables.c use the seam's (fmi_version.h), since the instance
+ * and the variable table are what every unit runs in and declares into, in either version.
  */
 #ifndef AEROARMA_INSTANCE_H
 #define AEROARMA_INSTANCE_H
@@ -77,14 +83,36 @@ typedef struct {
     int stop_time_defined;
 } Instance;
 
-/* fmi2_cosim.c: "step complete", "error", ... */
+/* instance.c: "step complete", "error", ... */
 const char *phase_name(int phase);
 
-/* fmi2_cosim.c: the call-sequence check every entry point starts with. Logs the call (logCalls);
+/* instance.c: the call-sequence check every entry point starts with. Logs the call (logCalls);
    0, with the function and the current state logged as an error, if it may not be called now. */
 int instance_allowed(Instance *inst, const char *function, int phases);
 
-/* fmu_state.c: the 64-bit FNV-1a hash of `size` bytes, continuing from `hash` (start: FNV_OFFSET). */
+/* instance.c: what a refused call returns: FMI_ERROR, the instance put in the error state unless it
+   is already past it (step failed, terminated, error, fatal). */
+FmiStatus instance_fail(Instance *inst);
+
+/* instance.c: the current time, start + step count x step size. */
+double instance_time(const Instance *inst);
+
+/* instance.c: the instance as the unit sees it (its two arrays and the current time). */
+UnitState instance_unit_state(Instance *inst);
+
+/* instance.c: 0 if the unit's internal state (what its next step and outputs use) is finite; else -1,
+   naming the first value that is not and what made it: the step from t by h, or (h = 0) the
+   initialization at t. */
+int instance_check_internal(Instance *inst, const char *function, double t, double h);
+
+/* instance.c: have the unit initialize (outputs invalid until computed again) and check its state. */
+int instance_initialize_unit(Instance *inst, const char *function);
+
+/* instance.c: lazy direct feedthrough: 0 once the outputs are current (the unit initialized first if
+   a variable changed in initialization mode) and finite; -1 (logged) if the unit or the check fails. */
+int instance_ensure_outputs(Instance *inst, const char *function);
+
+/* instance.c: the 64-bit FNV-1a hash of `size` bytes, continuing from `hash` (start: FNV_OFFSET). */
 #define FNV_OFFSET 0xcbf29ce484222325ull
 uint64_t fnv1a64(uint64_t hash, const void *bytes, size_t size);
 

@@ -1,14 +1,16 @@
 /* unit.h: the small per-model API under the one generic FMI Co-Simulation layer (fmus/common).
  *
- * The layer's entry points are FMI 2.0's (fmi2_cosim.c, fmu_state.c). This header and all it includes
- * name only the types of the FMI-version seam (fmi_version.h), never fmi2* or fmi3*, so that a unit's
- * .cpp compiles for FMI_VERSION 2 or 3 unchanged (a ctest compiles every unit for 3).
+ * The layer's entry points are FMI 2.0's (fmi2_cosim.c, fmi2_values.c, fmi2_step.c, fmu_state.c).
+ * This header and all it includes name only the types of the FMI-version seam (fmi_version.h), never
+ * fmi2* or fmi3*, so that a unit's .cpp compiles for FMI_VERSION 2 or 3 unchanged (a ctest compiles
+ * every unit for 3).
  *
  * A unit (structure, arma, piston, ...) declares its variables while it loads its data from
  * resources/, and supplies five functions. Everything the FMI standard asks of a co-simulation
  * slave (call sequence, argument checks, value-reference lookup, time keeping, FMU state copy and
- * serialization, logging) is done once, in the generic layer: fmi2_cosim.c (entry points, call
- * sequence), variables.c (the variable table) and fmu_state.c (FMU state). The aerodynamic units
+ * serialization, logging) is done once, in the generic layer: the entry points (fmi2_cosim.c: life
+ * and call sequence, fmi2_values.c: get and set, fmi2_step.c: the step, fmu_state.c: FMU state) over
+ * instance.c (the checks they share) and variables.c (the variable table). The aerodynamic units
  * declare their shared variables with aero_interface.h.
  *
  * Instance state is exactly two flat arrays: `values` (one double per variable, indexed by value

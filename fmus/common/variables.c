@@ -2,7 +2,7 @@
  *
  * A unit declares its variables (unit_add_*) into a UnitBuilder while it loads its data; the value
  * references are consecutive from 0 in the order of declaration. The same table serves the FMI
- * entry points (fmi2_cosim.c) and aeroarma_describe, through which the master writes
+ * entry points (fmi2_values.c and the others) and aeroarma_describe, through which the master writes
  * modelDescription.xml, so the XML and the binary cannot disagree.
  */
 #include <stdio.h>
