@@ -157,7 +157,7 @@ def test_only_stale_temporary_files_of_the_run_s_own_writes_are_removed(tmp_path
     finished_run(out, 1)
     dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
     stale = [out / f".flutter.{int(dead.stdout)}.partial.json", out / "fmus" / f".arma.{int(dead.stdout)}.partial.fmu",
-             out / "checkpoints" / "training_0.npz.partial"]
+             out / "checkpoints" / f".training_0.{int(dead.stdout)}.partial.npz"]
     kept = [out / "notes.partial", out / "my_notes" / f".draft.{int(dead.stdout)}.partial.txt",
             out / "my_notes" / "draft.npz.partial", out / f".live.{os.getpid()}.partial.json"]
     for path in stale + kept:

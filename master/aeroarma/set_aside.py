@@ -25,7 +25,7 @@ import signal
 import threading
 from pathlib import Path
 
-from .atomic import fsync_folder
+from .atomic import PARTIAL, fsync_folder
 from .errors import RunFolderError
 from .manifest import LOCK, MANIFEST, earlier_status, holder_text, process_alive
 
@@ -37,9 +37,8 @@ DISCARDED = {name: f".discarded-{name}" for name in (PREVIOUS, UNFINISHED)}
 # what a run leaves in place when the next one opens the folder (points: a boundary's finished
 # Mach points, checkpoints: a resume's)
 KEPT = ("checkpoints", PREVIOUS, UNFINISHED, STAGING, *DISCARDED.values(), LOCK, ".work", "points")
-# a temporary file of atomic.atomic_path (`.NAME.PID.partial.SUFFIX`), and of a checkpoint (`NAME.partial`)
-ATOMIC_PARTIAL = re.compile(r"^\..+\.(?P<pid>\d+)\.partial(\.[^.]+)?$")
-CHECKPOINT_PARTIAL = re.compile(r"^.+\.npz\.partial$")
+# a temporary file of an atomic write or a checkpoint: atomic.partial_path's `.NAME.PID.partial.SUFFIX`
+ATOMIC_PARTIAL = re.compile(rf"^\..+\.(?P<pid>\d+){re.escape(PARTIAL)}(\.[^.]+)?$")
 # where a run's atomic writes go: OUT itself and these of its folders (never a user's folder in OUT)
 WRITTEN = ("fmus", "checkpoints", "points")
 
@@ -139,14 +138,12 @@ def remove_partials(folder: Path) -> list[Path]:
     for place, deep in places:
         files = (p for p in place.rglob("*") if p.is_file()) if deep else (p for p in place.iterdir() if p.is_file())
         for path in files:
-            if _stale_partial(path, in_checkpoints="checkpoints" in path.relative_to(folder).parts):
+            if _stale_partial(path):
                 path.unlink(missing_ok=True)
                 removed.append(path)
     return removed
 
 
-def _stale_partial(path: Path, in_checkpoints: bool) -> bool:
+def _stale_partial(path: Path) -> bool:
     match = ATOMIC_PARTIAL.match(path.name)
-    if match:
-        return not process_alive(int(match["pid"]))
-    return in_checkpoints and CHECKPOINT_PARTIAL.match(path.name) is not None
+    return match is not None and not process_alive(int(match["pid"]))

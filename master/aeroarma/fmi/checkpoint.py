@@ -18,6 +18,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..atomic import partial_path
 from ..errors import FmuError
 
 __all__ = ["Checkpoint"]
@@ -97,7 +98,7 @@ class Checkpoint:
         states = [self._serialized(unit) for unit in units]
         fingerprint = self._fingerprint(units, inputs)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        partial = self.path.with_name(self.path.name + ".partial")
+        partial = partial_path(self.path)  # the project's one temporary name, which the next run clears
         with open(partial, "wb") as f:
             np.savez(f, steps=steps, fingerprint=fingerprint, forces=record[:steps],
                      **{f"state{i}": np.frombuffer(s, np.uint8) for i, s in enumerate(states)},
