@@ -21,22 +21,66 @@ REQUIRED = object()
 
 
 def positive(x):
-    """Finite and > 0."""
+    """Finite and > 0.
+
+    Parameters
+    ----------
+    x : float
+        The value checked.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        Whether `x` passes, and the message if it does not.
+    """
     return math.isfinite(x) and x > 0, "must be finite and > 0"
 
 
 def non_negative(x):
-    """Finite and >= 0."""
+    """Finite and >= 0.
+
+    Parameters
+    ----------
+    x : float
+        The value checked.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        Whether `x` passes, and the message if it does not.
+    """
     return math.isfinite(x) and x >= 0, "must be finite and >= 0"
 
 
 def positive_int(x):
-    """An integer > 0 (not a boolean)."""
+    """An integer > 0 (not a boolean).
+
+    Parameters
+    ----------
+    x : object
+        The value checked.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        Whether `x` passes, and the message if it does not.
+    """
     return isinstance(x, int) and not isinstance(x, bool) and x > 0, "must be a positive integer"
 
 
 def non_negative_int(x):
-    """An integer >= 0 (not a boolean)."""
+    """An integer >= 0 (not a boolean).
+
+    Parameters
+    ----------
+    x : object
+        The value checked.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        Whether `x` passes, and the message if it does not.
+    """
     return isinstance(x, int) and not isinstance(x, bool) and x >= 0, "must be an integer >= 0"
 
 
@@ -46,7 +90,18 @@ def one_of(*choices):
 
 
 def each(check):
-    """A non-empty list whose every element passes `check`."""
+    """A non-empty list whose every element passes `check`.
+
+    Parameters
+    ----------
+    check : callable
+        The element check, returning (ok, why).
+
+    Returns
+    -------
+    callable
+        The list check, returning (ok, why); why names the first failing element.
+    """
     def check_all(values):
         if not isinstance(values, list) or not values:
             return False, "must be a non-empty list"
@@ -59,7 +114,18 @@ def each(check):
 
 
 def increasing(check):
-    """A non-empty, strictly increasing list whose every element passes `check`."""
+    """A non-empty, strictly increasing list whose every element passes `check`.
+
+    Parameters
+    ----------
+    check : callable
+        The element check, returning (ok, why).
+
+    Returns
+    -------
+    callable
+        The list check, returning (ok, why).
+    """
     def check_list(values):
         ok, why = each(check)(values)
         if ok and any(b <= a for a, b in zip(values, values[1:])):
@@ -69,13 +135,36 @@ def increasing(check):
 
 
 def is_number(x) -> bool:
-    """A real number (int or float), never a boolean (TOML's true is not 1)."""
+    """A real number (int or float), never a boolean (TOML's true is not 1).
+
+    Parameters
+    ----------
+    x : object
+        The value checked.
+
+    Returns
+    -------
+    bool
+    """
     return isinstance(x, Number) and not isinstance(x, bool)
 
 
 def finite_number(check=None):
-    """An element check: a finite number (not a boolean), `check` if given, and at most MAX_INTEGER
-    in magnitude (beyond, a value is taken for a typo)."""
+    """An element check: a finite number (not a boolean), passing `check` if given.
+
+    A number beyond MAX_INTEGER in magnitude is refused too (it is taken for a typo).
+
+    Parameters
+    ----------
+    check : callable, optional
+        A further check of the number, returning (ok, why); its message comes first, since it says
+        what the real limit is.
+
+    Returns
+    -------
+    callable
+        The check, returning (ok, why).
+    """
     def check_element(x):
         if not is_number(x):
             return False, "must be a finite number"
@@ -94,7 +183,18 @@ def finite_number(check=None):
 
 
 def in_range(lo, hi):
-    """Finite and within [lo, hi]."""
+    """Finite and within [lo, hi].
+
+    Parameters
+    ----------
+    lo, hi : float
+        The bounds, both included.
+
+    Returns
+    -------
+    callable
+        The check, returning (ok, why).
+    """
     return lambda x: (math.isfinite(x) and lo <= x <= hi, f"must be in [{lo}, {hi}]")
 
 
@@ -104,7 +204,20 @@ MAX_INTEGER = 10**15
 
 
 def positive_at_most(hi: float, what: str):
-    """Finite, > 0 and <= hi (hi: the largest physical value of `what`)."""
+    """Finite, > 0 and <= hi.
+
+    Parameters
+    ----------
+    hi : float
+        The largest physical value of `what`.
+    what : str
+        What the limit is, for the message.
+
+    Returns
+    -------
+    callable
+        The check, returning (ok, why).
+    """
     def check(x):
         if not (math.isfinite(x) and x > 0):
             return False, "must be finite and > 0"
@@ -146,7 +259,30 @@ def _type_name(expected) -> str:
 
 
 def validate_section(name: str, keys: dict[str, Key], given, source: str) -> dict[str, Any]:
-    """One section's keys: unknown, missing, mistyped or out-of-range values are errors; defaults filled."""
+    """One section's keys: unknown, missing, mistyped or out-of-range values are errors; defaults filled.
+
+    Parameters
+    ----------
+    name : str
+        The section's name, for messages.
+    keys : dict of str to Key
+        The schema: each key's (type, default or REQUIRED, check).
+    given : object
+        The section as read from the case file (a dict, or an error).
+    source : str
+        The file it came from, for messages.
+
+    Returns
+    -------
+    dict
+        The section's values, defaults filled in; Number values as float.
+
+    Raises
+    ------
+    CaseError
+        If `given` is not a table, a key is unknown (with the closest known as a hint), a required
+        key is missing, or a value is too large, of the wrong type or fails its check.
+    """
     if not isinstance(given, dict):
         raise CaseError(f"{source}: {name} must be a [{name}] table")
     for key in given:
@@ -174,7 +310,24 @@ def validate_section(name: str, keys: dict[str, Key], given, source: str) -> dic
 
 
 def refuse_unknown(names, known, source: str, what: str = "section") -> None:
-    """A name not among `known` is an error, with the closest known one as a hint."""
+    """A name not among `known` is an error, with the closest known one as a hint.
+
+    Parameters
+    ----------
+    names : iterable of str
+        The names found.
+    known : collection of str
+        The names allowed.
+    source : str
+        The file they came from, for the message.
+    what : str, optional
+        What a name is, for the message ("section" by default).
+
+    Raises
+    ------
+    CaseError
+        For the first unknown name.
+    """
     for name in names:
         if name not in known:
             hint = difflib.get_close_matches(name, known, n=1)
