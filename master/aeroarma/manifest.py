@@ -30,7 +30,17 @@ def now() -> str:
 
 
 def read_manifest(folder: Path) -> dict:
-    """run.json of `folder` as a dict ({} when absent, unreadable or not an object)."""
+    """run.json of `folder` as a dict ({} when absent, unreadable or not an object).
+
+    Parameters
+    ----------
+    folder : Path
+        An output folder.
+
+    Returns
+    -------
+    dict
+    """
     try:
         content = json.loads((folder / MANIFEST).read_text())
     except (OSError, ValueError):
@@ -76,9 +86,20 @@ def _rewrite_in_place(path: Path, text: bytes) -> None:
 
 
 def is_run_folder(folder: Path) -> bool:
-    """Whether `folder` holds an aeroarma run: a run.json of ours, an unreadable run.json beside
-    our lock (a run whose manifest was damaged), or (from before run.json) a run.log beside one of
-    the commands' result files."""
+    """Whether `folder` holds an aeroarma run.
+
+    That is a run.json of ours, an unreadable run.json beside our lock (a run whose manifest was
+    damaged), or (from before run.json) a run.log beside one of the commands' result files.
+
+    Parameters
+    ----------
+    folder : Path
+        The folder to look at.
+
+    Returns
+    -------
+    bool
+    """
     manifest = folder / MANIFEST
     if manifest.is_file():
         content = read_manifest(folder)
@@ -90,7 +111,17 @@ def is_run_folder(folder: Path) -> bool:
 
 
 def holder(lock: Path) -> dict:
-    """What the holder of a lock wrote into it: pid, command, start ({} when nothing)."""
+    """What the holder of a lock wrote into it: pid, command, start ({} when nothing).
+
+    Parameters
+    ----------
+    lock : Path
+        The lock file (OUT/.lock).
+
+    Returns
+    -------
+    dict
+    """
     try:
         content = json.loads(lock.read_text() or "{}")
     except (OSError, ValueError):
@@ -99,7 +130,18 @@ def holder(lock: Path) -> dict:
 
 
 def holder_text(lock: Path) -> str:
-    """The holder of a lock as a refusal names it."""
+    """The holder of a lock as a refusal names it.
+
+    Parameters
+    ----------
+    lock : Path
+        The lock file (OUT/.lock).
+
+    Returns
+    -------
+    str
+        Its pid, command and start, or, for a lock that says nothing (a shared one), a run or a sweep.
+    """
     content = holder(lock)
     if not content:  # a shared lock (a sweep reading the run) writes nothing into the file
         return "a process that holds its lock: a run, or a sweep reading it"
@@ -108,8 +150,19 @@ def holder_text(lock: Path) -> str:
 
 
 def lock_free(folder: Path) -> bool:
-    """Whether no live process holds the folder's lock exclusively (probed with a shared,
-    non-blocking lock, released at once)."""
+    """Whether no live process holds the folder's lock exclusively.
+
+    Probed with a shared, non-blocking lock, released at once; a folder without a lock file is free.
+
+    Parameters
+    ----------
+    folder : Path
+        An output folder.
+
+    Returns
+    -------
+    bool
+    """
     try:
         fd = os.open(folder / LOCK, os.O_RDONLY)
     except OSError:
@@ -124,7 +177,17 @@ def lock_free(folder: Path) -> bool:
 
 
 def process_alive(pid: int) -> bool:
-    """Whether a process of this PID exists (someone else's counts; an impossible PID is nobody's)."""
+    """Whether a process of this PID exists (someone else's counts; an impossible PID is nobody's).
+
+    Parameters
+    ----------
+    pid : int
+        The process id.
+
+    Returns
+    -------
+    bool
+    """
     try:
         os.kill(pid, 0)
     except ProcessLookupError:

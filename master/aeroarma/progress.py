@@ -14,8 +14,20 @@ WIDTH = 24
 
 
 class ProgressBar:
-    """Callable as progress(done, total) at each step of a run. The inner iterations are the unit's
-    CoSimUnit.work, which run_driven and run_coupled tally before they call the bar."""
+    """Callable as progress(done, total) at each step of a run.
+
+    The inner iterations are the unit's CoSimUnit.work, which run_driven and run_coupled tally
+    before they call the bar.
+
+    Parameters
+    ----------
+    label : str
+        What runs, the bar's first words.
+    unit : CoSimUnit, optional
+        The CFD unit whose ``work["inner_iterations"]`` the bar reports per step; None for none.
+    stream : file object, optional
+        Where the bar is written (stderr by default).
+    """
 
     def __init__(self, label: str, unit=None, stream=None):
         self.label, self.unit, self.stream = label, unit, stream or sys.stderr
@@ -47,12 +59,34 @@ class ProgressBar:
 
 
 def progress_bar(label: str, unit) -> ProgressBar | None:
-    """A bar for a run of `unit` if it is a CFD unit (it reports inner iterations), else None."""
+    """A bar for a run of `unit` if it is a CFD unit (it reports inner iterations), else None.
+
+    Parameters
+    ----------
+    label : str
+        What runs, the bar's first words.
+    unit : CoSimUnit
+        The aerodynamic unit of the run.
+
+    Returns
+    -------
+    ProgressBar or None
+    """
     return ProgressBar(label, unit) if "inner_iterations" in unit.variables else None
 
 
 class PointsBar:
-    """Callable as bar(done, running) as the points of a sweep finish on an executor's workers."""
+    """Callable as bar(done, running) as the points of a sweep finish on an executor's workers.
+
+    Parameters
+    ----------
+    label : str
+        The sweep, the bar's first words.
+    total : int
+        The number of points.
+    stream : file object, optional
+        Where the bar is written (stderr by default).
+    """
 
     def __init__(self, label: str, total: int, stream=None):
         self.label, self.total, self.stream = label, total, stream or sys.stderr

@@ -28,7 +28,23 @@ class Registry(Generic[Entry]):
         self._entries: dict[str, Entry] = {}
 
     def register(self, entry: Entry) -> Entry:
-        """Make `entry` available by its name (replacing one of the same name); returns it."""
+        """Make `entry` available by its name (replacing one of the same name); returns it.
+
+        Parameters
+        ----------
+        entry : Entry
+            The entry; its ``name`` attribute is the name it is found by.
+
+        Returns
+        -------
+        Entry
+            `entry` itself (so that the method may decorate).
+
+        Raises
+        ------
+        ValueError
+            If the entry has no name (not a non-empty string) or a reserved one.
+        """
         name = getattr(entry, "name", None)
         if not name or not isinstance(name, str):
             raise ValueError(f"a {self.what} needs a name, got {name!r}")
@@ -38,7 +54,13 @@ class Registry(Generic[Entry]):
         return entry
 
     def unregister(self, name: str) -> None:
-        """Remove an entry (a test's, a plugin's that is unloaded)."""
+        """Remove an entry (a test's, a plugin's that is unloaded); an unknown name is ignored.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+        """
         self._entries.pop(name, None)
 
     def all(self) -> dict[str, Entry]:
@@ -48,7 +70,24 @@ class Registry(Generic[Entry]):
         return dict(self._entries)
 
     def get(self, name: str, source: str = "") -> Entry:
-        """The entry `name`; a CaseError naming the known ones otherwise."""
+        """The entry `name`; a CaseError naming the known ones otherwise.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name, as the case file gives it.
+        source : str, optional
+            The case file, for the message.
+
+        Returns
+        -------
+        Entry
+
+        Raises
+        ------
+        CaseError
+            If no entry has that name (the built-in ones are imported first).
+        """
         entries = self.all()
         if name not in entries:
             raise CaseError(f"{source}: {self.key} = {name!r} must be one of {', '.join(map(repr, entries))}")

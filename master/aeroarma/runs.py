@@ -241,8 +241,21 @@ class RunFolder:
 
 @contextmanager
 def reading_run(run_dir: Path):
-    """Hold a shared lock on a finished run's folder while a sweep reads it, so that no new run
-    into it sets its files aside meanwhile; RunFolderError while a run writes into it."""
+    """Hold a shared lock on a finished run's folder while a sweep reads it.
+
+    So that no new run into it sets its files aside meanwhile. A folder without a lock file (from
+    before the lock, or not a run's) is read without one.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder read.
+
+    Raises
+    ------
+    RunFolderError
+        While a run holds the folder's lock (writes into it).
+    """
     lock = Path(run_dir) / LOCK
     try:
         fd = os.open(lock, os.O_RDONLY)

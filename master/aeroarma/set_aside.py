@@ -44,7 +44,18 @@ WRITTEN = ("fmus", "checkpoints", "points")
 
 
 def recover(folder: Path) -> list[str]:
-    """Finish or undo a set-aside that a kill interrupted; return what was done."""
+    """Finish or undo a set-aside that a kill interrupted; return what was done.
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder (its lock held).
+
+    Returns
+    -------
+    list of str
+        A sentence for each repair made (empty when there was nothing to repair).
+    """
     done = []
     for name, discarded in DISCARDED.items():
         if not (folder / discarded).exists():
@@ -81,8 +92,25 @@ def _signals_held():
 
 
 def set_aside(folder: Path, status: str, is_result) -> tuple[Path, list[str]]:
-    """Move the earlier run's result entries (those `is_result(name)` accepts) to previous/ if it
-    finished, else to unfinished/; return the target and the names left in place."""
+    """Move the earlier run's result entries to previous/ if it finished, else to unfinished/.
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder (its lock held).
+    status : str
+        The earlier run's status; "finished" sends its entries to previous/.
+    is_result : callable
+        ``is_result(name)``: whether an entry of the folder is one of the earlier run's results.
+        Entries in KEPT stay whatever it says.
+
+    Returns
+    -------
+    target : Path
+        The folder the entries went to.
+    others : list of str
+        The names left in place that are neither kept nor results (a user's files).
+    """
     target_name = PREVIOUS if status == "finished" else UNFINISHED
     target, staging, discarded = folder / target_name, folder / STAGING, folder / DISCARDED[target_name]
     with _signals_held():
@@ -101,15 +129,40 @@ def set_aside(folder: Path, status: str, is_result) -> tuple[Path, list[str]]:
 
 
 def nested_runs(folder: Path) -> list[Path]:
-    """The run folders below `folder` (a flutter run's sweeps/<name>/, each with its own lock)."""
+    """The run folders below `folder` (a flutter run's sweeps/<name>/, each with its own lock).
+
+    Parameters
+    ----------
+    folder : Path
+        An output folder.
+
+    Returns
+    -------
+    list of Path
+        Sorted; `folder` itself excluded.
+    """
     return sorted(lock.parent for lock in folder.glob(f"*/**/{LOCK}") if lock.parent != folder)
 
 
 @contextlib.contextmanager
 def locked_nested_runs(folder: Path, notes: list[str]):
-    """Hold every nested run folder's lock while the earlier run is set aside (a sweep must not
-    start in a folder that is being moved), each dead one's manifest marked killed and its
-    temporary files removed; RunFolderError naming one that a live run holds."""
+    """Hold every nested run folder's lock while the earlier run is set aside.
+
+    A sweep must not start in a folder that is being moved. Each dead nested run's manifest is
+    marked killed and its temporary files removed.
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder being set aside.
+    notes : list of str
+        Where to say which nested runs were marked killed.
+
+    Raises
+    ------
+    RunFolderError
+        Naming a nested folder whose lock a live run holds.
+    """
     held = []
     try:
         for nested in nested_runs(folder):
@@ -130,9 +183,21 @@ def locked_nested_runs(folder: Path, notes: list[str]):
 
 
 def remove_partials(folder: Path) -> list[Path]:
-    """Delete the temporary files that interrupted atomic writes left in a run folder (in OUT
-    itself and its fmus/, checkpoints/ and points/, not in a nested run's or a user's folder):
-    those of a process that is gone; return their paths. Only for a folder whose lock is held."""
+    """Delete the temporary files that interrupted atomic writes left in a run folder.
+
+    In OUT itself and its fmus/, checkpoints/ and points/, not in a nested run's or a user's folder;
+    only those of a process that is gone. Only for a folder whose lock is held.
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+    """
     removed = []
     places = [(folder, False)] + [(folder / name, True) for name in WRITTEN if (folder / name).is_dir()]
     for place, deep in places:

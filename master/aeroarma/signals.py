@@ -33,7 +33,14 @@ def install() -> dict:
 
 
 def restore(previous: dict) -> None:
-    """Put back the handlers `install` replaced."""
+    """Put back the handlers `install` replaced.
+
+    Parameters
+    ----------
+    previous : dict
+        Signal number to handler, as `install` returned it; a None handler (one not set from
+        Python) is left alone.
+    """
     for signum, handler in previous.items():
         if handler is not None:
             signal.signal(signum, handler)
