@@ -45,7 +45,33 @@ def steps_of(duration: float, dt: float, what: str, source: str, dt_key: str) ->
 
 def training_steps(config: dict, n: int, dt: float, source: str = "", dt_key: str = "[time] dt",
                    name: str = "training") -> int:
-    """Samples over the runs of a [training] or [evaluation] signal (as identification.signals builds them)."""
+    """Samples over the runs of a [training] or [evaluation] signal (as identification.signals builds them).
+
+    Parameters
+    ----------
+    config : dict
+        The validated [training] or [evaluation] section.
+    n : int
+        The number of generalized coordinates.
+    dt : float
+        The time step [s].
+    source : str, optional
+        The case file, for messages.
+    dt_key : str, optional
+        What names the step in messages ("[time] dt", or "--dt").
+    name : str, optional
+        The section's name, for messages ("training" by default).
+
+    Returns
+    -------
+    int
+        The samples of all the runs together, tails included.
+
+    Raises
+    ------
+    CaseError
+        If a duration is not a finite number of steps below MAX_STEPS.
+    """
     base = max(1, steps_of(config["base_duration"], dt, f"[{name}] base_duration", source, dt_key))
     tail = steps_of(config["tail_duration"], dt, f"[{name}] tail_duration", source, dt_key)
     pattern = sum(MULTISTEP_PATTERNS[config["pattern"]]) * base
@@ -55,9 +81,35 @@ def training_steps(config: dict, n: int, dt: float, source: str = "", dt_key: st
 
 
 def memory_estimate(sections: dict, n: int, dt: float, source: str = "", dt_key: str = "[time] dt") -> dict[str, float]:
-    """Bytes the run's largest arrays take: the training and evaluation signals and responses, the
-    ARX regression, the impulse responses a sweep keeps (each density, each refinement) and, with a
-    [control], the closed-loop responses."""
+    """Bytes the run's largest arrays take.
+
+    They are the training and evaluation signals and responses, the ARX regression, the impulse
+    responses a sweep keeps (each density, each refinement) and, with a [control], the closed-loop
+    responses.
+
+    Parameters
+    ----------
+    sections : dict
+        The validated sections of the case.
+    n : int
+        The number of generalized coordinates.
+    dt : float
+        The time step [s].
+    source : str, optional
+        The case file, for messages.
+    dt_key : str, optional
+        What names the step in messages.
+
+    Returns
+    -------
+    dict of str to float
+        Bytes by part (the parts named as above).
+
+    Raises
+    ------
+    CaseError
+        If a duration is not a finite number of steps below MAX_STEPS.
+    """
     ident, sweep = sections["identification"], sections["sweep"]
     train = training_steps(sections["training"], n, dt, source, dt_key, "training")
     evaluation = 0 if sections["evaluation"] is None else training_steps(sections["evaluation"], n, dt, source, dt_key,
@@ -88,6 +140,15 @@ class TrainingExcitation:
     which happens: 17 folds of models/agard445), the decision is the floating-point sum over the
     runs' arrays (identification.arx.excitation_outside, built then and only then), as it has
     always been taken: the folds chosen, and so the results, do not change.
+
+    Parameters
+    ----------
+    config : dict
+        The validated [training] section.
+    n : int
+        The number of generalized coordinates.
+    dt : float
+        The time step [s].
     """
 
     TIE = 1e-9  # far above the rounding of a sum of squares, far below any real difference
@@ -120,8 +181,18 @@ class TrainingExcitation:
         self.before = np.concatenate([zero, np.cumsum(run_totals, axis=0)])[:-1]
 
     def up_to(self, samples: np.ndarray) -> np.ndarray:
-        """The excitation of each coordinate before each of `samples` (indices over the runs end to
-        end, 0 .. total), shape (len(samples), n)."""
+        """The excitation of each coordinate before each of `samples`.
+
+        Parameters
+        ----------
+        samples : array_like of int
+            Sample indices over the runs end to end, 0 .. total.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (len(samples), n), in the units of the integer weights (or q^2 where they are floats).
+        """
         samples = np.asarray(samples, np.int64)
         run = np.clip(np.searchsorted(self.offsets, samples, side="right") - 1, 0, len(self.lengths) - 1)
         local = samples - self.offsets[run]
@@ -131,17 +202,44 @@ class TrainingExcitation:
         return self.before[run] + self.cumulative[row] * self.base + self.unit_weight[row] * inside[:, None]
 
     def outside(self, k: int) -> np.ndarray:
-        """The fraction of each coordinate's excitation outside each of k contiguous folds of the
-        runs end to end (identification.arx.contiguous_folds: the same edges), shape (k, n); 1 for
-        a coordinate never excited."""
+        """The fraction of each coordinate's excitation outside each of k contiguous folds.
+
+        The folds are those of the runs end to end (identification.arx.contiguous_folds: the same
+        edges).
+
+        Parameters
+        ----------
+        k : int
+            The number of folds.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, n); 1 for a coordinate never excited.
+        """
         edges = np.round(np.arange(k + 1, dtype=np.int64) * self.total / k).astype(np.int64)
         cumulative = self.up_to(edges)
         total, inside = cumulative[-1], np.diff(cumulative, axis=0)
         return np.where(total > 0, (total - inside) / np.where(total > 0, total, 1), 1.0)
 
     def judged(self, k: int, minimum: float) -> np.ndarray:
-        """`outside(k)`, or where any fraction lies within TIE of `minimum`, the floating-point
-        fractions of the runs' arrays (see the class), by which fold and coordinate pass `minimum`."""
+        """`outside(k)`, or, near `minimum`, the floating-point fractions of the runs' arrays.
+
+        Where any fraction lies within TIE of `minimum`, the runs are built (once) and the fractions
+        taken from them (see the class), by which fold and coordinate pass `minimum`.
+
+        Parameters
+        ----------
+        k : int
+            The number of folds.
+        minimum : float
+            The threshold the fractions are compared with.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (k, n).
+        """
         outside = self.outside(k)
         if np.all(np.abs(outside - minimum) > self.TIE):
             return outside
@@ -197,6 +295,32 @@ def fold_count(training: dict, ident: dict, n: int, dt: float, source: str = "",
     input's energy (sum of q^2) outside every fold. A staggered multistep excites one mode at a
     time, so too few folds would leave a mode's whole multistep out of a fit, whose coefficients
     of that mode are then undetermined. Computed on TrainingExcitation (no signal is built).
+
+    Parameters
+    ----------
+    training : dict
+        The validated [training] section.
+    ident : dict
+        The validated [identification] section (its ``folds``, None to choose).
+    n : int
+        The number of generalized coordinates.
+    dt : float
+        The time step [s].
+    source : str, optional
+        The case file, for messages.
+    dt_key : str, optional
+        What names the step in messages.
+
+    Returns
+    -------
+    int
+        The number of folds.
+
+    Raises
+    ------
+    CaseError
+        If the given folds are more than half the training samples or leave a fold's fit too
+        little of a coordinate's excitation, or, folds not given, no number up to MAX_FOLDS passes.
     """
     excitation = TrainingExcitation(training, n, dt)
     samples = excitation.total
@@ -231,8 +355,31 @@ def _excited_share(training: dict, n: int, dt: float) -> str:
 
 
 def check_time_step(frequencies_hz, dt: float, source: str, key: str = "[time] dt") -> list[str]:
-    """The step must resolve the fastest kept mode: an error below MIN_STEPS_PER_CYCLE steps a
-    cycle, a warning below WARN_STEPS_PER_CYCLE; returns the warnings."""
+    """The step must resolve the fastest kept mode.
+
+    An error below MIN_STEPS_PER_CYCLE steps a cycle, a warning below WARN_STEPS_PER_CYCLE.
+
+    Parameters
+    ----------
+    frequencies_hz : array_like of float
+        The natural frequencies of the kept modes [Hz].
+    dt : float
+        The time step [s].
+    source : str
+        The case file, for messages.
+    key : str, optional
+        What names the step in messages.
+
+    Returns
+    -------
+    list of str
+        The warnings (none or one).
+
+    Raises
+    ------
+    CaseError
+        Below defaults.MIN_STEPS_PER_CYCLE steps a cycle of the fastest mode.
+    """
     fastest = float(np.max(frequencies_hz))
     per_cycle = 1.0 / (fastest * dt)
     if per_cycle < defaults.MIN_STEPS_PER_CYCLE:
@@ -254,8 +401,38 @@ def check_sweep(sections: dict, source: str, kind, dt: float, dt_key: str = "[ti
     where the frequencies are known before step 0, defaults.MIN_SWEEP_CYCLES cycles of the slowest
     mode; shorter, it cannot separate the modes (two modes of a 10-sample response are one).
     Then `check_coupled_roots`. Run by `preflight` on [sweep] and by `aeroarma sweep` on its
-    --duration and --densities (duration, densities: those that replace the case's); returns the
-    warnings.
+    --duration and --densities.
+
+    Parameters
+    ----------
+    sections : dict
+        The validated sections of the case.
+    source : str
+        The case file, for messages.
+    kind : StructuralModelKind
+        The case's structural model.
+    dt : float
+        The time step [s].
+    dt_key : str, optional
+        What names the step in messages.
+    duration : float, optional
+        The response duration [s] that replaces [sweep] duration; None for the case's.
+    duration_key : str, optional
+        What names the duration in messages.
+    densities : sequence of float, optional
+        The densities [kg/m^3] that replace [sweep] densities; None for the case's.
+    densities_key : str, optional
+        What names the densities in messages.
+
+    Returns
+    -------
+    list of str
+        The warnings (those of `check_coupled_roots`).
+
+    Raises
+    ------
+    CaseError
+        If the response is too short for the damping estimate, or as `check_coupled_roots` raises.
     """
     duration = sections["sweep"]["duration"] if duration is None else duration
     densities = sections["sweep"]["densities"] if densities is None else densities
@@ -280,7 +457,26 @@ def check_sweep(sections: dict, source: str, kind, dt: float, dt_key: str = "[ti
 
 def check_actuator(sections: dict, source: str, dt: float, dt_key: str = "[time] dt") -> None:
     """A flap's actuator follows a command held over each step: it needs
-    structure.actuators.MIN_STEPS_PER_CYCLE steps a cycle (Actuators.check_resolved, again at step 0)."""
+    structure.actuators.MIN_STEPS_PER_CYCLE steps a cycle (Actuators.check_resolved, again at step 0).
+
+    A case without an [actuator] passes.
+
+    Parameters
+    ----------
+    sections : dict
+        The validated sections of the case.
+    source : str
+        The case file, for messages.
+    dt : float
+        The time step [s].
+    dt_key : str, optional
+        What names the step in messages.
+
+    Raises
+    ------
+    CaseError
+        If [actuator] frequency_hz gives fewer steps a cycle than that.
+    """
     if "actuator" not in sections:
         return
     from .structure.actuators import MIN_STEPS_PER_CYCLE
@@ -357,9 +553,42 @@ def check_coupled_roots(sections: dict, source: str, kind, dt: float, dt_key: st
     that). And the fastest-growing root (past flutter) must grow less than MAX_GROWTH over the
     response, which otherwise overflows. Both are refused with the density, the root and what to
     change; the structural model may add what the density means for it (its `density_note`, and
-    `flutter_note` for what sets where it flutters).
-    Returns warnings: a sweep past flutter from its first density, or short of it at its last,
-    finds no crossing (a result, not an error: the run reports it too).
+    `flutter_note` for what sets where it flutters). At most MAX_ROOT_DENSITIES of the densities
+    are checked, evenly by index.
+
+    Parameters
+    ----------
+    sections : dict
+        The validated sections of the case.
+    source : str
+        The case file, for messages.
+    kind : StructuralModelKind
+        The case's structural model.
+    dt : float
+        The time step [s].
+    dt_key : str
+        What names the step in messages.
+    duration : float
+        The response duration [s].
+    duration_key : str
+        What names the duration in messages.
+    densities : sequence of float
+        The sweep's densities [kg/m^3], increasing.
+    densities_key : str
+        What names the densities in messages.
+
+    Returns
+    -------
+    list of str
+        Warnings: a sweep past flutter from its first density, or short of it at its last, finds
+        no crossing (a result, not an error: the run reports it too). Empty where the check does
+        not apply (another aerodynamic unit, or no closed-form structure).
+
+    Raises
+    ------
+    CaseError
+        If at a density the roots are not finite, the fastest is not resolved by the step, or the
+        fastest-growing one overflows over the duration.
     """
     from .aero.base import aero_unit
     system_of = getattr(kind, "closed_form_system", None)
