@@ -24,14 +24,45 @@ __all__ = ["Executor", "SerialExecutor", "make_executor", "add_executor_argument
 class Executor(Protocol):
     """map(task, items) yields task(item) for each item as each finishes (in order when serial)."""
 
-    def map(self, task: Callable, items: Iterable) -> Iterator: ...
+    def map(self, task: Callable, items: Iterable) -> Iterator:
+        """task(item) for each item, yielded as each finishes (in the order of the items when serial).
 
-    def close(self) -> None: ...
+        Parameters
+        ----------
+        task : callable
+            The task, with ``files`` and ``relocated(files)`` (see the module).
+        items : iterable
+            What the task is called on (densities, velocities, Mach numbers).
+
+        Yields
+        ------
+        object
+            Each item's result; a task's exception is raised where its result would be.
+        """
+        ...
+
+    def close(self) -> None:
+        """Release what the executor holds (a Dask client, a LocalCluster started for it)."""
+        ...
 
 
 def make_executor(workers: int | None = None, scheduler: str | None = None,
                   threads_per_worker: int | None = None) -> Executor:
     """The executor the command line asks for: serial without workers or a scheduler.
+
+    Parameters
+    ----------
+    workers : int, optional
+        --workers: the worker processes of a LocalCluster started here.
+    scheduler : str, optional
+        --scheduler: the address of a running Dask scheduler (tcp://host:port or tls://).
+    threads_per_worker : int, optional
+        --threads-per-worker: each local worker's OpenMP threads (1 when not given).
+
+    Returns
+    -------
+    Executor
+        A SerialExecutor, or a DaskExecutor.
 
     Raises
     ------
@@ -64,7 +95,13 @@ def make_executor(workers: int | None = None, scheduler: str | None = None,
 
 
 def add_executor_arguments(command) -> None:
-    """--workers, --threads-per-worker and --scheduler on an argparse command that sweeps."""
+    """--workers, --threads-per-worker and --scheduler on an argparse command that sweeps.
+
+    Parameters
+    ----------
+    command : argparse.ArgumentParser
+        The command's parser; the options go in a group of their own.
+    """
     group = command.add_argument_group("where the sweep's points run (default: this process, one after another)")
     group.add_argument("--workers", type=int, metavar="N", help="run the points as Dask tasks on a LocalCluster of N "
                        "worker processes on this machine (needs the dask extra: pip install 'aeroarma[dask]'; at "

@@ -61,6 +61,15 @@ def parse_scheduler_address(text: str) -> SchedulerAddress:
 
     An address without a scheme is tcp://, as Dask takes it.
 
+    Parameters
+    ----------
+    text : str
+        The address as given (surrounding spaces ignored).
+
+    Returns
+    -------
+    SchedulerAddress
+
     Raises
     ------
     ExecutorError
@@ -145,6 +154,15 @@ def probe_scheduler(address: SchedulerAddress, timeout: float, ssl_context=None)
     Connects with a plain socket (TLS on it for tls://), sends a Dask client's greeting followed by
     an empty line (so that a web server answers it, as it does not answer a silent client) and reads
     what comes back: at most GREETING_LIMIT bytes, each read bounded by the time left.
+
+    Parameters
+    ----------
+    address : SchedulerAddress
+        The parsed address.
+    timeout : float
+        The time the whole probe may take [s].
+    ssl_context : ssl.SSLContext, optional
+        The TLS context of a tls:// address (Dask's configured certificates).
 
     Raises
     ------

@@ -48,9 +48,20 @@ class DaskExecutor:
 
     Parameters
     ----------
-    workers : start a LocalCluster of this many worker processes (one task at a time each).
-    scheduler : or connect to the scheduler at this address (tcp://host:port).
-    threads_per_worker : the OpenMP threads of each local worker's solver.
+    workers : int, optional
+        Start a LocalCluster of this many worker processes (one task at a time each).
+    scheduler : str, optional
+        Or connect to the scheduler at this address (tcp://host:port).
+    threads_per_worker : int, optional
+        The OpenMP threads of each local worker's solver (1 by default).
+    connect_timeout : float, optional
+        How long a scheduler has to greet as Dask and register the client [s] (CONNECT_TIMEOUT).
+
+    Raises
+    ------
+    ExecutorError
+        Dask not installed, a malformed scheduler address, or a scheduler that does not answer as
+        Dask within `connect_timeout`.
     """
 
     def __init__(self, workers: int | None = None, scheduler: str | None = None, threads_per_worker: int = 1,
@@ -90,7 +101,23 @@ class DaskExecutor:
         return self._shipped[guid]
 
     def map(self, task: Callable, items: Iterable) -> Iterator:
-        """task(item) for each item as Dask tasks, yielded as each finishes, with a bar of points."""
+        """task(item) for each item as Dask tasks, yielded as each finishes, with a bar of points.
+
+        The task's FMU files are scattered once per GUID; tasks not finished when the map is abandoned
+        (an error, an interrupt) are cancelled.
+
+        Parameters
+        ----------
+        task : callable
+            The task, with ``files`` and ``relocated(files)`` (and, optionally, ``label`` for the bar).
+        items : iterable
+            What the task is called on.
+
+        Yields
+        ------
+        object
+            Each item's result, in the order they finish; a task's exception is raised here.
+        """
         distributed = _distributed()
         items = list(items)
         files = [(str(path), self._ship(path)) for path in task.files]
@@ -195,7 +222,22 @@ def _collect_quietly() -> None:
 
 
 def unpacked_fmu(guid: str, name: str, data: bytes) -> Path:
-    """The FMU file on this worker: written once per GUID under the temporary folder, atomically."""
+    """The FMU file on this worker: written once per GUID under the temporary folder, atomically.
+
+    Parameters
+    ----------
+    guid : str
+        The FMU's GUID (its folder's name, alphanumerics and hyphens kept).
+    name : str
+        The FMU's file name.
+    data : bytes
+        The FMU file's content.
+
+    Returns
+    -------
+    Path
+        The file, TMPDIR/aeroarma-fmus/GUID/NAME.
+    """
     folder = Path(tempfile.gettempdir()) / "aeroarma-fmus" / "".join(c for c in guid if c.isalnum() or c == "-")
     path = folder / name
     if not path.exists():

@@ -116,7 +116,21 @@ def _user_tasks() -> int | None:
 
 
 def worker_bounds(capacity: Capacity, threads_per_worker: int) -> list[tuple[int, str]]:
-    """The most workers of `threads_per_worker` threads each that each bound allows, with its numbers."""
+    """The most workers of `threads_per_worker` threads each that each bound allows, with its numbers.
+
+    Parameters
+    ----------
+    capacity : Capacity
+        The machine's cores, available memory and process limit.
+    threads_per_worker : int
+        The OpenMP threads of each worker.
+
+    Returns
+    -------
+    list of tuple of (int, str)
+        For each bound (cores, and memory and the process limit where known): the most workers, and
+        the bound's numbers for a message.
+    """
     per_core = f"{CORES_MULTIPLE} worker threads a core" + (f", {threads_per_worker} threads a worker"
                                                            if threads_per_worker > 1 else "")
     bounds = [(capacity.cores * CORES_MULTIPLE // threads_per_worker, f"its {capacity.cores} cores ({per_core})")]
@@ -134,6 +148,15 @@ def worker_bounds(capacity: Capacity, threads_per_worker: int) -> list[tuple[int
 
 def check_worker_count(workers: int, threads_per_worker: int = 1, capacity: Capacity | None = None) -> None:
     """Refuse a LocalCluster larger than the machine holds, before anything starts.
+
+    Parameters
+    ----------
+    workers : int
+        The worker processes asked for (--workers).
+    threads_per_worker : int, optional
+        The OpenMP threads of each (1 by default).
+    capacity : Capacity, optional
+        The machine's capacity; measured (machine_capacity) when not given.
 
     Raises
     ------

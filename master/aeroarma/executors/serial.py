@@ -11,7 +11,20 @@ class SerialExecutor:
     """Runs each task in this process, in the order of the items (the default executor)."""
 
     def map(self, task: Callable, items: Iterable) -> Iterator:
-        """task(item) for each item, yielded in the order of the items as each finishes."""
+        """task(item) for each item, yielded in the order of the items as each finishes.
+
+        Parameters
+        ----------
+        task : callable
+            The task, called on each item in this process.
+        items : iterable
+            What the task is called on.
+
+        Yields
+        ------
+        object
+            Each item's result.
+        """
         for item in items:
             yield task(item)
 
