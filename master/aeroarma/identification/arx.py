@@ -65,7 +65,20 @@ def _delayed(x, lag):
 
 @dataclass(frozen=True, eq=False, repr=False)
 class ArxModel:
-    """ARX coefficients: `A` has shape (na, n_out, n_out), `B` shape (nb, n_out, n_in)."""
+    """ARX coefficients: `A` has shape (na, n_out, n_out), `B` shape (nb, n_out, n_in).
+
+    Parameters
+    ----------
+    A : array_like, shape (na, n_out, n_out)
+        The output-lag coefficients A_1 .. A_na (empty for na = 0).
+    B : array_like, shape (nb, n_out, n_in)
+        The input coefficients B_0 .. B_{nb-1}, nb >= 1.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match or a coefficient is not finite.
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -119,11 +132,29 @@ class ArxModel:
         return float(np.max(np.abs(np.linalg.eigvals(G)))) if G.size else 0.0
 
     def simulate(self, u, u_past=None, y_past=None):
-        """Free-run response to `u` of shape (n, n_in), shape (n, n_out).
+        """Free-run response to `u`.
 
-        From rest by default; `u_past` (m, n_in) and `y_past` (m', n_out) are the samples just before
-        u[0] (a measured history: the last nb - 1 and na of them are used, zeros before a shorter one),
-        so the response of a segment inside a run continues from the run's own state.
+        From rest by default; `u_past` and `y_past` are the samples just before u[0] (a measured history:
+        the last nb - 1 and na of them are used, zeros before a shorter one), so the response of a
+        segment inside a run continues from the run's own state.
+
+        Parameters
+        ----------
+        u : array_like, shape (n, n_in)
+            The input (1-D for one channel).
+        u_past : array_like, shape (m, n_in), optional
+            The inputs before u[0].
+        y_past : array_like, shape (m', n_out), optional
+            The outputs before u[0].
+
+        Returns
+        -------
+        numpy.ndarray, shape (n, n_out)
+
+        Raises
+        ------
+        ValueError
+            If `u` has the wrong number of channels, or any input is not finite.
         """
         u = _as_signal("u", u)
         if u.shape[1] != self.n_in:
@@ -146,7 +177,21 @@ class ArxModel:
 
 @dataclass(frozen=True, eq=False, repr=False)
 class ArxFit:
-    """Result of `fit_arx`: the model and how well determined it was."""
+    """Result of `fit_arx`: the model and how well determined it was.
+
+    Parameters
+    ----------
+    model : ArxModel
+        The fitted coefficients.
+    residual_rms : numpy.ndarray
+        The one-step equation error per output (RMS over the rows).
+    condition_number : float
+        Of the column-normalized regressor matrix (inf if singular).
+    n_rows : int
+        The regression rows used.
+    rank : int
+        The regressor matrix's numerical rank (n_params when every coefficient is determined).
+    """
 
     model: ArxModel
     residual_rms: np.ndarray  # one-step equation error per output
@@ -199,7 +244,7 @@ def fit_arx(runs, na, nb, rcond=None, rows=None):
         Relative singular-value cutoff for the rank, as in `numpy.linalg.lstsq`.
     rows : list of boolean arrays, optional
         One per run: the regression rows (samples) used. Every row's regressors are the run's own
-        past samples, so any subset is a valid regression (`held_out_nrmse` leaves segments out).
+        past samples, so any subset is a valid regression (`held_out_prediction` leaves segments out).
         Default: all.
 
     Returns
@@ -248,6 +293,22 @@ def nrmse(predicted, reference):
     The reference is not mean-removed: identified responses are deviations from a steady state
     (fhat = (fa - f0) / rho_hat), so zero is the natural baseline. 0 is exact, 1 is as bad as
     predicting zero; the value does not depend on units.
+
+    Parameters
+    ----------
+    predicted : array_like
+        The prediction.
+    reference : array_like
+        What it predicts, of the same shape.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ, an entry is not finite, or the reference is identically zero.
     """
     predicted, reference = np.asarray(predicted, dtype=float), np.asarray(reference, dtype=float)
     if predicted.shape != reference.shape:
@@ -263,7 +324,19 @@ def nrmse(predicted, reference):
 
 @dataclass(frozen=True, eq=False)
 class OrderCandidate:
-    """One (na, nb) tried by `search_orders`."""
+    """One (na, nb) tried by `search_orders`.
+
+    Parameters
+    ----------
+    na, nb : int
+        The order: output lags and input terms.
+    fit : ArxFit
+        The fit on all the training runs.
+    evaluation_nrmse : float
+        The free-run NRMSE on the evaluation data (inf where the prediction diverged).
+    stable : bool
+        Whether the spectral radius of G is below 1.
+    """
 
     na: int
     nb: int
@@ -314,9 +387,28 @@ def _search(training_runs, na_values, nb_values, score):
 def search_orders(training_runs, evaluation_runs, na_values, nb_values):
     """Fit every (na, nb) on the training runs; rank by free-run NRMSE on the evaluation runs.
 
-    Returns the `OrderCandidate` list best first: stable fits by NRMSE (within `NRMSE_TIE`, fewer
-    states first), then unstable ones. Orders above the true one are often rank deficient, so
-    that warning is silenced here; see ``candidate.fit.rank``.
+    Orders above the true one are often rank deficient, so that warning is silenced here; see
+    ``candidate.fit.rank``.
+
+    Parameters
+    ----------
+    training_runs : list of (u, y) pairs
+        As for `fit_arx`.
+    evaluation_runs : list of (u, y) pairs
+        Runs the fits do not see, with the same channels; each simulated from rest.
+    na_values, nb_values : iterable of int
+        The output lags and input terms tried (every pair).
+
+    Returns
+    -------
+    list of OrderCandidate
+        Best first: stable fits by NRMSE (within `NRMSE_TIE`, fewer states first), then unstable ones.
+
+    Raises
+    ------
+    ValueError
+        If the runs are malformed, the channel counts of the two sets differ, or a list of orders is
+        empty.
     """
     training_runs = _checked_runs(training_runs, "training_runs")
     evaluation_runs = _checked_runs(evaluation_runs, "evaluation_runs")
@@ -377,9 +469,24 @@ def excitation_outside(inputs, folds):
 
 
 def fewest_folds(inputs, minimum, k_min=2, k_max=1000):
-    """The fewest contiguous folds (at least k_min) that leave every fold's fit `minimum` of each
-    input channel's excitation (`excitation_outside`); None if no k up to k_max (or half the
-    samples) does."""
+    """The fewest contiguous folds that leave every fold's fit `minimum` of each input's excitation.
+
+    Parameters
+    ----------
+    inputs : list of array_like, each (n_r, n_in)
+        The runs' inputs.
+    minimum : float
+        The least fraction of each channel's excitation (`excitation_outside`) every fold must leave.
+    k_min : int, optional
+        The fewest folds tried (2 by default).
+    k_max : int, optional
+        The most folds tried (1000 by default; never more than half the samples).
+
+    Returns
+    -------
+    int or None
+        The number of folds, or None if no k up to k_max (or half the samples) does.
+    """
     lengths = [len(u) for u in inputs]
     for k in range(k_min, min(k_max, sum(lengths) // 2) + 1):
         if excitation_outside(inputs, contiguous_folds(lengths, k)).min() >= minimum:
@@ -398,8 +505,8 @@ def held_out_prediction(runs, na, nb, folds):
     ----------
     runs : list of (u, y) pairs, as for `fit_arx`.
     na, nb : int
-    folds : list of folds, each a list of ``(run, start, stop)`` segments (`contiguous_folds`,
-        `tail_fold`); the folds must not overlap.
+    folds : list of folds, each a list of ``(run, start, stop)`` segments (`contiguous_folds`);
+        the folds must not overlap.
 
     Returns
     -------
@@ -445,6 +552,20 @@ def cross_validated_orders(training_runs, folds, na_values, nb_values):
     The NRMSE of a candidate pools, over every fold, the free-run error of the fold's samples
     predicted by a fit without them (`held_out_prediction`); its ``fit`` is the fit on all the
     samples. Ranked as by `search_orders`.
+
+    Parameters
+    ----------
+    training_runs : list of (u, y) pairs
+        As for `fit_arx`.
+    folds : list of folds
+        Each a list of ``(run, start, stop)`` segments (`contiguous_folds`), not overlapping.
+    na_values, nb_values : iterable of int
+        The output lags and input terms tried (every pair).
+
+    Returns
+    -------
+    list of OrderCandidate
+        Best first, as by `search_orders`; ``evaluation_nrmse`` is the held-out NRMSE.
     """
     training_runs = _checked_runs(training_runs, "training_runs")
     return _search(training_runs, na_values, nb_values, lambda na, nb, fit: _held_out_nrmse(

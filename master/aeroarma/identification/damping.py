@@ -27,12 +27,12 @@ DEFAULT_RTOL = 1e-6
 class ModalEstimate:
     """Modes identified from a sampled response, sorted by frequency.
 
-    Attributes
+    Parameters
     ----------
     poles : ndarray of complex
         Discrete-time poles ``z``, one per mode (the member with ``Im z >= 0`` of a conjugate pair).
     frequency_hz : ndarray
-        ``|Im s| / (2 pi)`` with ``s = ln(z) / dt``; 0 for a real positive pole.
+        ``|Im s| / (2 pi)`` with ``s = ln(z) / dt`` [Hz]; 0 for a real positive pole.
     damping_ratio : ndarray
         ``-Re(s) / |s|``; negative for a growing mode.
     amplitude : ndarray
@@ -159,7 +159,24 @@ def matrix_pencil(y, dt, order=None, pencil=None, rtol=None) -> ModalEstimate:
 
 
 def dominant_modes(estimate: ModalEstimate, count: int) -> ModalEstimate:
-    """The `count` modes of `estimate` with the largest amplitude, sorted by frequency."""
+    """The `count` modes of `estimate` with the largest amplitude, sorted by frequency.
+
+    Parameters
+    ----------
+    estimate : ModalEstimate
+        The modes found.
+    count : int
+        How many to keep, >= 1.
+
+    Returns
+    -------
+    ModalEstimate
+
+    Raises
+    ------
+    ValueError
+        If `count` is not a positive integer or exceeds the modes in `estimate`.
+    """
     count = _positive_int("count", count)
     if count > len(estimate):
         raise ValueError(f"count={count} exceeds the {len(estimate)} modes in the estimate")

@@ -190,7 +190,16 @@ def training_signals(n_modes, pattern, base_steps, amplitude, arrangement="stagg
 def per_mode_signals(n_modes, pattern, base_steps, amplitude, tail_steps=0):
     """One training run per mode: run i moves mode i alone through the multistep.
 
-    Parameters are as in `training_signals`.
+    Parameters
+    ----------
+    n_modes : int
+        Number of modes (columns, and runs).
+    pattern, base_steps
+        As in `multistep`.
+    amplitude : float or sequence of float
+        Step amplitude, one value for all modes or one per mode.
+    tail_steps : int, optional
+        Zeros appended to each run so the response settles (0 by default).
 
     Returns
     -------
