@@ -51,12 +51,39 @@ class Row:
 
 
 def is_section_file(airfoil: str) -> bool:
-    """Whether an [geometry] airfoil value names a coordinate file ("file:PATH") rather than a formula."""
+    """Whether an [geometry] airfoil value names a coordinate file ("file:PATH") rather than a formula.
+
+    Parameters
+    ----------
+    airfoil : str
+        The [geometry] airfoil value.
+
+    Returns
+    -------
+    bool
+    """
     return airfoil.startswith(FILE_PREFIX)
 
 
 def section_file_path(airfoil: str, folder: Path | str | None) -> Path:
-    """The file of an airfoil value "file:PATH": PATH relative to the case folder (absolute or ~ as given)."""
+    """The file of an airfoil value "file:PATH": PATH relative to the case folder (absolute or ~ as given).
+
+    Parameters
+    ----------
+    airfoil : str
+        The [geometry] airfoil value, "file:PATH".
+    folder : str or Path or None
+        The case folder; needed for a relative PATH.
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ValueError
+        If PATH is relative and no folder is given.
+    """
     path = Path(airfoil[len(FILE_PREFIX):].strip()).expanduser()
     if not path.is_absolute():
         if folder is None:
@@ -67,7 +94,17 @@ def section_file_path(airfoil: str, folder: Path | str | None) -> Path:
 
 def cosine_stations(count: int) -> np.ndarray:
     """count chord fractions from 0 to 1, cosine-spaced (fine at both edges): the stations of every
-    airfoil outline the meshes take (mesh.airfoil_points, Section.closed_points)."""
+    airfoil outline the meshes take (mesh.airfoil_points, Section.closed_points).
+
+    Parameters
+    ----------
+    count : int
+        The number of stations, both ends included.
+
+    Returns
+    -------
+    numpy.ndarray, shape (count,)
+    """
     return 0.5 * (1 - np.cos(np.linspace(0.0, math.pi, count)))
 
 
@@ -241,13 +278,21 @@ def _check_monotone(path: Path, loop: list[Row], x: np.ndarray, s: np.ndarray, s
 class Section:
     """A normalized section (leading edge at (0, 0), trailing edge midpoint at (1, 0)).
 
-    Attributes
+    Parameters
     ----------
-    path : the coordinate file. name : its name line. format : "selig" or "lednicer".
-    points : the file's points in the normalized frame, a Selig loop (trailing edge, upper surface,
-        leading edge, lower surface, trailing edge). trailing_edge_gap : the distance between the two
-        trailing-edge points / chord (0: sharp). leading_edge_parameter : the spline parameter of the
-        leading edge.
+    path : Path
+        The coordinate file.
+    name : str
+        Its name line.
+    format : str
+        "selig" or "lednicer".
+    points : numpy.ndarray, shape (n, 2)
+        The file's points in the normalized frame, a Selig loop (trailing edge, upper surface,
+        leading edge, lower surface, trailing edge).
+    trailing_edge_gap : float
+        The distance between the two trailing-edge points / chord (0: sharp).
+    leading_edge_parameter : float
+        The spline parameter (chord length along the normalized points) of the leading edge.
     """
 
     path: Path
@@ -267,7 +312,20 @@ class Section:
 
         Each station inside the chord is the spline's point where x(s) equals it between the leading
         edge and that surface's trailing-edge point (scipy's PPoly.solve); 0 is the leading edge and 1
-        the surface's trailing-edge point (whose x/c is 1 but for a base not normal to the chord)."""
+        the surface's trailing-edge point (whose x/c is 1 but for a base not normal to the chord).
+
+        Parameters
+        ----------
+        stations : array_like
+            Chord fractions, any shape.
+        side : {"upper", "lower"}
+            The surface (anything but "upper" is the lower one).
+
+        Returns
+        -------
+        numpy.ndarray
+            y/c, shaped like `stations`.
+        """
         spline, s = self.spline, _chord_parameter(self.points)
         s_le = self.leading_edge_parameter
         end = s[0] if side == "upper" else s[-1]
@@ -282,8 +340,21 @@ class Section:
         return spline(parameters)[:, 1].reshape(stations.shape)
 
     def thickness(self, stations) -> np.ndarray:
-        """Full thickness / chord, upper minus lower y/c at the chord fractions (any shape; the file's
-        open trailing edge kept, as naca65a_thickness keeps the table's): a plate's thickness."""
+        """Full thickness / chord, upper minus lower y/c at the chord fractions.
+
+        Any shape; the file's open trailing edge is kept, as naca65a_thickness keeps the table's: a
+        plate's thickness.
+
+        Parameters
+        ----------
+        stations : array_like
+            Chord fractions.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shaped like `stations`.
+        """
         return self.surface(stations, "upper") - self.surface(stations, "lower")
 
     def closed_surface(self, stations: np.ndarray, side: str, smooth_closure: bool = True) -> np.ndarray:
@@ -292,8 +363,23 @@ class Section:
         The rule (docs/decisions.md): an open trailing edge is closed smoothly over the last
         CLOSURE_LENGTH of chord, y(x) - y(1) u^3 with u = (x - (1 - CLOSURE_LENGTH)) / CLOSURE_LENGTH
         (zero ahead of it, continuous in value, slope and curvature where it starts), so that the
-        section ahead of the last 5% is the file's; smooth_closure=False closes the trailing-edge
-        point only (the half wing's cap, as for the formula sections)."""
+        section ahead of the last 5% is the file's.
+
+        Parameters
+        ----------
+        stations : numpy.ndarray
+            Chord fractions; y/c at a station of exactly 1 is 0.
+        side : {"upper", "lower"}
+            The surface.
+        smooth_closure : bool, optional
+            True (the default) for the smooth closure; False closes the trailing-edge point only (the
+            half wing's cap, as for the formula sections).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shaped like `stations`.
+        """
         y = self.surface(stations, side)
         end = self.surface(np.array([1.0]), side)[0]
         if smooth_closure:
@@ -303,9 +389,23 @@ class Section:
         return y
 
     def closed_points(self, count: int, smooth_closure: bool = True) -> np.ndarray:
-        """The closed section as airfoil_points gives a formula's: the upper surface from the trailing
-        edge to the leading edge at `count` cosine-spaced chord fractions, then the lower one back
-        (without its leading- and trailing-edge points); the trailing edge at (1, 0)."""
+        """The closed section as airfoil_points gives a formula's.
+
+        The upper surface from the trailing edge to the leading edge at `count` cosine-spaced chord
+        fractions, then the lower one back (without its leading- and trailing-edge points); the
+        trailing edge at (1, 0).
+
+        Parameters
+        ----------
+        count : int
+            Stations per surface, both ends included.
+        smooth_closure : bool, optional
+            As for `closed_surface`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (2 count - 2, 2)
+        """
         x = cosine_stations(count)
         upper, lower = (self.closed_surface(x, side, smooth_closure) for side in ("upper", "lower"))
         return np.vstack([np.c_[x[::-1], upper[::-1]], np.c_[x[1:-1], lower[1:-1]]])
@@ -313,6 +413,15 @@ class Section:
 
 def read_section(path: Path | str) -> Section:
     """Read and check a Selig or Lednicer coordinate file; normalize the section.
+
+    Parameters
+    ----------
+    path : str or Path
+        The coordinate file (UTF-8 text).
+
+    Returns
+    -------
+    Section
 
     Raises
     ------
@@ -349,8 +458,19 @@ def read_section(path: Path | str) -> Section:
 
 
 def resolved(airfoil: str, source: str) -> str:
-    """An airfoil value with a coordinate file's path made absolute against the folder of `source`
-    (the case file); a formula name as it is."""
+    """An airfoil value with a coordinate file's path made absolute against the folder of `source`.
+
+    Parameters
+    ----------
+    airfoil : str
+        The [geometry] airfoil value; a formula name is returned as it is.
+    source : str or Path
+        The case file.
+
+    Returns
+    -------
+    str
+    """
     if not is_section_file(airfoil):
         return airfoil
     return FILE_PREFIX + str(section_file_path(airfoil, Path(source).parent).resolve())
