@@ -32,14 +32,34 @@ __all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_p
 @dataclass(frozen=True)
 class SweepUnits:
     """The FMU files of a sweep: structure.fmu, an aerodynamic unit, and optionally a controller
-    closing the loop (from y = [q; qdot] or q to the structure's delta_cmd)."""
+    closing the loop (from y = [q; qdot] or q to the structure's delta_cmd).
+
+    Parameters
+    ----------
+    structure : Path
+        structure.fmu.
+    aero : Path
+        The aerodynamic unit's FMU (arma.fmu, or the case's unit for TM).
+    controller : Path, optional
+        The controller's FMU; None for the open loop.
+    """
 
     structure: Path
     aero: Path
     controller: Path | None = None
 
     def relocated(self, files: dict[Path, Path]) -> "SweepUnits":
-        """The same units read from other paths (files: each path here -> its new path)."""
+        """The same units read from other paths.
+
+        Parameters
+        ----------
+        files : dict of Path to Path
+            Each path here -> its new path.
+
+        Returns
+        -------
+        SweepUnits
+        """
         return SweepUnits(*(None if p is None else files[Path(p)] for p in (self.structure, self.aero, self.controller)))
 
     @property
@@ -50,7 +70,17 @@ class SweepUnits:
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """Where the commanded coordinates saturate: their indices, strokes [rad] and rate limits [rad/s]."""
+    """Where the commanded coordinates saturate: their indices, strokes [rad] and rate limits [rad/s].
+
+    Parameters
+    ----------
+    commanded : tuple of int
+        The indices of the commanded coordinates.
+    stroke : tuple of float
+        Each one's stroke [rad].
+    rate_limit : tuple of float
+        Each one's rate limit [rad/s].
+    """
 
     commanded: tuple[int, ...]
     stroke: tuple[float, ...]
@@ -92,7 +122,19 @@ class SweepConfig:
     checkpoint_every: int = 0
 
     def forcing(self, rho: float) -> np.ndarray:
-        """The external generalized force of each step at density rho: the impulse, and the trim."""
+        """The external generalized force of each step at density rho: the impulse, and the trim.
+
+        Parameters
+        ----------
+        rho : float
+            The density [kg/m^3].
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (1, n) without a steady force (the impulse over the first step only), else
+            (n_steps, n) with the trim -rho steady_force on every step.
+        """
         impulse = np.asarray(self.impulse, float)[None, :] / self.dt  # an impulse over one step
         if self.steady_force is None:
             return impulse
@@ -105,7 +147,23 @@ class SweepConfig:
 class SweepPoint:
     """The result of one point: the modes fitted (None unless asked), the response, the steps
     on which an actuator limit acted (stroke, rate), the co-simulation steps run and the aerodynamic
-    unit's work over them (CoSimUnit.work: inner iterations and residual evaluations with cfd)."""
+    unit's work over them (CoSimUnit.work: inner iterations and residual evaluations with cfd).
+
+    Parameters
+    ----------
+    density : float
+        The point's density [kg/m^3].
+    modes : ModalEstimate or None
+        The modes fitted, None when not asked.
+    response : Response
+        The impulse response.
+    limit_steps : tuple of (int, int) or None
+        The steps on which the stroke and the rate limit acted; None without actuator limits.
+    steps : int
+        The co-simulation steps run.
+    work : dict, optional
+        The aerodynamic unit's work over them.
+    """
 
     density: float
     modes: ModalEstimate | None
@@ -120,9 +178,22 @@ class SweepPoint:
 
 
 def linear_part(response: Response, limits: ActuatorLimits | None) -> int:
-    """Steps before the first actuator limit is reached (all of them without actuators): past
-    flutter a closed-loop response grows until the flap saturates; only what comes before is the
-    linear system whose damping is wanted."""
+    """Steps before the first actuator limit is reached (all of them without actuators).
+
+    Past flutter a closed-loop response grows until the flap saturates; only what comes before is
+    the linear system whose damping is wanted.
+
+    Parameters
+    ----------
+    response : Response
+        A point's response.
+    limits : ActuatorLimits or None
+        The actuators' limits.
+
+    Returns
+    -------
+    int
+    """
     if limits is None:
         return len(response.t)
     flap = np.asarray(limits.commanded)
@@ -136,7 +207,24 @@ def linear_part(response: Response, limits: ActuatorLimits | None) -> int:
 
 
 def fit_modes(response: Response, config: SweepConfig) -> ModalEstimate:
-    """The config.mode_count dominant modes of a free response, by frequency."""
+    """The config.mode_count dominant modes of a free response, by frequency.
+
+    The free coordinates' response before the first actuator limit (`linear_part`), past the
+    impulse and cut where a growing mode swamps the others (`free_response`), decimated to about
+    defaults.PENCIL_SAMPLES samples and normalized per coordinate, goes to the matrix pencil.
+
+    Parameters
+    ----------
+    response : Response
+        A point's response.
+    config : SweepConfig
+        The sweep's configuration (dt, free, mode_count, limits).
+
+    Returns
+    -------
+    ModalEstimate
+        mode_count modes; NaN for those the response did not hold (`unresolved_padded`).
+    """
     q = free_response(response.q[: linear_part(response, config.limits), : config.free])
     # decimation keeps the poles (z -> z^m) while the Nyquist frequency stays far above the modes
     m = max(1, -(-len(q) // defaults.PENCIL_SAMPLES))
@@ -157,6 +245,18 @@ def unresolved_padded(estimate: ModalEstimate, count: int) -> ModalEstimate:
     pencil's resolution (1e-6 of the largest singular value), so the response holds one mode. Its
     damping cannot be measured and is not needed (the least damping is the growing mode's); it is
     reported as NaN (null in the JSON), never as a made-up number (docs/decisions.md).
+
+    Parameters
+    ----------
+    estimate : ModalEstimate
+        The modes found, fewer than `count`.
+    count : int
+        The modes wanted.
+
+    Returns
+    -------
+    ModalEstimate
+        `count` modes, the missing ones with NaN pole, frequency and damping and zero amplitude.
     """
     missing = count - len(estimate)
     frequency = np.r_[estimate.frequency_hz, np.full(missing, np.nan)]
@@ -170,17 +270,50 @@ def unresolved_padded(estimate: ModalEstimate, count: int) -> ModalEstimate:
 
 
 def least_damped(modes: ModalEstimate) -> int:
-    """The index of the least-damped measured mode (NaN ones, unresolved, left out)."""
+    """The index of the least-damped measured mode (NaN ones, unresolved, left out).
+
+    Parameters
+    ----------
+    modes : ModalEstimate
+        A point's modes.
+
+    Returns
+    -------
+    int
+    """
     return int(np.nanargmin(modes.damping_ratio))
 
 
 def point_checkpoint(folder: Path, config: SweepConfig, rho: float) -> Checkpoint:
-    """The checkpoint of a point: kept complete, so that a rerun takes a finished point as it is."""
+    """The checkpoint of a point: kept complete, so that a rerun takes a finished point as it is.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The sweep's checkpoint folder.
+    config : SweepConfig
+        The sweep's configuration (its label and checkpoint_every).
+    rho : float
+        The point's density [kg/m^3].
+
+    Returns
+    -------
+    Checkpoint
+        At FOLDER/LABEL_rho<rho>.npz.
+    """
     return Checkpoint(Path(folder) / f"{config.label}_rho{rho:.17g}.npz", config.checkpoint_every, keep_complete=True)
 
 
 def delete_point_checkpoints(folder: Path, label: str) -> None:
-    """Delete the points' checkpoints of a sweep (`label`) once its result is kept elsewhere."""
+    """Delete the points' checkpoints of a sweep (`label`) once its result is kept elsewhere.
+
+    Parameters
+    ----------
+    folder : str or Path
+        The sweep's checkpoint folder.
+    label : str
+        The sweep's label ("tm", ...).
+    """
     for path in Path(folder).glob(f"{label}_rho*.npz"):
         path.unlink()
 
@@ -194,11 +327,19 @@ def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = 
 
     Parameters
     ----------
-    units : the FMU files; config : what every point of the sweep shares; rho : the density [kg/m^3].
-    fit : fit the config.mode_count dominant modes by the matrix pencil (else modes is None).
-    checkpoints : a folder for the point's checkpoint (with config.checkpoint_every > 0): saved every
+    units : SweepUnits
+        The FMU files.
+    config : SweepConfig
+        What every point of the sweep shares.
+    rho : float
+        The density [kg/m^3].
+    fit : bool, optional
+        Fit the config.mode_count dominant modes by the matrix pencil (else modes is None).
+    checkpoints : Path, optional
+        A folder for the point's checkpoint (with config.checkpoint_every > 0): saved every
         checkpoint_every steps and when complete, and resumed from by a rerun (bitwise the same).
-    show_progress : a progress bar of the steps (with a CFD unit), on stderr.
+    show_progress : bool, optional
+        A progress bar of the steps (with a CFD unit), on stderr.
 
     Returns
     -------
@@ -237,6 +378,11 @@ class PointTask:
 
     Plain data (it pickles): an executor may run it in another process; `relocated` gives the task
     reading the FMU files where a worker unpacked them.
+
+    Parameters
+    ----------
+    units, config, fit, checkpoints, show_progress
+        As for `sweep_point`.
     """
 
     units: SweepUnits
@@ -257,7 +403,17 @@ class PointTask:
     def relocated(self, files: dict[Path, Path]) -> "PointTask":
         """The task on a worker: the FMU files at their unpacked paths, no step bar (the submitting
         process shows one of points), and the checkpoint folder only where the run's folder is
-        seen (a shared file system; a worker elsewhere runs without)."""
+        seen (a shared file system; a worker elsewhere runs without).
+
+        Parameters
+        ----------
+        files : dict of Path to Path
+            Each FMU file's path here -> its unpacked path on the worker.
+
+        Returns
+        -------
+        PointTask
+        """
         checkpoints = self.checkpoints if self.checkpoints is not None and Path(self.checkpoints).parent.is_dir() else None
         return replace(self, units=self.units.relocated(files), checkpoints=checkpoints, show_progress=False)
 
@@ -268,7 +424,25 @@ class PointTask:
 @dataclass
 class ImpulseSweep:
     """A sweep's units and configuration, with the points it has run: what the flutter and ase
-    procedures keep while they sweep densities and search for zero damping."""
+    procedures keep while they sweep densities and search for zero damping.
+
+    Parameters
+    ----------
+    units : SweepUnits
+        The FMU files.
+    config : SweepConfig
+        What every point shares.
+    executor : Executor, optional
+        Where the points run (a SerialExecutor by default).
+    checkpoints : Path, optional
+        The points' checkpoint folder (with config.checkpoint_every).
+    points : dict of float to SweepPoint, optional
+        The points run, by density.
+    steps_run : int, optional
+        Co-simulation steps over all points run (the cost of a CFD sweep).
+    work : dict, optional
+        The aerodynamic unit's work over them (SweepPoint.work), summed.
+    """
 
     units: SweepUnits
     config: SweepConfig
@@ -288,7 +462,19 @@ class ImpulseSweep:
 
     def run(self, densities, fit: bool = True) -> Iterator[SweepPoint]:
         """The points at the densities, through the executor, yielded (and kept) as they arrive
-        (in the densities' order when serial, as they finish on workers)."""
+        (in the densities' order when serial, as they finish on workers).
+
+        Parameters
+        ----------
+        densities : iterable of float
+            The densities [kg/m^3].
+        fit : bool, optional
+            Fit each response's modes (True by default).
+
+        Yields
+        ------
+        SweepPoint
+        """
         task = PointTask(self.units, self.config, fit, self.checkpoints)  # plain data: it may be pickled
         for point in self.executor.map(task, densities):
             self.points[point.density] = point
@@ -298,12 +484,47 @@ class ImpulseSweep:
             yield point
 
     def point(self, rho: float, fit: bool = True) -> SweepPoint:
+        """The point at one density, run (and kept) now.
+
+        Parameters
+        ----------
+        rho : float
+            The density [kg/m^3].
+        fit : bool, optional
+            Fit the response's modes (True by default).
+
+        Returns
+        -------
+        SweepPoint
+        """
         return next(self.run([rho], fit))
 
     def modes(self, rho: float) -> ModalEstimate:
+        """The modes of a new point at density rho (run now, even if one was run there before).
+
+        Parameters
+        ----------
+        rho : float
+            The density [kg/m^3].
+
+        Returns
+        -------
+        ModalEstimate
+        """
         return self.point(rho).modes
 
     def least_damping(self, rho: float) -> float:
+        """The least damping ratio of a new point at density rho (NaN modes left out).
+
+        Parameters
+        ----------
+        rho : float
+            The density [kg/m^3].
+
+        Returns
+        -------
+        float
+        """
         return float(np.nanmin(self.modes(rho).damping_ratio))
 
     def limited(self) -> list[float]:
@@ -314,9 +535,20 @@ class ImpulseSweep:
 def free_response(q: np.ndarray) -> np.ndarray:
     """The free part of an impulse response, cut where a growing mode has swamped the others.
 
-    Past flutter the unstable mode grows by orders of magnitude over the run and the decaying modes
-    fall below the singular-value threshold of the pencil; the fit stops once the envelope has grown
-    GROWTH_WINDOW times past its value over the first tenth of the run.
+    The first defaults.FREE_RESPONSE_START samples (the impulse) are dropped. Past flutter the
+    unstable mode grows by orders of magnitude over the run and the decaying modes fall below the
+    singular-value threshold of the pencil; the fit stops once the envelope has grown GROWTH_WINDOW
+    times past its value over the first tenth of the run (never before a fifth of it).
+
+    Parameters
+    ----------
+    q : numpy.ndarray, shape (n_steps, n)
+        The generalized displacements of the response.
+
+    Returns
+    -------
+    numpy.ndarray
+        The rows kept.
     """
     q = q[defaults.FREE_RESPONSE_START:]
     envelope = np.abs(q).max(axis=1)
@@ -364,6 +596,26 @@ def refine_crossing(evaluate: Callable[[list[float]], list[float]], lo: float, h
     smooth f). Ends when the bracket is within xtol, or the quadratic and linear estimates agree to
     xtol / 10, with the quadratic estimate.
 
+    Parameters
+    ----------
+    evaluate : callable
+        list of x -> list of f(x).
+    lo, hi : float
+        The bracket.
+    f_lo, f_hi : float
+        f at its ends.
+    xtol : float
+        The tolerance on the zero (absolute).
+    width : int, optional
+        Evaluations a round (defaults.REFINE_POINTS).
+    rounds : int, optional
+        The most rounds (defaults.REFINE_ROUNDS).
+
+    Returns
+    -------
+    float
+        The zero.
+
     Raises
     ------
     ValueError
@@ -394,14 +646,20 @@ def damping_crossing(sweep: ImpulseSweep, densities, damping, refine: bool) -> F
 
     Parameters
     ----------
-    sweep : the sweep whose responses are refined; densities : the swept densities; damping : their
-        damping ratios (densities x modes); refine : refine_crossing on new responses to
-        defaults.REFINE_XTOL relative, REFINE_POINTS densities a round through the sweep's executor.
+    sweep : ImpulseSweep
+        The sweep whose responses are refined.
+    densities : sequence of float
+        The swept densities [kg/m^3], increasing.
+    damping : numpy.ndarray
+        Their damping ratios (densities x modes; NaN where unresolved).
+    refine : bool
+        refine_crossing on new responses to defaults.REFINE_XTOL relative, REFINE_POINTS densities a
+        round through the sweep's executor.
 
     Returns
     -------
     FlutterPoint
-        The density and the frequency of the least-damped mode there.
+        The density and the frequency of the least-damped mode there (from a response run at it).
 
     Raises
     ------
@@ -433,11 +691,47 @@ def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None =
                 duration: float | None = None, steady_force=None, enable: bool = True,
                 switch_on_time: float = 0.0, executor: Executor | None = None,
                 checkpoints: Path | None = None) -> ImpulseSweep:
-    """The sweep of a case's model (aeroelastic.model.Model) with an aerodynamic FMU (and a
-    controller): the [sweep] impulse and duration unless given, one mode per free coordinate unless
-    told (a closed loop has more, and its critical mode need not be among the largest `free`); its
-    points on the executor (serial by default), checkpointed in `checkpoints` if the case's
-    aerodynamic unit checkpoints its long runs (AeroUnit.checkpoint_every: cfd.fmu)."""
+    """The sweep of a case's model with an aerodynamic FMU (and a controller).
+
+    The [sweep] impulse and duration unless given, one mode per free coordinate unless told (a
+    closed loop has more, and its critical mode need not be among the largest `free`); its points
+    on the executor (serial by default), checkpointed in `checkpoints` if the case's aerodynamic
+    unit checkpoints its long runs (AeroUnit.checkpoint_every: cfd.fmu).
+
+    Parameters
+    ----------
+    model : Model
+        The case's model (aeroelastic.model.Model).
+    aero_fmu : Path
+        The aerodynamic unit's FMU.
+    label : str
+        Names the sweep, its instances and checkpoints ("arma", "tm", ...).
+    controller_fmu : Path, optional
+        A controller closing the loop.
+    measurements : str, optional
+        What the controller measures ("q_qdot" or "q").
+    mode_count : int, optional
+        Modes kept from each response (model.free by default).
+    impulse : sequence of float, optional
+        The impulse on the free coordinates ([sweep] impulse by default).
+    duration : float, optional
+        Each response's duration [s] ([sweep] duration by default).
+    steady_force : array_like, optional
+        f0 / rho_hat, the steady force per unit density, trimmed out (see SweepConfig); None or
+        all zero: no trim.
+    enable : bool, optional
+        The controller's enable input.
+    switch_on_time : float, optional
+        The controller's switch-on time [s].
+    executor : Executor, optional
+        Where the points run (serial by default).
+    checkpoints : Path, optional
+        The points' checkpoint folder.
+
+    Returns
+    -------
+    ImpulseSweep
+    """
     sweep = model.case["sweep"]
     forces = np.zeros(model.n)  # on the free coordinates (a commanded flap takes no force)
     forces[: model.free] = sweep["impulse"] if impulse is None else impulse

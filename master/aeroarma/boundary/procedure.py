@@ -40,7 +40,25 @@ log = logging.getLogger(__name__)
 
 
 def case_at_mach(case: Case, mach: float) -> Case:
-    """The case with [flow] mach and speed_of_sound those of its [boundary] entry for `mach`."""
+    """The case with [flow] mach and speed_of_sound those of its [boundary] entry for `mach`.
+
+    Parameters
+    ----------
+    case : Case
+        A case with a [boundary] section.
+    mach : float
+        One of [boundary] mach.
+
+    Returns
+    -------
+    Case
+        A copy, named NAME_M<mach>.
+
+    Raises
+    ------
+    CaseError
+        If the case has no [boundary], or `mach` is not among its Mach numbers.
+    """
     boundary = case["boundary"]
     if boundary is None:
         raise CaseError(f"{case.path}: `aeroarma boundary` needs a [boundary] section (docs/cases.md)")
@@ -58,20 +76,61 @@ def point_folder(points: Path, mach: float) -> Path:
 
 
 def point_fingerprint(case: Case, mach: float) -> str:
-    """What makes a Mach point's identification this one: the case at that Mach number, all its
-    sections but [boundary] and [sweep] (which only the surrogate's evaluation reads)."""
+    """What makes a Mach point's identification this one.
+
+    The case at that Mach number, all its sections but [boundary] and [sweep] (which only the
+    surrogate's evaluation reads), with the Mach number.
+
+    Parameters
+    ----------
+    case : Case
+        The boundary's case.
+    mach : float
+        One of [boundary] mach.
+
+    Returns
+    -------
+    str
+        The SHA-256 hex digest of their JSON.
+    """
     sections = {k: v for k, v in case_at_mach(case, mach).sections.items() if k not in ("boundary", "sweep")}
     text = json.dumps(sections, sort_keys=True, default=str) + f"|{mach!r}"
     return hashlib.sha256(text.encode()).hexdigest()
 
 
 def mass_ratio(boundary: dict, density: float) -> float:
-    """mu = mass / (rho volume)."""
+    """mu = mass / (rho volume).
+
+    Parameters
+    ----------
+    boundary : dict
+        The [boundary] section (its ``mass`` [kg] and ``volume`` [m^3]).
+    density : float
+        The air density [kg/m^3].
+
+    Returns
+    -------
+    float
+    """
     return boundary["mass"] / (density * boundary["volume"])
 
 
 def flutter_speed_index(velocity: float, boundary: dict, density: float) -> float:
-    """V_f = U_f / (b_s w_alpha sqrt(mu)) at the density."""
+    """V_f = U_f / (b_s w_alpha sqrt(mu)) at the density.
+
+    Parameters
+    ----------
+    velocity : float
+        The flutter velocity U_f [m/s].
+    boundary : dict
+        The [boundary] section (its semichord b_s [m], torsion_frequency_hz, mass and volume).
+    density : float
+        The density [kg/m^3] of the mass ratio mu.
+
+    Returns
+    -------
+    float
+    """
     omega_alpha = 2 * math.pi * boundary["torsion_frequency_hz"]
     return velocity / (boundary["semichord"] * omega_alpha * math.sqrt(mass_ratio(boundary, density)))
 
@@ -89,7 +148,22 @@ def _structural(z: np.ndarray, dt: float, free: int):
 
 def identify_point(case: Case, mach: float, folder: Path) -> dict:
     """Steps 0-4 of the case at `mach` through its aerodynamic unit (cfd.fmu: the steady flow and the
-    training), the chosen ARX model in folder/fmus/arma.fmu; return the identification's summary."""
+    training), the chosen ARX model in folder/fmus/arma.fmu; return the identification's summary.
+
+    Parameters
+    ----------
+    case : Case
+        The boundary's case.
+    mach : float
+        One of [boundary] mach.
+    folder : str or Path
+        The point's folder (created if missing).
+
+    Returns
+    -------
+    dict
+        na, nb, held_out_nrmse, evaluation (the method), aero_steps, aero_work and seconds.
+    """
     start = time.perf_counter()
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -104,10 +178,35 @@ def identify_point(case: Case, mach: float, folder: Path) -> dict:
 def time_marched_check(case: Case, mach: float, folder: Path, flutter_density: float, steady_force, C, K,
                        surrogate_damping) -> dict:
     """TM through the case's aerodynamic unit at M a (the tested velocity, unscaled) at the
-    surrogate's flutter density times 1 -+ defaults.TM_BRACKET, with the structure (C, K) the
-    surrogate's searches used: the impulse responses' damping by the matrix pencil, their zero
-    crossing, and the surrogate's damping at the same densities beside them. The unit's FMU is built
-    again in `folder` (its steady flow: seconds to a minute)."""
+    surrogate's flutter density times 1 -+ defaults.TM_BRACKET.
+
+    With the structure (C, K) the surrogate's searches used: the impulse responses' damping by the
+    matrix pencil, their zero crossing, and the surrogate's damping at the same densities beside
+    them. The unit's FMU is built again in `folder` (its steady flow: seconds to a minute).
+
+    Parameters
+    ----------
+    case : Case
+        The boundary's case.
+    mach : float
+        One of [boundary] mach.
+    folder : Path
+        The point's folder.
+    flutter_density : float
+        The surrogate's flutter density at M a [kg/m^3].
+    steady_force : numpy.ndarray
+        The steady generalized force per unit density, f0 / rho_hat, subtracted from the responses.
+    C, K : numpy.ndarray
+        The structure's damping and stiffness matrices (those of `measured_dynamics`).
+    surrogate_damping : callable
+        density -> the surrogate's damping ratios there.
+
+    Returns
+    -------
+    dict
+        arma_flutter_density, settings (`tm_settings`), densities, damping, frequency_hz,
+        arma_damping, flutter_density, flutter_frequency_hz, steps, work, notes, seconds.
+    """
     start = time.perf_counter()
     model = build_model(case_at_mach(case, mach), folder)
     model = replace(model, C=C, K=K, fmus={**model.fmus, "structure": structure_fmu(
@@ -126,9 +225,20 @@ def time_marched_check(case: Case, mach: float, folder: Path, flutter_density: f
 
 
 def tm_settings(case: Case) -> dict:
-    """What a TM check reads besides the surrogate's flutter density and the structure: the bracket
-    and [sweep] but its densities and locus points (the surrogate's grid, not TM's), as JSON gives
-    them back, so that a kept check is compared with the case as it is now."""
+    """What a TM check reads besides the surrogate's flutter density and the structure.
+
+    The bracket and [sweep] but its densities and locus points (the surrogate's grid, not TM's), as
+    JSON gives them back, so that a kept check is compared with the case as it is now.
+
+    Parameters
+    ----------
+    case : Case
+        The boundary's case.
+
+    Returns
+    -------
+    dict
+    """
     sweep = {k: v for k, v in case["sweep"].items() if k not in ("densities", "locus_points")}
     return json.loads(json.dumps({"bracket": defaults.TM_BRACKET, "sweep": sweep}, sort_keys=True, default=str))
 
@@ -138,7 +248,24 @@ def search_density(boundary: dict, structure, test_density: float) -> tuple[floa
 
     The mass ratio mu = m / (rho V) is the similarity parameter a test point fixes. A structural model
     whose mass m_s differs from the test article's m ([boundary] mass) has the test's mu at
-    rho_s = rho_test m_s / m; a model that does not know its mass is searched at the test density."""
+    rho_s = rho_test m_s / m; a model that does not know its mass is searched at the test density.
+
+    Parameters
+    ----------
+    boundary : dict
+        The [boundary] section.
+    structure : object
+        The structural model (its ``total_mass`` [kg], if it has one).
+    test_density : float
+        The test point's density [kg/m^3].
+
+    Returns
+    -------
+    density : float
+        The search density [kg/m^3].
+    mass : float or None
+        The structure's total mass [kg], None if unknown.
+    """
     mass = getattr(structure, "total_mass", None)
     if mass is None:
         return test_density, None
@@ -175,11 +302,21 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
 
     Parameters
     ----------
-    identification : the summary of an identification already in folder/fmus/arma.fmu (a finished
-        point's, kept by a rerun): the surrogate is evaluated again from it, with no CFD.
-    tm : time-march at M a around the surrogate's flutter density (time_marched_check); None: the
-        aerodynamic unit's default (piston theory yes, cfd.fmu no). kept_tm : an earlier run's check
-        of this identification, taken as it is.
+    case : Case
+        The boundary's case.
+    mach : float
+        One of [boundary] mach.
+    folder : str or Path
+        The point's folder.
+    identification : dict, optional
+        The summary of an identification already in folder/fmus/arma.fmu (a finished point's,
+        kept by a rerun): the surrogate is evaluated again from it, with no CFD. None: identify.
+    tm : bool, optional
+        Time-march at M a around the surrogate's flutter density (time_marched_check); None: the
+        aerodynamic unit's default (piston theory yes, cfd.fmu no).
+    kept_tm : dict, optional
+        An earlier run's check of this identification, taken as it is when it bracketed the same
+        flutter density with the same settings.
 
     Returns
     -------
@@ -189,6 +326,11 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
         flutter_speed_index, frequency_ratio (w_f / w_alpha), the damping curves over densities
         (at M a) and over velocities (at the search density), the identification (order, held-out
         NRMSE, CFD steps and wall time), and notes where a search found no flutter.
+
+    Raises
+    ------
+    CaseError
+        If [boundary] measured_frequencies_hz does not fit the structure (see measured_dynamics).
     """
     folder = Path(folder)
     if identification is None:
@@ -286,9 +428,22 @@ def _check_steps(M, K, surrogate, slowest: float, source) -> None:
 
 @dataclass(frozen=True)
 class BoundaryTask:
-    """A boundary's Mach points as an executor's task: task(mach) -> (mach, point). Plain data; it
-    ships no FMU (a worker builds the case's units itself) and writes a point's files under
-    `folder` where the worker sees it (a shared file system), else under its temporary folder."""
+    """A boundary's Mach points as an executor's task: task(mach) -> (mach, point).
+
+    Plain data; it ships no FMU (a worker builds the case's units itself) and writes a point's files
+    under `folder` where the worker sees it (a shared file system), else under its temporary folder.
+
+    Parameters
+    ----------
+    case : Case
+        The boundary's case.
+    folder : Path
+        The run's points/ folder; each point goes in its mach_<M>/.
+    tm : bool, optional
+        As for `boundary_point`.
+    files : tuple, optional
+        The FMU files the task reads: none.
+    """
 
     case: Case
     folder: Path
@@ -298,6 +453,18 @@ class BoundaryTask:
     files: tuple = ()
 
     def relocated(self, files) -> "BoundaryTask":
+        """The task on a worker: itself where `folder`'s parent exists there, else writing to a new
+        temporary folder.
+
+        Parameters
+        ----------
+        files : dict
+            The FMU files relocated (none are shipped; ignored).
+
+        Returns
+        -------
+        BoundaryTask
+        """
         if Path(self.folder).parent.is_dir():
             return self
         import tempfile

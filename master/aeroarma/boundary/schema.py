@@ -36,7 +36,26 @@ BOUNDARY_KEYS = {
 
 
 def validate_boundary(given, source: str) -> dict:
-    """The [boundary] section with defaults, its per-Mach lists of one length, the experiment's too."""
+    """The [boundary] section with defaults, its per-Mach lists of one length, the experiment's too.
+
+    Parameters
+    ----------
+    given : object
+        The [boundary] table as read.
+    source : str
+        The case file, for messages.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    CaseError
+        As `validate_section` raises; or speed_of_sound or density not one per Mach number, a
+        velocity_range not of two values, experiment lists without experiment_mach or of different
+        lengths.
+    """
     boundary = validate_section("boundary", BOUNDARY_KEYS, given, source)
     count = len(boundary["mach"])
     for key in ("speed_of_sound", "density"):
