@@ -29,7 +29,22 @@ __all__ = ["structure_state_space", "DiscreteStructure", "discretize_structure",
 
 
 def structure_state_space(M, C, K, force_input=None) -> tuple[np.ndarray, np.ndarray]:
-    """Continuous A_s, B_s of M q'' + C q' + K q = P f (P = force_input, the identity by default)."""
+    """Continuous A_s, B_s of M q'' + C q' + K q = P f (P = force_input, the identity by default).
+
+    Parameters
+    ----------
+    M, C, K : array_like, shape (N, N)
+        The generalized mass, damping and stiffness matrices.
+    force_input : array_like, shape (N, m), optional
+        P, the force's input matrix (the identity by default).
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (2N, 2N)
+        The state matrix of x_s = [q; qdot].
+    B : numpy.ndarray, shape (2N, m)
+        The force's input matrix.
+    """
     M, C, K = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (M, C, K))
     n = M.shape[0]
     P = np.eye(n) if force_input is None else np.asarray(force_input, float)
@@ -41,7 +56,21 @@ def structure_state_space(M, C, K, force_input=None) -> tuple[np.ndarray, np.nda
 
 @dataclass(frozen=True)
 class DiscreteStructure:
-    """x_s(k+1) = G x_s(k) + H0 f(k) + H1 f(k-1) + Hu u(k)."""
+    """x_s(k+1) = G x_s(k) + H0 f(k) + H1 f(k-1) + Hu u(k).
+
+    Parameters
+    ----------
+    G : numpy.ndarray, shape (2N, 2N)
+        The state transition over one step.
+    H0, H1 : numpy.ndarray, shape (2N, m)
+        The inputs of this step's and the previous step's force (H1 = 0 for the zero-order hold).
+    dt : float
+        The step [s].
+    hold : str
+        "zoh" or "foh", how the force is held over a step.
+    Hu : numpy.ndarray, shape (2N, nc), optional
+        The commanded coordinates' input (None: no commanded coordinates).
+    """
 
     G: np.ndarray
     H0: np.ndarray
@@ -62,8 +91,27 @@ def discretize_structure(M, C, K, dt: float, hold: str = "foh", force_input=None
                          command_input=None) -> DiscreteStructure:
     """Exact discretization by one matrix exponential of the augmented system (never A^-1).
 
-    force_input : P of M q'' + C q' + K q = P f + Bc u (the identity by default).
-    command_input : Bc (N x nc), the commanded coordinates' input, held constant over a step.
+    Parameters
+    ----------
+    M, C, K : array_like, shape (N, N)
+        The generalized mass, damping and stiffness matrices.
+    dt : float
+        The step [s], > 0.
+    hold : str, optional
+        "foh" (the default: the force linear over the step) or "zoh" (constant).
+    force_input : array_like, shape (N, m), optional
+        P of M q'' + C q' + K q = P f + Bc u (the identity by default).
+    command_input : array_like, shape (N, nc), optional
+        Bc, the commanded coordinates' input, held constant over a step.
+
+    Returns
+    -------
+    DiscreteStructure
+
+    Raises
+    ------
+    ValueError
+        If `hold` is not one of HOLDS or `dt` is not positive.
     """
     if hold not in HOLDS:
         raise ValueError(f"hold must be one of {tuple(HOLDS)}, got {hold!r}")
@@ -89,7 +137,21 @@ def discretize_structure(M, C, K, dt: float, hold: str = "foh", force_input=None
 
 @dataclass(frozen=True)
 class AeroStateSpace:
-    """Discrete aerodynamics per unit density: x(k+1) = G x + H u, fhat = C x + D u, u = T x_s."""
+    """Discrete aerodynamics per unit density: x(k+1) = G x + H u, fhat = C x + D u, u = T x_s.
+
+    Parameters
+    ----------
+    G : numpy.ndarray, shape (na, na)
+        The aerodynamic state's transition.
+    H : numpy.ndarray, shape (na, nu)
+        Its input matrix.
+    C : numpy.ndarray, shape (N, na)
+        The force per unit density from the state.
+    D : numpy.ndarray, shape (N, nu)
+        The force per unit density from the input.
+    T : numpy.ndarray, shape (nu, 2N)
+        The input from the structure's state x_s = [q; qdot].
+    """
 
     G: np.ndarray
     H: np.ndarray
@@ -114,7 +176,24 @@ class AeroStateSpace:
 
 
 def coupled_input(structure: DiscreteStructure, aero: AeroStateSpace) -> np.ndarray:
-    """The command's input matrix of G_sa (state [x_s; f(k-1) (foh only); x_a]): only x_s feels u."""
+    """The command's input matrix of G_sa (state [x_s; f(k-1) (foh only); x_a]): only x_s feels u.
+
+    Parameters
+    ----------
+    structure : DiscreteStructure
+        Discretized with command_input.
+    aero : AeroStateSpace
+        The aerodynamic model.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Raises
+    ------
+    ValueError
+        If the structure has no commanded coordinates.
+    """
     if structure.Hu is None:
         raise ValueError("the structure has no commanded coordinates: discretize it with command_input")
     others = (structure.n if structure.hold == "foh" else 0) + aero.G.shape[0]
@@ -122,7 +201,21 @@ def coupled_input(structure: DiscreteStructure, aero: AeroStateSpace) -> np.ndar
 
 
 def coupled_matrix(structure: DiscreteStructure, aero: AeroStateSpace, rho: float) -> np.ndarray:
-    """G_sa at density rho, state [x_s; f(k-1) (foh only); x_a]."""
+    """G_sa at density rho, state [x_s; f(k-1) (foh only); x_a].
+
+    Parameters
+    ----------
+    structure : DiscreteStructure
+        The discrete structure.
+    aero : AeroStateSpace
+        The aerodynamic model per unit density.
+    rho : float
+        The density [kg/m^3].
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     n, na = structure.n, aero.G.shape[0]
     F_s = rho * aero.D @ aero.T  # f(k) = F_s x_s + F_a x_a
     F_a = rho * aero.C
@@ -136,19 +229,59 @@ def coupled_matrix(structure: DiscreteStructure, aero: AeroStateSpace, rho: floa
 
 
 def continuous_matrix(M, C, K, E, D, rho: float, force_input=None) -> np.ndarray:
-    """Continuous aeroelastic system of M q'' + C q' + K q = rho P (E q + D qdot) (P: force_input)."""
+    """Continuous aeroelastic system of M q'' + C q' + K q = rho P (E q + D qdot) (P: force_input).
+
+    Parameters
+    ----------
+    M, C, K : array_like, shape (N, N)
+        The generalized mass, damping and stiffness matrices.
+    E, D : array_like, shape (m, N)
+        The quasi-steady aerodynamic force per unit density from q and from qdot.
+    rho : float
+        The density [kg/m^3].
+    force_input : array_like, shape (N, m), optional
+        P (the identity by default).
+
+    Returns
+    -------
+    numpy.ndarray, shape (2N, 2N)
+        The state matrix of [q; qdot].
+    """
     P = np.eye(len(M)) if force_input is None else np.asarray(force_input, float)
     return structure_state_space(M, np.asarray(C) - rho * P @ np.asarray(D), np.asarray(K) - rho * P @ np.asarray(E))[0]
 
 
 def discrete_to_continuous(z: np.ndarray, dt: float) -> np.ndarray:
-    """s = ln(z) / dt (principal branch)."""
+    """s = ln(z) / dt (principal branch).
+
+    Parameters
+    ----------
+    z : array_like
+        Discrete roots.
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The continuous roots [1/s].
+    """
     return np.log(np.asarray(z, dtype=complex)) / dt
 
 
 @dataclass(frozen=True)
 class FlutterPoint:
-    """The first density at which the system loses stability."""
+    """The first density at which the system loses stability.
+
+    Parameters
+    ----------
+    density : float
+        The flutter density [kg/m^3] (a velocity [m/s] for a velocity search).
+    frequency_hz : float
+        The frequency of the critical root there [Hz].
+    method : str
+        What found it, for messages and results.
+    """
 
     density: float
     frequency_hz: float
@@ -162,9 +295,29 @@ def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: fl
                         parameter: str = "density", unit: str = "kg/m^3") -> FlutterPoint:
     """Smallest density where growth(rho) crosses zero upward: scan ``densities``, then Brent.
 
-    growth : rho -> a number that is negative while stable (max Re s, or max |z| - 1).
-    root_frequency : rho -> the frequency (Hz) of the critical root.
-    parameter, unit : what is scanned, as the errors name it (a velocity search: "velocity", "m/s").
+    Parameters
+    ----------
+    growth : callable
+        rho -> a number that is negative while stable (max Re s, or max abs(z) - 1).
+    densities : array_like
+        The scan, increasing.
+    root_frequency : callable
+        rho -> the frequency (Hz) of the critical root.
+    method : str
+        The FlutterPoint's method.
+    xtol : float, optional
+        Brent's absolute tolerance.
+    parameter, unit : str, optional
+        What is scanned, as the errors name it (a velocity search: "velocity", "m/s").
+
+    Returns
+    -------
+    FlutterPoint
+
+    Raises
+    ------
+    ValueError
+        If the system is unstable at the first density, or stable up to the last.
     """
     densities = np.asarray(densities, dtype=float)
     values = np.array([growth(r) for r in densities])
@@ -181,7 +334,28 @@ def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: fl
 
 
 def discrete_flutter(matrix_at, densities, dt: float, method: str) -> FlutterPoint:
-    """Flutter of a discrete system: the spectral radius of matrix_at(rho) reaches 1."""
+    """Flutter of a discrete system: the spectral radius of matrix_at(rho) reaches 1.
+
+    Parameters
+    ----------
+    matrix_at : callable
+        rho -> the system matrix (G_sa).
+    densities : array_like
+        The scan [kg/m^3], increasing.
+    dt : float
+        The step [s], for the frequency of the root of largest modulus.
+    method : str
+        The FlutterPoint's method.
+
+    Returns
+    -------
+    FlutterPoint
+
+    Raises
+    ------
+    ValueError
+        As flutter_from_growth.
+    """
     def growth(rho):
         return np.max(np.abs(np.linalg.eigvals(matrix_at(rho)))) - 1.0
 
@@ -193,7 +367,26 @@ def discrete_flutter(matrix_at, densities, dt: float, method: str) -> FlutterPoi
 
 
 def continuous_flutter(matrix_at, densities, method: str = "exact") -> FlutterPoint:
-    """Flutter of a continuous system: the largest real part of an eigenvalue reaches 0."""
+    """Flutter of a continuous system: the largest real part of an eigenvalue reaches 0.
+
+    Parameters
+    ----------
+    matrix_at : callable
+        rho -> the continuous system matrix.
+    densities : array_like
+        The scan [kg/m^3], increasing.
+    method : str, optional
+        The FlutterPoint's method ("exact").
+
+    Returns
+    -------
+    FlutterPoint
+
+    Raises
+    ------
+    ValueError
+        As flutter_from_growth.
+    """
     def growth(rho):
         return np.max(np.linalg.eigvals(matrix_at(rho)).real)
 
@@ -205,12 +398,43 @@ def continuous_flutter(matrix_at, densities, method: str = "exact") -> FlutterPo
 
 
 def root_locus(matrix_at, densities) -> np.ndarray:
-    """Eigenvalues of matrix_at(rho) for each density: shape (len(densities), size)."""
+    """Eigenvalues of matrix_at(rho) for each density: shape (len(densities), size).
+
+    Parameters
+    ----------
+    matrix_at : callable
+        rho -> the system matrix.
+    densities : iterable of float
+        The densities [kg/m^3].
+
+    Returns
+    -------
+    numpy.ndarray of complex
+    """
     return np.array([np.linalg.eigvals(matrix_at(r)) for r in densities])
 
 
 def structural_roots(z: np.ndarray, dt: float, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Frequency and damping of the `count` least-damped oscillatory roots of a discrete system."""
+    """Frequency and damping of the `count` least-damped oscillatory roots of a discrete system.
+
+    Only roots with Im z > 0 count (one of each conjugate pair; real roots are left out).
+
+    Parameters
+    ----------
+    z : numpy.ndarray of complex
+        The discrete system's eigenvalues.
+    dt : float
+        The step [s].
+    count : int
+        How many roots to keep (fewer if there are fewer).
+
+    Returns
+    -------
+    frequency : numpy.ndarray
+        [Hz], increasing.
+    damping : numpy.ndarray
+        The damping ratios, in the same order.
+    """
     z = z[z.imag > 1e-12]
     from ..identification.damping import continuous_damping
     frequency, damping = continuous_damping(z, dt)

@@ -26,7 +26,18 @@ log = logging.getLogger(__name__)
 
 
 def SWEEP_HEADER(free: int) -> list[str]:
-    """sweep.csv's columns for `free` modes."""
+    """sweep.csv's columns for `free` modes.
+
+    Parameters
+    ----------
+    free : int
+        The number of free (force-driven) modes.
+
+    Returns
+    -------
+    list of str
+        method, density, frequency1_hz .. frequencyN_hz, damping1 .. dampingN.
+    """
     return (["method", "density"] + [f"frequency{i + 1}_hz" for i in range(free)]
             + [f"damping{i + 1}" for i in range(free)])
 
@@ -34,7 +45,25 @@ def SWEEP_HEADER(free: int) -> list[str]:
 @dataclass
 class FlutterStudy:
     """flutter.json's content (`result`), the root locus of G_sa, the first and last densities'
-    responses per method, the held-out evaluation (reference, prediction), the coordinates and dt."""
+    responses per method, the held-out evaluation (reference, prediction), the coordinates and dt.
+
+    Parameters
+    ----------
+    result : dict
+        flutter.json's content.
+    locus_densities : numpy.ndarray
+        The root locus's densities [kg/m^3], from 0 to the sweep's last.
+    locus : numpy.ndarray
+        The eigenvalues of G_sa at each (densities x roots).
+    histories : dict
+        Per method ("arma", "tm"), the first and last densities' responses by density.
+    evaluation : tuple
+        The held-out evaluation (reference, prediction).
+    coordinates : tuple
+        The names of the generalized coordinates.
+    dt : float
+        The step [s].
+    """
 
     result: dict
     locus_densities: np.ndarray
@@ -49,8 +78,25 @@ class FlutterStudy:
 
 
 def attempt(search, notes: dict, key: str, value: str = "density") -> tuple[float | None, float | None]:
-    """(the point's `value`, its frequency) of a flutter search (a density, or a velocity), or
-    (None, None) with the reason kept in notes: no flutter inside the range is a result, not a failure."""
+    """(the point's `value`, its frequency) of a flutter search, or (None, None) with the reason kept
+    in notes: no flutter inside the range is a result, not a failure.
+
+    Parameters
+    ----------
+    search : callable
+        () -> a FlutterPoint (or a VelocityFlutterPoint); its ValueError or RuntimeError is the
+        reason there is none.
+    notes : dict
+        Where the reason is kept.
+    key : str
+        The reason's key in notes.
+    value : str, optional
+        The point's attribute returned first ("density", or "velocity").
+
+    Returns
+    -------
+    tuple of (float or None, float or None)
+    """
     try:
         point = search()
     except (ValueError, RuntimeError) as reason:
@@ -62,10 +108,25 @@ def attempt(search, notes: dict, key: str, value: str = "density") -> tuple[floa
 
 @dataclass
 class ResponseSweep:
-    """One method's impulse responses over the densities: damping and frequency rows (one list of
-    the modes' per density), the zero-damping crossing (density, frequency) or (None, None), the
-    first and last densities' responses, its wall time, its co-simulation steps and the aerodynamic
-    unit's work over them (inner iterations and residual evaluations with cfd)."""
+    """One method's impulse responses over the densities.
+
+    Parameters
+    ----------
+    damping : list
+        Per density, the modes' damping ratios.
+    frequency : list
+        Per density, the modes' frequencies [Hz].
+    crossing : tuple
+        The zero-damping crossing (density, frequency), or (None, None).
+    histories : dict
+        The first and last densities' responses, by density.
+    seconds : float
+        Its wall time [s].
+    steps : int
+        Its co-simulation steps.
+    work : dict
+        The aerodynamic unit's work over them (inner iterations and residual evaluations with cfd).
+    """
 
     damping: list
     frequency: list
@@ -80,10 +141,40 @@ def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine
                    on_row: Callable[[list], None] | None = None, duration: float | None = None,
                    executor=None, checkpoints: Path | None = None) -> ResponseSweep:
     """Step 5 (arma.fmu) or TM (the aerodynamic unit): the impulse responses of structure.fmu + `fmu`
-    at each density ([sweep] duration unless given), their modes, and the zero-damping crossing (a
-    missing one noted under note_key); the points on the executor (serial by default), each row
-    passed to on_row as it finishes, the rows returned in the densities' order; checkpoints: the
-    points' checkpoint folder (TM through cfd.fmu)."""
+    at each density, their modes, and the zero-damping crossing.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model.
+    fmu : Path
+        The aerodynamic FMU coupled to structure.fmu.
+    label : str
+        The sweep's label ("arma", "tm"), the first column of its rows.
+    densities : sequence of float
+        The densities [kg/m^3], increasing.
+    steady_force : array_like
+        f0 / rho_hat, the steady force per unit density trimmed out (see SweepConfig).
+    refine : bool
+        Refine the crossing on new responses (damping_crossing).
+    notes : dict
+        Where a missing crossing (and unresolved modes) are noted.
+    note_key : str
+        The key of a missing crossing's note.
+    on_row : callable, optional
+        Called with each row [label, density, frequencies..., damping ratios...] as its point finishes.
+    duration : float, optional
+        Each response's duration [s] ([sweep] duration by default).
+    executor : Executor, optional
+        Where the points run (serial by default).
+    checkpoints : Path, optional
+        The points' checkpoint folder (TM through cfd.fmu).
+
+    Returns
+    -------
+    ResponseSweep
+        The rows in the densities' order.
+    """
     t0 = time.perf_counter()
     sweep = model_sweep(model, fmu, label, steady_force=steady_force, duration=duration, executor=executor,
                         checkpoints=checkpoints)
@@ -111,9 +202,21 @@ def response_sweep(model, fmu: Path, label: str, densities, steady_force, refine
 
 @dataclass
 class SurrogateMatrices:
-    """The ARMA model's coupled matrix G_sa(rho), its first root leaving the unit circle (density,
-    frequency) or (None, None), the frequency and damping rows of its roots at the sweep's
-    densities, and its root locus from 0 to the last density."""
+    """The ARMA model's coupled matrix and what it gives.
+
+    Parameters
+    ----------
+    G_sa : callable
+        rho -> the coupled matrix G_sa(rho).
+    flutter : tuple
+        Its first root leaving the unit circle (density, frequency), or (None, None).
+    frequency, damping : list
+        The frequency [Hz] and damping rows of its roots at the sweep's densities.
+    locus_densities : numpy.ndarray
+        The root locus's densities, from 0 to the last density [kg/m^3].
+    locus : numpy.ndarray
+        The eigenvalues of G_sa at each.
+    """
 
     G_sa: Callable[[float], np.ndarray]
     flutter: tuple
@@ -125,7 +228,27 @@ class SurrogateMatrices:
 
 def surrogate_matrices(model, structure, arx_model, densities, locus_points: int, notes: dict) -> SurrogateMatrices:
     """Step 5 by the matrices: G_sa of the discrete structure and the ARX model, searched over the
-    densities' range for flutter (a missing crossing noted under "arma"), its roots and root locus."""
+    densities' range for flutter (a missing crossing noted under "arma"), its roots and root locus.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model (dt, free).
+    structure : DiscreteStructure
+        The discrete structure.
+    arx_model : ArxModel
+        The identified surrogate.
+    densities : sequence of float
+        The sweep's densities [kg/m^3].
+    locus_points : int
+        The root locus's number of densities.
+    notes : dict
+        Where a missing crossing is noted.
+
+    Returns
+    -------
+    SurrogateMatrices
+    """
     arma = coupled.AeroStateSpace.from_arx(*arx_model.state_space())
     G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
     grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
@@ -136,7 +259,24 @@ def surrogate_matrices(model, structure, arx_model, densities, locus_points: int
 
 
 def matrix_modes(G_sa, densities, dt: float, free: int) -> tuple[list, list]:
-    """Frequency and damping rows of the `free` least-damped oscillatory roots of G_sa per density."""
+    """Frequency and damping rows of the `free` least-damped oscillatory roots of G_sa per density.
+
+    Parameters
+    ----------
+    G_sa : callable
+        rho -> the coupled matrix.
+    densities : iterable of float
+        The densities [kg/m^3].
+    dt : float
+        The step [s].
+    free : int
+        The roots kept per density.
+
+    Returns
+    -------
+    frequency, damping : list of list of float
+        One row per density.
+    """
     rows = [coupled.structural_roots(np.linalg.eigvals(G_sa(r)), dt, free) for r in densities]
     return [f.tolist() for f, _ in rows], [d.tolist() for _, d in rows]
 
@@ -148,16 +288,25 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
 
     Parameters
     ----------
-    case : a validated case; out_dir : the run's folder (the FMUs, training.csv,
-        identification.json and checkpoints go there as the steps finish).
-    dt, hold : override [time] dt and hold.
-    tm : time-march through the case's aerodynamic unit at the sweep's densities; None: the unit's
+    case : Case
+        A validated case.
+    out_dir : str or Path
+        The run's folder (the FMUs, training.csv, identification.json and checkpoints go there as
+        the steps finish).
+    dt : float, optional
+        Overrides [time] dt [s].
+    hold : str, optional
+        Overrides [time] hold.
+    tm : bool, optional
+        Time-march through the case's aerodynamic unit at the sweep's densities; None: the unit's
         default (AeroUnit.time_march_by_default: piston yes, CFD no).
-    on_row : called with each sweep row (method, density, frequencies, damping ratios) as it finishes.
-    executor : where the sweeps' points run (executors/; serial in this process by default). TM
-        points through a unit that checkpoints (cfd.fmu) save checkpoints in out_dir/checkpoints,
-        complete ones too, so that a rerun after a crash takes the finished points and resumes the
-        others; they are deleted when the study has its result.
+    on_row : callable, optional
+        Called with each sweep row (method, density, frequencies, damping ratios) as it finishes.
+    executor : Executor, optional
+        Where the sweeps' points run (executors/; serial in this process by default). TM points
+        through a unit that checkpoints (cfd.fmu) save checkpoints in out_dir/checkpoints, complete
+        ones too, so that a rerun after a crash takes the finished points and resumes the others;
+        they are deleted when the study has its result.
 
     Returns
     -------
