@@ -24,9 +24,37 @@ log = logging.getLogger(__name__)
 @dataclass
 class Model:
     """What every stage needs from the case: the modal structure (structure.base.ModalStructure), its
-    matrices and coordinates, the exact aerodynamic matrices (fa = rho (E q + D qdot); None if the
-    structure has no closed form), the step and the FMUs.
-    With actuators, M, C, K include their rows (M q'' + C q' + K q = P f + Bc delta_cmd)."""
+    matrices and coordinates, the exact aerodynamic matrices, the step and the FMUs.
+
+    With actuators, M, C, K include their rows (M q'' + C q' + K q = P f + Bc delta_cmd).
+
+    Parameters
+    ----------
+    case : Case
+        The validated case.
+    structure : ModalStructure
+        The built structure.
+    M, C, K : numpy.ndarray, shape (N, N)
+        The generalized mass, damping and stiffness matrices (the actuators' rows included).
+    coordinates : tuple
+        The structure's generalized coordinates (their labels).
+    exact_aero : tuple of (numpy.ndarray, numpy.ndarray) or None
+        (E, D) of the closed-form aerodynamics fa = rho (E q + D qdot); None if the structure has no
+        closed form.
+    dt : float
+        The step [s].
+    hold : str
+        "zoh" or "foh".
+    actuators : Actuators, optional
+        The flap's actuator, None without one.
+    fmus : dict of str to Path, optional
+        The FMUs built ("structure", "piston", the case's unit, "arma"), filled by build_model and
+        the identification.
+    aero_unit : str, optional
+        The registered unit of steps 1a, 2 and TM (aero.base).
+    build_work : dict, optional
+        What building a unit cost (cfd: its steady flow), by unit.
+    """
 
     case: Case
     structure: ModalStructure
@@ -68,10 +96,30 @@ class Model:
 def make_model(case: Case, dt: float | None = None, hold: str | None = None) -> Model:
     """Step 0 without the FMUs: the structure, its actuators, the step and the hold, checked.
 
+    The step is checked against the fastest kept mode here where the structural model does not
+    know its frequencies before it is built; the warnings are logged.
+
     Parameters
     ----------
-    case : a validated case (case.load_case).
-    dt, hold : override the case's [time] dt and hold.
+    case : Case
+        A validated case (case.load_case).
+    dt : float, optional
+        Overrides the case's [time] dt [s] (the case's pre-flight checks then run again).
+    hold : str, optional
+        Overrides the case's [time] hold.
+
+    Returns
+    -------
+    Model
+        Without FMUs.
+
+    Raises
+    ------
+    CaseError
+        If the step does not resolve the fastest mode (preflight.check_time_step) or fails another
+        pre-flight check at an overriding dt.
+    ValueError
+        If the step does not resolve the actuator (Actuators.check_resolved).
     """
     kind = structural_model(case["structure"]["model"])
     structure = kind.build(case)
@@ -109,9 +157,19 @@ def build_model(case: Case, out_dir: Path, dt: float | None = None, hold: str | 
 
     Parameters
     ----------
-    case : a validated case (case.load_case).
-    out_dir : the run's folder.
-    dt, hold : override the case's [time] dt and hold.
+    case : Case
+        A validated case (case.load_case).
+    out_dir : str or Path
+        The run's folder.
+    dt : float, optional
+        Overrides the case's [time] dt [s].
+    hold : str, optional
+        Overrides the case's [time] hold.
+
+    Returns
+    -------
+    Model
+        With fmus["structure"], fmus["piston"] and the case's unit's.
     """
     model = make_model(case, dt, hold)
     M, C, K, actuators = model.M, model.C, model.K, model.actuators

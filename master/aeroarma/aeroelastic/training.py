@@ -36,15 +36,24 @@ def drive_runs(model: Model, aero: CoSimUnit, config: dict, rho: float, label: s
 
     Parameters
     ----------
-    model : the case's model; aero : its aerodynamic unit, instantiated.
-    config : a [training] or [evaluation] section; rho : the density of the runs; label : names
-        the progress bars and checkpoint files.
-    checkpoints : a folder; with one, and a unit that asks for it (AeroUnit.checkpoint_every), each
-        run saves the unit's state every so many steps and resumes from the last one it finds (a
-        killed run restarts where it was).
-    initialized : the unit was just initialized at `rho` and not stepped: the first run starts from
-        it (each other run resets and initializes the unit; an initialization of cfd.fmu computes one
-        step, to its outputs at t_0).
+    model : Model
+        The case's model.
+    aero : CoSimUnit
+        Its aerodynamic unit, instantiated.
+    config : dict
+        A [training] or [evaluation] section.
+    rho : float
+        The density of the runs [kg/m^3].
+    label : str
+        Names the progress bars and checkpoint files.
+    checkpoints : Path, optional
+        A folder; with one, and a unit that asks for it (AeroUnit.checkpoint_every), each run saves
+        the unit's state every so many steps and resumes from the last one it finds (a killed run
+        restarts where it was).
+    initialized : bool, optional
+        The unit was just initialized at `rho` and not stepped: the first run starts from it (each
+        other run resets and initializes the unit; an initialization of cfd.fmu computes one step,
+        to its outputs at t_0).
 
     Returns
     -------
@@ -70,16 +79,26 @@ def steady_force(model: Model, aero: CoSimUnit, source: str) -> tuple[np.ndarray
 
     Parameters
     ----------
-    source : "steady": the unit's output after its initialization, at rest (cfd.fmu: one step from
-        the converged steady flow to the wall at q = 0, which it computes at
-        fmi2ExitInitializationMode; piston theory: 0). "clamped": step 1a, the last force of a run
-        of defaults.CLAMPED_STEPS steps with q = 0 (the unit is stepped: reset it before driving it).
+    model : Model
+        The case's model.
+    aero : CoSimUnit
+        Its aerodynamic unit, initialized.
+    source : str
+        "steady": the unit's output after its initialization, at rest (cfd.fmu: one step from the
+        converged steady flow to the wall at q = 0, which it computes at
+        fmi2ExitInitializationMode; piston theory: 0). "clamped" (any other value): step 1a, the
+        last force of a run of defaults.CLAMPED_STEPS steps with q = 0 (the unit is stepped: reset
+        it before driving it).
 
     Returns
     -------
-    (f0, variation, steps)
-        variation: the clamped run's largest change of a force relative to max |f0| (None for
-        "steady"), its flatness check; steps: the steps the unit was driven.
+    f0 : numpy.ndarray
+        The steady generalized force, one per coordinate.
+    variation : float or None
+        The clamped run's largest change of a force relative to max abs(f0) (None for "steady"),
+        its flatness check.
+    steps : int
+        The steps the unit was driven.
     """
     if source == "steady":
         f0 = np.array([aero.get(f"fa[{i + 1}]") for i in range(model.n)])

@@ -24,7 +24,25 @@ __all__ = ["scaled_arx", "VelocityScaledSurrogate", "VelocityFlutterPoint", "flu
 
 
 def scaled_arx(model: ArxModel, ratio: float) -> ArxModel:
-    """The ARX model identified at velocity U, at U' = ratio U and step dt / ratio: forces x ratio^2."""
+    """The ARX model identified at velocity U, at U' = ratio U and step dt / ratio: forces x ratio^2.
+
+    Parameters
+    ----------
+    model : ArxModel
+        The model identified at U.
+    ratio : float
+        U' / U, finite and > 0.
+
+    Returns
+    -------
+    ArxModel
+        A unchanged, B multiplied by ratio^2.
+
+    Raises
+    ------
+    ValueError
+        If `ratio` is not finite and positive.
+    """
     if not (np.isfinite(ratio) and ratio > 0):
         raise ValueError(f"velocity ratio U'/U must be a finite number > 0, got {ratio}")
     return ArxModel(model.A, model.B * ratio ** 2)
@@ -37,6 +55,21 @@ class VelocityScaledSurrogate:
 
     The time step follows the velocity (dt' = dt U / U'), so that the surrogate's steps stay the
     identified ones; the structure is discretized exactly at each dt'.
+
+    Parameters
+    ----------
+    M, C, K : numpy.ndarray, shape (N, N)
+        The generalized mass, damping and stiffness matrices.
+    arx : ArxModel
+        The surrogate identified at `velocity`.
+    velocity : float
+        The identification's velocity U [m/s].
+    dt : float
+        The identification's step [s].
+    hold : str, optional
+        The structure's hold ("foh" by default).
+    force_input : numpy.ndarray, optional
+        The force's input matrix P (the identity by default).
     """
 
     M: np.ndarray
@@ -53,27 +86,84 @@ class VelocityScaledSurrogate:
                 f"N = {len(self.M)}, na = {self.arx.na}, nb = {self.arx.nb})")
 
     def step(self, velocity: float) -> float:
-        """dt' [s] at the velocity."""
+        """dt' [s] at the velocity.
+
+        Parameters
+        ----------
+        velocity : float
+            U' [m/s].
+
+        Returns
+        -------
+        float
+        """
         return self.dt * self.velocity / velocity
 
     def matrix_at(self, velocity: float):
-        """density -> G_sa at the velocity [m/s]: the structure discretized and the surrogate scaled
-        once, for a search over densities."""
+        """density -> G_sa at the velocity: the structure discretized and the surrogate scaled once, for
+        a search over densities.
+
+        Parameters
+        ----------
+        velocity : float
+            U' [m/s].
+
+        Returns
+        -------
+        callable
+            density [kg/m^3] -> G_sa.
+        """
         structure = coupled.discretize_structure(self.M, self.C, self.K, self.step(velocity), self.hold,
                                                  self.force_input)
         aero = coupled.AeroStateSpace.from_arx(*scaled_arx(self.arx, velocity / self.velocity).state_space())
         return lambda density: coupled.coupled_matrix(structure, aero, density)
 
     def matrix(self, density: float, velocity: float) -> np.ndarray:
-        """G_sa at the density [kg/m^3] and velocity [m/s]."""
+        """G_sa at the density and velocity.
+
+        Parameters
+        ----------
+        density : float
+            [kg/m^3].
+        velocity : float
+            [m/s].
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         return self.matrix_at(velocity)(density)
 
     def growth(self, density: float, velocity: float) -> float:
-        """max |z| - 1 of G_sa: negative while stable."""
+        """max |z| - 1 of G_sa: negative while stable.
+
+        Parameters
+        ----------
+        density : float
+            [kg/m^3].
+        velocity : float
+            [m/s].
+
+        Returns
+        -------
+        float
+        """
         return float(np.max(np.abs(np.linalg.eigvals(self.matrix(density, velocity)))) - 1.0)
 
     def frequency_hz(self, density: float, velocity: float) -> float:
-        """The frequency [Hz] of the root of G_sa of largest modulus."""
+        """The frequency [Hz] of the root of G_sa of largest modulus.
+
+        Parameters
+        ----------
+        density : float
+            [kg/m^3].
+        velocity : float
+            [m/s].
+
+        Returns
+        -------
+        float
+        """
         z = np.linalg.eigvals(self.matrix(density, velocity))
         s = coupled.discrete_to_continuous(z[np.argmax(np.abs(z))], self.step(velocity))
         return float(abs(s.imag) / (2 * np.pi))
@@ -81,7 +171,19 @@ class VelocityScaledSurrogate:
 
 @dataclass(frozen=True)
 class VelocityFlutterPoint:
-    """The flutter velocity [m/s] at a density [kg/m^3], its frequency [Hz] and how it was found."""
+    """The flutter velocity [m/s] at a density [kg/m^3], its frequency [Hz] and how it was found.
+
+    Parameters
+    ----------
+    velocity : float
+        The flutter velocity [m/s].
+    density : float
+        The density searched at [kg/m^3].
+    frequency_hz : float
+        The frequency of the critical root [Hz].
+    method : str
+        What found it.
+    """
 
     velocity: float
     density: float
@@ -95,7 +197,20 @@ class VelocityFlutterPoint:
 
 def flutter_velocity(surrogate: VelocityScaledSurrogate, density: float, velocities) -> VelocityFlutterPoint:
     """The lowest velocity of the grid's range at which G_sa at `density` loses stability: a scan of
-    `velocities` [m/s], then Brent's method on max |z| - 1 (coupled.flutter_from_growth).
+    `velocities`, then Brent's method on max |z| - 1 (coupled.flutter_from_growth).
+
+    Parameters
+    ----------
+    surrogate : VelocityScaledSurrogate
+        The surrogate.
+    density : float
+        The density [kg/m^3].
+    velocities : array_like
+        The scan [m/s], increasing.
+
+    Returns
+    -------
+    VelocityFlutterPoint
 
     Raises
     ------
@@ -113,13 +228,29 @@ def flutter_branch(path_roots, count: int) -> int:
     """Which structural mode flutters: the rank (1-based, by frequency) at the start of a velocity
     path of the branch whose root loses stability at its end.
 
-    `path_roots` holds the continuous roots s [1/s] of G_sa at each velocity of the search below the
-    flutter velocity, in increasing velocity, and last at the flutter velocity. The `count`
-    least-damped oscillatory roots at the first velocity start the branches; each is followed,
-    velocity by velocity, to the root nearest it in the s-plane (one assignment for all branches,
-    so two branches never take the same root). At a coalescence the branches may swap, as the modes
-    do; the rank is that of the least-aerodynamic end of the search, which is what a reader of the
-    damping curves compares with the natural frequencies.
+    The `count` least-damped oscillatory roots at the first velocity start the branches; each is
+    followed, velocity by velocity, to the root nearest it in the s-plane (one assignment for all
+    branches, so two branches never take the same root). At a coalescence the branches may swap, as
+    the modes do; the rank is that of the least-aerodynamic end of the search, which is what a
+    reader of the damping curves compares with the natural frequencies.
+
+    Parameters
+    ----------
+    path_roots : sequence of array_like
+        The continuous roots s [1/s] of G_sa at each velocity of the search below the flutter
+        velocity, in increasing velocity, and last at the flutter velocity.
+    count : int
+        The structural modes (branches) followed.
+
+    Returns
+    -------
+    int
+        The rank of the branch with the largest real part at the end.
+
+    Raises
+    ------
+    ValueError
+        If the first velocity has fewer than `count` oscillatory roots.
     """
     def oscillatory(s):
         s = np.asarray(s)
