@@ -35,18 +35,31 @@ def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, r
 
     Parameters
     ----------
-    M, C, K, dt, hold, coordinates, actuators : the structure as structure.fmu takes it (the step dt
-        [s] is also the surrogate's).
-    arx_model : the identified ARX model (identification.arx.ArxModel); f0 : its steady force at the
-        training density rho_hat [kg/m^3] (also the start value of the parameter rho).
-    out_dir, model_name : the folder of the .fmu, and the name of its model.
-    outputs : the physical outputs (names, Y, units, descriptions) as structure.outputs.output_matrix
+    M, C, K, dt, hold, coordinates, actuators
+        The structure as structure.fmu takes it (the step dt [s] is also the surrogate's).
+    arx_model : ArxModel
+        The identified ARX model (identification.arx.ArxModel).
+    f0 : numpy.ndarray
+        Its steady force at the training density.
+    rho_hat : float
+        The training density [kg/m^3] (also the start value of the parameter rho).
+    out_dir : Path
+        The folder of the .fmu.
+    model_name : str
+        The name of its model.
+    outputs : tuple, optional
+        The physical outputs (names, Y, units, descriptions) as structure.outputs.output_matrix
         gives them, or None for none.
 
     Returns
     -------
     Path
         out_dir/aeroelastic.fmu.
+
+    Raises
+    ------
+    ValueError
+        If the structure and the surrogate have different numbers of coordinates.
     """
     names, Y, output_units, output_text = outputs if outputs is not None else ([], np.zeros((0, len(M))), {}, {})
     structure = structure_records(M, C, K, hold, actuators)
@@ -128,12 +141,19 @@ def export_system(model, ident: dict, out_dir: Path, controller: Path | None = N
 
     Parameters
     ----------
-    model : the case's model with its FMUs; ident : the identification (training.identify: "model",
-        "f0", "training_density"); out_dir : the run's folder; controller : controller.fmu, if any.
+    model : Model
+        The case's model with its FMUs.
+    ident : dict
+        The identification (training.identify: "model", "f0", "training_density").
+    out_dir : str or Path
+        The run's folder.
+    controller : Path, optional
+        controller.fmu, if any.
 
     Returns
     -------
-    (aeroelastic.fmu, aeroelastic.ssp)
+    tuple of (Path, Path)
+        aeroelastic.fmu and aeroelastic.ssp.
     """
     out_dir = Path(out_dir)
     rho_hat = ident["training_density"]

@@ -36,6 +36,16 @@ MAX_POINTS = 1000
 def parse_densities(text: str) -> np.ndarray:
     """Densities from "LO:HI:N" (N evenly spaced, ends included) or "r1,r2,...", checked.
 
+    Parameters
+    ----------
+    text : str
+        The --densities value.
+
+    Returns
+    -------
+    numpy.ndarray
+        At least two, strictly increasing, each in (0, MAX_DENSITY] kg/m^3.
+
     Raises
     ------
     CaseError
@@ -61,8 +71,26 @@ def parse_densities(text: str) -> np.ndarray:
 
 
 def finished_run(run_dir: Path):
-    """The case and flutter.json of a finished `aeroarma flutter` run folder; CaseError otherwise,
-    naming the file and the defect if its fmus/arma.fmu is damaged (aero.arma.read_arma)."""
+    """The case and flutter.json of a finished `aeroarma flutter` run folder.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder.
+
+    Returns
+    -------
+    case : Case
+        The run's case, loaded again (a relative path tried from here and from the run's parent).
+    result : dict
+        flutter.json's content.
+
+    Raises
+    ------
+    CaseError
+        If the folder is not a finished flutter run's, its case file is missing or has changed since
+        the run, or its fmus/arma.fmu is damaged (aero.arma.read_arma), naming the file and the defect.
+    """
     run_dir = Path(run_dir)
     try:
         manifest = json.loads((run_dir / "run.json").read_text())
@@ -97,14 +125,44 @@ def finished_run(run_dir: Path):
 
 
 def surrogate_of(arma_fmu: Path) -> tuple[ArxModel, np.ndarray, float, float]:
-    """The ARX model, f0, rho_hat and dt of an arma.fmu built here (from its data file), the FMU and
-    its records checked (aero.arma.read_arma: FmuError naming the file and the record)."""
+    """The ARX model, f0, rho_hat and dt of an arma.fmu built here (from its data file).
+
+    Parameters
+    ----------
+    arma_fmu : str or Path
+        The arma.fmu.
+
+    Returns
+    -------
+    model : ArxModel
+    f0 : numpy.ndarray
+        The steady force at the training density.
+    rho_hat : float
+        The training density [kg/m^3].
+    dt : float
+        The step [s] it was identified at.
+
+    Raises
+    ------
+    FmuError
+        Naming the file and the record, if the FMU or its records do not check (aero.arma.read_arma).
+    """
     return read_arma(arma_fmu)
 
 
 @dataclass
 class Resweep:
-    """sweep.json's content (`result`) and the root locus of G_sa it shows."""
+    """sweep.json's content (`result`) and the root locus of G_sa it shows.
+
+    Parameters
+    ----------
+    result : dict
+        sweep.json's content.
+    locus_densities : numpy.ndarray
+        The root locus's densities [kg/m^3].
+    locus : numpy.ndarray
+        The eigenvalues of G_sa at each.
+    """
 
     result: dict
     locus_densities: np.ndarray
@@ -117,10 +175,31 @@ def resweep(run_dir: Path, out_dir: Path, densities, hold: str | None = None, du
 
     Parameters
     ----------
-    run_dir : the finished flutter run; out_dir : this sweep's folder (fmus/ is written there).
-    densities : the new densities [kg/m^3]; hold, duration, refine : override the run's hold and the
-        case's [sweep] duration and refine.
-    on_row : called with each sweep row as it finishes; executor : where the points run (serial by default).
+    run_dir : str or Path
+        The finished flutter run.
+    out_dir : str or Path
+        This sweep's folder (fmus/ is written there).
+    densities : array_like
+        The new densities [kg/m^3].
+    hold : str, optional
+        Overrides the run's hold.
+    duration : float, optional
+        Overrides the case's [sweep] duration [s].
+    refine : bool, optional
+        Overrides the case's [sweep] refine.
+    on_row : callable, optional
+        Called with each sweep row as it finishes.
+    executor : Executor, optional
+        Where the points run (serial by default).
+
+    Returns
+    -------
+    Resweep
+
+    Raises
+    ------
+    CaseError
+        As `finished_run` raises, or if arma.fmu's step differs from flutter.json's.
     """
     start = time.perf_counter()
     run_dir, out_dir = Path(run_dir), Path(out_dir)
