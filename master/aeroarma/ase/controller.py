@@ -16,8 +16,31 @@ def controller_fmu(A, B, C, D, dt: float, out_dir: Path, model_name: str, E=None
     """A discrete linear controller x+ = A x + B y + E u, u = C x + D y (generic: any law the master
     designs; u in the update is the command issued, zero while off; E = 0 by default).
 
-    measured, commanded : (what, SI unit) of each y[i] and u[j], if known; else y[i] and u[j] get the
-    unit "1" and a description saying that the law's units are those of its design.
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The law's matrices, (nx, nx), (nx, ny), (nu, nx) and (nu, ny).
+    dt : float
+        The controller's step [s].
+    out_dir : Path
+        The folder of the .fmu.
+    model_name : str
+        The case's name; modelDescription.xml's model name is "<model_name> controller".
+    E : array_like, shape (nx, nu), optional
+        The issued command's input to the update (zero by default).
+    measured, commanded : sequence of (str, str), optional
+        (what, SI unit) of each y[i] and u[j], if known; else y[i] and u[j] get the unit "1" and a
+        description saying that the law's units are those of its design.
+
+    Returns
+    -------
+    Path
+        The controller.fmu built.
+
+    Raises
+    ------
+    ValueError
+        If `measured` or `commanded` has not one label per measurement or command.
     """
     A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in (A, B, C, D))
     nx, ny, nu = A.shape[0], D.shape[1], D.shape[0]

@@ -34,7 +34,21 @@ __all__ = ["Plant", "ControlLaw", "measurement_matrix", "design_lqg", "check_fin
 
 @dataclass(frozen=True)
 class Plant:
-    """The open-loop design model X+ = A X + B u, y = Cy X at one density."""
+    """The open-loop design model X+ = A X + B u, y = Cy X at one density.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        G_sa at the density.
+    B : numpy.ndarray
+        Its command input (coupled.coupled_input).
+    Cy : numpy.ndarray
+        The measurement matrix (`measurement_matrix`).
+    dt : float
+        The step [s].
+    density : float
+        The design density [kg/m^3].
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -49,7 +63,17 @@ class Plant:
 
 @dataclass(frozen=True)
 class ControlLaw:
-    """x+ = A x + B y + E u, u = C x + D y (controller.fmu's form)."""
+    """x+ = A x + B y + E u, u = C x + D y (controller.fmu's form).
+
+    Parameters
+    ----------
+    A, B, C, D, E : numpy.ndarray
+        The law's matrices.
+    dt : float
+        Its step [s].
+    design_density : float
+        The density it was designed at [kg/m^3].
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -60,6 +84,13 @@ class ControlLaw:
     design_density: float
 
     def matrices(self) -> tuple[np.ndarray, ...]:
+        """The law's matrices in controller.fmu's order.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (A, B, C, D, E).
+        """
         return self.A, self.B, self.C, self.D, self.E
 
     def __repr__(self) -> str:
@@ -68,7 +99,21 @@ class ControlLaw:
 
 
 def measurement_matrix(n: int, state_size: int, measurements: str) -> np.ndarray:
-    """Cy picking the structure's q and qdot (or q) from the coupled state [x_s; ...]."""
+    """Cy picking the structure's q and qdot (or q) from the coupled state [x_s; ...].
+
+    Parameters
+    ----------
+    n : int
+        The structure's number of coordinates.
+    state_size : int
+        The size of the coupled state.
+    measurements : str
+        "q_qdot" for q and qdot; anything else for q only.
+
+    Returns
+    -------
+    numpy.ndarray, shape (2n or n, state_size)
+    """
     measured = 2 * n if measurements == "q_qdot" else n
     Cy = np.zeros((measured, state_size))
     Cy[:, :measured] = np.eye(measured)
@@ -81,12 +126,31 @@ def design_lqg(plant: Plant, state_weight: np.ndarray, control_weight: float, di
 
     Parameters
     ----------
-    state_weight : Q of the LQR cost sum X' Q X + u' R u.
-    control_weight : R (times the identity).
-    disturbance_input : how the disturbance forces enter the state (the Kalman filter's process noise),
-        with variance ``force_noise``; ``input_noise`` adds a disturbance at the command (plant input),
-        which recovers the LQR's robustness at the loop's input as it grows (loop-transfer recovery).
-    measurement_noise : the variance of each measurement's noise.
+    plant : Plant
+        The open-loop design model.
+    state_weight : numpy.ndarray
+        Q of the LQR cost sum X' Q X + u' R u.
+    control_weight : float
+        R (times the identity).
+    disturbance_input : numpy.ndarray
+        How the disturbance forces enter the state (the Kalman filter's process noise).
+    force_noise : float
+        The variance of the disturbance forces.
+    input_noise : float
+        The variance of a disturbance at the command (plant input), which recovers the LQR's
+        robustness at the loop's input as it grows (loop-transfer recovery).
+    measurement_noise : float
+        The variance of each measurement's noise.
+
+    Returns
+    -------
+    ControlLaw
+        The observer-based law (predictor form), A - L Cy, L, -K, 0, B.
+
+    Raises
+    ------
+    ValueError
+        If the law's matrices are not finite (`check_finite`).
     """
     nu, ny = plant.B.shape[1], plant.Cy.shape[0]
     with warnings.catch_warnings():  # the Riccati solvers warn on rcond of the (tiny) B' X B + R
@@ -101,6 +165,18 @@ def design_lqg(plant: Plant, state_weight: np.ndarray, control_weight: float, di
 
 
 def check_finite(law: ControlLaw) -> None:
+    """Refuse a law with a non-finite matrix (a design that failed).
+
+    Parameters
+    ----------
+    law : ControlLaw
+        The law.
+
+    Raises
+    ------
+    ValueError
+        Naming the first non-finite matrix.
+    """
     for name, matrix in zip("ABCDE", law.matrices()):
         if not np.all(np.isfinite(matrix)):
             raise ValueError(f"control law matrix {name} has non-finite values: the design failed")
@@ -110,8 +186,21 @@ def closed_loop_matrix(A: np.ndarray, B: np.ndarray, Cy: np.ndarray, law: Contro
                        gain: float = 1.0) -> np.ndarray:
     """The closed loop [X; x_c] of a plant (A, B, Cy) and a law.
 
-    gain multiplies the command where it enters the plant only (an actuator gain the law does not
-    know of: the loop broken at the plant input, as in `margins`); disabled, the command is zero.
+    Parameters
+    ----------
+    A, B, Cy : numpy.ndarray
+        The plant's matrices.
+    law : ControlLaw
+        The law.
+    enabled : bool, optional
+        False: the command is zero (the open loop, with the law's estimator running).
+    gain : float or complex, optional
+        Multiplies the command where it enters the plant only (an actuator gain the law does not
+        know of: the loop broken at the plant input, as in `margins`); 1 by default.
+
+    Returns
+    -------
+    numpy.ndarray
     """
     on = 1.0 if enabled else 0.0
     u_from_x, u_from_y = on * law.C, on * law.D @ Cy  # u = C x_c + D Cy X
@@ -120,11 +209,34 @@ def closed_loop_matrix(A: np.ndarray, B: np.ndarray, Cy: np.ndarray, law: Contro
 
 
 def spectral_radius(matrix: np.ndarray) -> float:
+    """The largest eigenvalue modulus of a matrix.
+
+    Parameters
+    ----------
+    matrix : numpy.ndarray
+        A square matrix.
+
+    Returns
+    -------
+    float
+    """
     return float(np.max(np.abs(np.linalg.eigvals(matrix))))
 
 
 def loop_transfer(plant: Plant, law: ControlLaw) -> control.StateSpace:
-    """L(z) = -C(z) P(z), broken at the plant input (SISO for one command)."""
+    """L(z) = -C(z) P(z), broken at the plant input (SISO for one command).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant.
+    law : ControlLaw
+        The law.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     P = control.ss(plant.A, plant.B, plant.Cy, np.zeros((plant.Cy.shape[0], plant.B.shape[1])), plant.dt)
     C = control.ss(law.A + law.E @ law.C, law.B + law.E @ law.D, law.C, law.D, law.dt)
     return -(C * P)
@@ -132,7 +244,23 @@ def loop_transfer(plant: Plant, law: ControlLaw) -> control.StateSpace:
 
 @dataclass(frozen=True)
 class Margins:
-    """Stability margins of the loop at the plant input."""
+    """Stability margins of the loop at the plant input.
+
+    Parameters
+    ----------
+    gain_margin_db : float
+        min(upper, -lower): the gain change either way that destabilizes [dB].
+    upper_gain_margin_db : float
+        [dB]; +inf if no upper limit.
+    lower_gain_margin_db : float
+        [dB]; -inf if the gain may go to zero.
+    phase_margin_deg : float
+        [deg]; inf if the loop's gain never crosses 1.
+    crossover_hz : list of float
+        The gain crossover frequencies [Hz].
+    phase_crossover_hz : list of float
+        The frequencies where the loop crosses the negative real axis [Hz].
+    """
 
     gain_margin_db: float          # min(upper, -lower): the gain change either way that destabilizes
     upper_gain_margin_db: float    # +inf if no upper limit
@@ -152,10 +280,27 @@ def margins(plant: Plant, law: ControlLaw, points: int = 20000) -> Margins:
 
     python-control's stability_margins finds crossings through the roots of the loop's transfer
     function polynomials, which for a loop of this order (the flap case: an 18-state plant and an
-    18-state law) are too ill-conditioned to trust (it reports crossings where |L| is far from 1); the
-    frequency response itself is
-    evaluated here from the state space, on a grid up to the Nyquist frequency, and each crossing is
-    refined by Brent's method.
+    18-state law) are too ill-conditioned to trust (it reports crossings where |L| is far from 1);
+    the frequency response itself is evaluated here from the state space, on a grid up to the
+    Nyquist frequency, and each crossing is refined by Brent's method.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant, one command.
+    law : ControlLaw
+        The law.
+    points : int, optional
+        The frequency grid's points (20000 by default).
+
+    Returns
+    -------
+    Margins
+
+    Raises
+    ------
+    ValueError
+        If the plant has more than one command.
     """
     if plant.B.shape[1] != 1:
         raise ValueError(f"margins are computed for one command; the plant has {plant.B.shape[1]}")
@@ -197,7 +342,29 @@ def margins(plant: Plant, law: ControlLaw, points: int = 20000) -> Margins:
 
 
 def gain_limits(plant: Plant, law: ControlLaw, k_max: float = 100.0, points: int = 400) -> tuple[float, float]:
-    """The range of command gain k around 1 over which the closed loop is stable, from eigenvalues."""
+    """The range of command gain k around 1 over which the closed loop is stable, from eigenvalues.
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant.
+    law : ControlLaw
+        The law.
+    k_max : float, optional
+        The largest gain (and 1 / k_max the smallest) searched (100 by default).
+    points : int, optional
+        The points of each geometric scan (400 by default).
+
+    Returns
+    -------
+    lower, upper : float
+        The gain limits; 0 and inf where none is found within the scan.
+
+    Raises
+    ------
+    ValueError
+        If the closed loop is unstable at gain 1.
+    """
     def growth(k):
         return spectral_radius(closed_loop_matrix(plant.A, plant.B, plant.Cy, law, gain=k)) - 1.0
 
@@ -213,10 +380,26 @@ def gain_limits(plant: Plant, law: ControlLaw, k_max: float = 100.0, points: int
 
 
 def phase_limit(plant: Plant, law: ControlLaw, points: int = 361) -> float:
-    """The smallest phase lag or lead (degrees) at the plant input that destabilizes the loop, from the
-    eigenvalues of the closed loop with the complex gain exp(-+ j phi): a second path to the phase
-    margin of `margins` (1 + exp(-j phi) L(z) = 0 exactly where the Nyquist curve, turned by phi,
-    meets -1). inf if no phase change up to 180 deg destabilizes it."""
+    """The smallest phase lag or lead (degrees) at the plant input that destabilizes the loop.
+
+    From the eigenvalues of the closed loop with the complex gain exp(-+ j phi): a second path to
+    the phase margin of `margins` (1 + exp(-j phi) L(z) = 0 exactly where the Nyquist curve, turned
+    by phi, meets -1).
+
+    Parameters
+    ----------
+    plant : Plant
+        The plant.
+    law : ControlLaw
+        The law; the closed loop is assumed stable at phi = 0.
+    points : int, optional
+        The points of the scan from 0 to 180 deg (361 by default).
+
+    Returns
+    -------
+    float
+        [deg]; inf if no phase change up to 180 deg destabilizes it.
+    """
     def growth(phi_deg, sign):
         gain = np.exp(sign * 1j * np.radians(phi_deg))
         return spectral_radius(closed_loop_matrix(plant.A, plant.B, plant.Cy, law, gain=gain)) - 1.0

@@ -51,7 +51,36 @@ def _state_weight(model: Model, size: int) -> np.ndarray:
 
 def design(model: Model, structure, plant_matrices, config: dict,
            open_loop_density: float) -> tuple[ase.ControlLaw, ase.Plant]:
-    """The LQG law on a G_sa (plant_matrices: A(rho), B, Cy) at the design density."""
+    """The LQG law on a G_sa at the design density.
+
+    The design density is [control] design_density_factor times the open-loop flutter density; the
+    state weight is twice the free coordinates' strain and kinetic energy, the disturbance forces
+    enter where the structure's forces on the free coordinates do.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model.
+    structure : DiscreteStructure
+        The discrete structure (its H0).
+    plant_matrices : tuple
+        (A(rho), B, Cy) of G_sa with the command input.
+    config : dict
+        The [control] section.
+    open_loop_density : float
+        The open-loop flutter density [kg/m^3].
+
+    Returns
+    -------
+    law : ControlLaw
+    plant : Plant
+        The plant it was designed on.
+
+    Raises
+    ------
+    ValueError
+        If the design gives non-finite matrices.
+    """
     A_of, B, Cy = plant_matrices
     rho = config["design_density_factor"] * open_loop_density
     plant = ase.Plant(A_of(rho), B, Cy, model.dt, rho)
@@ -63,12 +92,51 @@ def design(model: Model, structure, plant_matrices, config: dict,
 
 
 def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, method: str) -> coupled.FlutterPoint:
-    """The first density of `grid` at which the closed loop of G_sa(rho) with `law` loses stability."""
+    """The first density of `grid` at which the closed loop of G_sa(rho) with `law` loses stability.
+
+    Parameters
+    ----------
+    A_of : callable
+        rho -> G_sa.
+    B, Cy : numpy.ndarray
+        The command input and the measurement matrix.
+    law : ControlLaw
+        The law.
+    grid : array_like
+        The densities scanned [kg/m^3], increasing.
+    dt : float
+        The step [s].
+    method : str
+        The FlutterPoint's method.
+
+    Returns
+    -------
+    FlutterPoint
+
+    Raises
+    ------
+    ValueError
+        Unstable at the grid's first density, or stable up to its last.
+    """
     return coupled.discrete_flutter(lambda r: ase.closed_loop_matrix(A_of(r), B, Cy, law), grid, dt, method)
 
 
 def window_peak(t: np.ndarray, q: np.ndarray, start: float, end: float) -> float:
-    """The largest |q_i| / max_t |q_i| over start <= t < end (each coordinate on its own scale)."""
+    """The largest |q_i| / max_t |q_i| over start <= t < end (each coordinate on its own scale).
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        The times [s].
+    q : numpy.ndarray, shape (len(t), n)
+        The response.
+    start, end : float
+        The window [s].
+
+    Returns
+    -------
+    float
+    """
     scale = np.abs(q).max(axis=0)
     scale[scale == 0] = 1.0
     inside = (t >= start) & (t < end)
@@ -76,7 +144,25 @@ def window_peak(t: np.ndarray, q: np.ndarray, start: float, end: float) -> float
 
 
 def envelope_report(response, t_on: float, free: int, window: float = ENVELOPE_WINDOW) -> dict:
-    """Growth of the response's envelope before the switch-on and its decay after it."""
+    """Growth of the response's envelope before the switch-on and its decay after it.
+
+    Parameters
+    ----------
+    response : Response
+        The controlled response.
+    t_on : float
+        The controller's switch-on time [s].
+    free : int
+        The free coordinates compared (the first ones).
+    window : float, optional
+        The windows' length [s] (ENVELOPE_WINDOW).
+
+    Returns
+    -------
+    dict
+        growth_before_switch_on (the peak just before t_on over that of [window, 2 window]),
+        decay_after_switch_on (the peak of the last window over that just after t_on), window_s.
+    """
     t, q = response.t, response.q[:, :free]
     end = t[-1] + (t[1] - t[0])
     before = window_peak(t, q, t_on - window, t_on) / window_peak(t, q, window, 2 * window)
@@ -86,7 +172,31 @@ def envelope_report(response, t_on: float, free: int, window: float = ENVELOPE_W
 
 def time_history(model: Model, aero_fmu: Path, rho: float, config: dict, enabled: bool,
                  label: str) -> tuple[object, dict]:
-    """structure + aerodynamic unit + controller from the disturbance impulse; the actuator's record."""
+    """structure + aerodynamic unit + controller from the disturbance impulse; the actuator's record.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model, with its controller.fmu.
+    aero_fmu : Path
+        The aerodynamic unit's FMU.
+    rho : float
+        The density [kg/m^3].
+    config : dict
+        The [control] section.
+    enabled : bool
+        Whether the controller acts.
+    label : str
+        Names the run's instances.
+
+    Returns
+    -------
+    response : Response
+    limits : dict
+        The steps at the stroke and rate limits, the flap's largest deflection [rad] and rate
+        [rad/s], its stroke and rate limit, and limit_margin: how many times larger the disturbance
+        could be before a limit is reached.
+    """
     run = model_sweep(model, aero_fmu, label, model.fmus["controller"], config["measurements"],
                       impulse=disturbance(model, config), duration=config["response_duration"], enable=enabled,
                       switch_on_time=config["switch_on_time"])
@@ -105,23 +215,74 @@ def time_history(model: Model, aero_fmu: Path, rho: float, config: dict, enabled
 
 
 def disturbance(model: Model, config: dict) -> list[float]:
-    """The generalized impulse of the closed-loop runs: [control] disturbance, else [sweep] impulse."""
+    """The generalized impulse of the closed-loop runs: [control] disturbance, else [sweep] impulse.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model.
+    config : dict
+        The [control] section.
+
+    Returns
+    -------
+    list of float
+    """
     return config["disturbance"] or model.case["sweep"]["impulse"]
 
 
 def finite_or_none(value):
-    """JSON has no infinity: a limit that does not exist is null."""
+    """JSON has no infinity: a limit that does not exist is null.
+
+    Parameters
+    ----------
+    value : float or None
+        A number.
+
+    Returns
+    -------
+    float or None
+        `value`, or None where it is None or not finite.
+    """
     return float(value) if value is not None and np.isfinite(value) else None
 
 
 def least_damping(z: np.ndarray, dt: float) -> float:
-    """The smallest damping ratio among the oscillatory roots of a discrete system."""
+    """The smallest damping ratio among the oscillatory roots of a discrete system.
+
+    Parameters
+    ----------
+    z : numpy.ndarray
+        The discrete system's eigenvalues.
+    dt : float
+        The step [s].
+
+    Returns
+    -------
+    float
+    """
     return float(coupled.structural_roots(z, dt, len(z))[1].min())
 
 
 @dataclass
 class Design:
-    """Steps 0-6: the model, its matrices, the open-loop flutter points, the law and its plant."""
+    """Steps 0-6: the model, its matrices, the open-loop flutter points, the law and its plant.
+
+    Parameters
+    ----------
+    model : Model
+        The case's model.
+    structure : DiscreteStructure
+        The discrete structure with its command input.
+    plants : dict
+        "arma", "tm_matrix" -> (A(rho), B, Cy).
+    open_loop : dict
+        "arma", "tm_matrix", "exact" -> FlutterPoint.
+    law : ControlLaw
+        The law designed on the ARMA G_sa.
+    plant : Plant
+        The plant it was designed on.
+    """
 
     model: Model
     structure: coupled.DiscreteStructure
@@ -132,14 +293,45 @@ class Design:
 
 
 def require_flap(case: Case) -> None:
-    """`aeroarma ase` needs a control surface; a CaseError naming what to add otherwise."""
+    """`aeroarma ase` needs a control surface; a CaseError naming what to add otherwise.
+
+    Parameters
+    ----------
+    case : Case
+        The case.
+
+    Raises
+    ------
+    CaseError
+        If the case has no [flap].
+    """
     if "flap" not in case.sections:
         raise CaseError(f"{case.path}: aeroarma ase needs a control surface: add a [flap] section "
                          "(and [actuator], [control]; see docs/cases.md)")
 
 
 def prepare(case: Case, out_dir: Path) -> Design:
-    """Steps 0-6 of `aeroarma ase` (writes the FMUs, identification.json and training.csv)."""
+    """Steps 0-6 of `aeroarma ase` (writes the FMUs, identification.json and training.csv).
+
+    Parameters
+    ----------
+    case : Case
+        A validated case with a [flap].
+    out_dir : Path
+        The run's folder.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    CaseError
+        If the case has no [flap], its [control] windows do not fit, or its structure has no
+        closed-form aerodynamics.
+    ValueError
+        If an open-loop flutter search finds no crossing in the sweep's densities.
+    """
     require_flap(case)
     config = case["control"]
     check_windows(config)
@@ -182,9 +374,26 @@ def prepare(case: Case, out_dir: Path) -> Design:
 
 @dataclass
 class AseStudy:
-    """ase.json's content (`result`), the model, the closed-loop sweep's rows (method, density,
-    frequencies, damping), the Fig. 7 responses without and with control, and the root loci and
-    least damping of G_sa open and closed over density."""
+    """ase.json's content (`result`), the model, the closed-loop sweep's rows, the Fig. 7 responses
+    without and with control, and the root loci and least damping of G_sa open and closed.
+
+    Parameters
+    ----------
+    result : dict
+        ase.json's content.
+    model : Model
+        The case's model.
+    sweep_rows : list
+        The closed-loop sweep's rows (method, density, frequencies, damping ratios).
+    uncontrolled, controlled : Response
+        The Fig. 7 responses without and with control.
+    locus_densities : numpy.ndarray
+        The root loci's densities [kg/m^3].
+    locus_open, locus_closed : numpy.ndarray
+        The eigenvalues of G_sa open and closed at each.
+    damping_curves : dict
+        Their least damping ratio at each, by label.
+    """
 
     result: dict
     model: Model
@@ -207,11 +416,16 @@ def ase_study(case: Case, out_dir: Path, tm: bool | None = None, executor=None) 
 
     Parameters
     ----------
-    case : a validated case with a [flap]; out_dir : the run's folder (the FMUs, training.csv and
-        identification.json go there as the steps finish).
-    tm : run the closed-loop sweep and the Fig. 7 runs through the case's aerodynamic unit (TM);
+    case : Case
+        A validated case with a [flap].
+    out_dir : str or Path
+        The run's folder (the FMUs, training.csv and identification.json go there as the steps
+        finish).
+    tm : bool, optional
+        Run the closed-loop sweep and the Fig. 7 runs through the case's aerodynamic unit (TM);
         without, the Fig. 7 runs go through arma.fmu. None: the unit's default.
-    executor : where the closed-loop sweeps' points run (executors/; serial by default).
+    executor : Executor, optional
+        Where the closed-loop sweeps' points run (executors/; serial by default).
 
     Returns
     -------
