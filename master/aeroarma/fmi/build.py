@@ -53,7 +53,29 @@ LOG_CATEGORIES = [
 
 @dataclass(frozen=True)
 class Variable:
-    """One row of a unit's variable table, as the unit's library declares it."""
+    """One row of a unit's variable table, as the unit's library declares it.
+
+    Parameters
+    ----------
+    vr : int
+        The value reference.
+    name : str
+        The variable's name.
+    type : str
+        Its FMI type ("Real", "Integer", "Boolean", "String").
+    causality : str
+        "input", "output", "parameter", ...
+    variability : str
+        Its FMI variability.
+    start : float
+        Its start value.
+    min, max : float
+        Its bounds (not finite: none).
+    enumeration : str or None
+        The Enumeration type it is declared with (ENUMERATIONS), if any.
+    dependencies : tuple of int
+        The value references an output depends on.
+    """
 
     vr: int
     name: str
@@ -99,7 +121,26 @@ class Words(tuple):
 
 def format_data_file(identifier: str, guid: str, records: dict) -> str:
     """The text of a unit data file (see fmus/common/data_file.h): numbers, or words for a record
-    whose value is `Words` (each without whitespace, not starting with '#')."""
+    whose value is `Words` (each without whitespace, not starting with '#').
+
+    Parameters
+    ----------
+    identifier : str
+        The unit's model identifier.
+    guid : str
+        The FMU's GUID.
+    records : dict
+        Record name -> its value: numbers (written with 17 significant digits, six a line) or Words.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        If a number is not finite, or a word is empty, holds whitespace or starts with '#'.
+    """
     lines = [f"aeroarma-data 1 {identifier} {guid}"]
     for name, value in records.items():
         if isinstance(value, Words):
@@ -244,7 +285,26 @@ def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, st
 
 
 def describe(identifier: str, resource_dir: Path) -> list[Variable]:
-    """Ask the unit's library for its variable table (the C side is the source of truth)."""
+    """Ask the unit's library for its variable table (the C side is the source of truth).
+
+    Parameters
+    ----------
+    identifier : str
+        The unit's model identifier (its library's name).
+    resource_dir : Path
+        The folder holding its data file.
+
+    Returns
+    -------
+    list of Variable
+
+    Raises
+    ------
+    ValueError
+        If the unit rejects its data (with its message).
+    FileNotFoundError
+        If the unit's library is not installed.
+    """
     function = library(identifier).aeroarma_describe
     function.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t]
     function.restype = ctypes.c_long
@@ -348,6 +408,24 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
     The GUID is a hash of the data, of the unit's library (which fixes the variable table) and of the
     modelDescription.xml but for its GUID and date (the model name, descriptions, units, step), so
     the same case and build give the same GUID and any change to any of them gives another.
+
+    Parameters
+    ----------
+    spec : FmuSpec
+        The unit and its data for the case.
+    out_dir : str or Path
+        The folder of the .fmu (created if missing).
+
+    Returns
+    -------
+    Path
+
+    Raises
+    ------
+    ValueError
+        If the data file cannot be written (`format_data_file`) or the unit rejects it (`describe`).
+    FileNotFoundError
+        If the unit's library is not installed.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

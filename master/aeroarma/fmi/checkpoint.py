@@ -46,10 +46,19 @@ class Checkpoint:
 
     Parameters
     ----------
-    path : the file (.npz); every : steps between saves (>= 1).
-    keep_complete : save the complete run too (steps == its length) instead of deleting the file at
-        the end, so that a rerun takes a finished run's record without running it (a sweep's points:
-        the study deletes them when it finishes).
+    path : str or Path
+        The file (.npz).
+    every : int
+        Steps between saves (>= 1).
+    keep_complete : bool, optional
+        Save the complete run too (steps == its length) instead of deleting the file at the end, so
+        that a rerun takes a finished run's record without running it (a sweep's points: the study
+        deletes them when it finishes).
+
+    Raises
+    ------
+    ValueError
+        If `every` is below 1.
     """
 
     def __init__(self, path: Path, every: int, keep_complete: bool = False):
@@ -61,7 +70,19 @@ class Checkpoint:
         return f"Checkpoint({self.path}, every {self.every} steps{', kept complete' if self.keep_complete else ''})"
 
     def due(self, steps: int, total: int) -> bool:
-        """Whether to save after `steps` of `total` steps."""
+        """Whether to save after `steps` of `total` steps (every `every`, never at the end).
+
+        Parameters
+        ----------
+        steps : int
+            The steps done.
+        total : int
+            The run's steps.
+
+        Returns
+        -------
+        bool
+        """
         return steps % self.every == 0 and steps < total
 
     @staticmethod
@@ -93,7 +114,21 @@ class Checkpoint:
             unit.slave.freeFMUstate(state)
 
     def save(self, units, inputs: np.ndarray, record: np.ndarray, steps: int) -> None:
-        """Save the units' states and record[:steps] after `steps` steps of the run with these inputs."""
+        """Save the units' states and record[:steps] after `steps` steps of the run with these inputs.
+
+        Written to a temporary name, fsynced and renamed onto the checkpoint.
+
+        Parameters
+        ----------
+        units : CoSimUnit or sequence of CoSimUnit
+            The run's units.
+        inputs : numpy.ndarray
+            What makes the run this run (its fingerprint's inputs).
+        record : numpy.ndarray
+            The run's record, one row a step.
+        steps : int
+            The steps done.
+        """
         units = _as_units(units)
         states = [self._serialized(unit) for unit in units]
         fingerprint = self._fingerprint(units, inputs)
@@ -124,6 +159,24 @@ class Checkpoint:
 
         A checkpoint of another run (units, parameters, inputs) is ignored; an empty, truncated,
         altered or non-finite one is set aside (renamed, not deleted) and the run starts over.
+
+        Parameters
+        ----------
+        units : CoSimUnit or sequence of CoSimUnit
+            The run's units, initialized.
+        inputs : numpy.ndarray
+            What makes the run this run.
+        record : numpy.ndarray
+            The run's record, filled up to the step returned.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        FmuError
+            If a unit that refused its saved state cannot return to its initial state.
         """
         units = _as_units(units)
         name = units[0].name
@@ -181,7 +234,17 @@ class Checkpoint:
             unit.slave.freeFMUstate(state)
 
     def finish(self, units=None, inputs=None, record=None) -> None:
-        """The run is complete: its checkpoint is deleted, or (keep_complete) saved complete."""
+        """The run is complete: its checkpoint is deleted, or (keep_complete) saved complete.
+
+        Parameters
+        ----------
+        units : CoSimUnit or sequence of CoSimUnit, optional
+            The run's units (needed with keep_complete).
+        inputs : numpy.ndarray, optional
+            What makes the run this run (needed with keep_complete).
+        record : numpy.ndarray, optional
+            The complete record; without one the file is deleted.
+        """
         if self.keep_complete and record is not None:
             self.save(units, inputs, record, len(record))
         else:

@@ -49,12 +49,21 @@ _libc = ctypes.CDLL(None)
 
 
 def make_callbacks(on_message) -> fmi2CallbackFunctions:
-    """fmi2CallbackFunctions with C's calloc/free and a Python logger ``on_message(env, name, status,
-    category, text)``, one per instance. Keep the returned object alive as long as the instance.
+    """fmi2CallbackFunctions with C's calloc/free and a Python logger, one per instance.
 
-    fmpy's native logger proxy is not used: it keeps one global Python logger, so the messages of
-    several instances would all reach the last one created. The aeroarma units pass their message
-    fully formatted, with '%' doubled (the callback's message is a printf format); undo that.
+    Keep the returned object alive as long as the instance. fmpy's native logger proxy is not used:
+    it keeps one global Python logger, so the messages of several instances would all reach the
+    last one created. The aeroarma units pass their message fully formatted, with '%' doubled (the
+    callback's message is a printf format); the logger undoes that.
+
+    Parameters
+    ----------
+    on_message : callable
+        ``on_message(env, name, status, category, text)``, the instance's logger.
+
+    Returns
+    -------
+    fmi2CallbackFunctions
     """
     callbacks = fmi2CallbackFunctions()
     callbacks._logger = fmi2CallbackLoggerTYPE(on_message)  # referenced, so not collected
@@ -77,16 +86,27 @@ WORK_OUTPUTS = ("inner_iterations", "residual_evaluations")
 class CoSimUnit:
     """One instance of an FMU, instantiated and ready to initialize.
 
-    Parameters
-    ----------
-    fmu : path of the .fmu (extracted once per instance into a temporary folder) or an extracted folder.
-    instance_name : the FMI instance name (defaults to the model identifier).
-    logging_on : have the unit send its event messages (logEvents) too, not only warnings and errors;
-        by default when this module's logger is at DEBUG (``aeroarma flutter -v``).
-
     Messages the unit logs are kept in ``messages``; errors raise :class:`FmuError` with the last one.
     A damaged file (integrity.check_fmu: the zip's CRCs, modelDescription.xml, the binary) is refused
     with FmuError before anything is extracted or loaded.
+
+    Parameters
+    ----------
+    fmu : str or Path
+        Path of the .fmu (extracted once per instance into a temporary folder, under
+        EXTRACTION_ROOT when set) or an extracted folder.
+    instance_name : str, optional
+        The FMI instance name (defaults to the model identifier).
+    logging_on : bool, optional
+        Have the unit send its event messages (logEvents) too, not only warnings and errors; by
+        default when this module's logger is at DEBUG (``aeroarma flutter -v``).
+
+    Raises
+    ------
+    FmuError
+        A damaged file, no DefaultExperiment stepSize, or a failed fmi2Instantiate.
+    OSError
+        If extracting fails (a full disk), naming the FMU.
     """
 
     def __init__(self, fmu: str | Path, instance_name: str | None = None, logging_on: bool | None = None):
@@ -159,11 +179,33 @@ class CoSimUnit:
         (log.error if status >= 3 else log.warning if status == 1 else log.debug)("%s: %s", self.name, text)
 
     def last_message(self) -> str:
+        """The unit's last message of status fmi2Discard or worse, else its last message.
+
+        Returns
+        -------
+        str
+            "(no message)" when it has logged none.
+        """
         errors = [text for status, _, text in self.messages if status >= 2]
         return errors[-1] if errors else (self.messages[-1][2] if self.messages else "(no message)")
 
     def check(self, status: int, function: str) -> None:
-        """Raise FmuError for fmi2Discard or worse, naming the function and the unit's message."""
+        """Raise FmuError for fmi2Discard or worse, naming the function and the unit's message.
+
+        fmi2Error or worse also marks the unit failed; the message given is then its first error.
+
+        Parameters
+        ----------
+        status : int
+            The FMI call's status.
+        function : str
+            What was called, for the message.
+
+        Raises
+        ------
+        FmuError
+            If `status` is fmi2Discard or worse.
+        """
         if status >= 3:
             self.failed = True
         if status >= 2:
@@ -173,20 +215,60 @@ class CoSimUnit:
 
     # ---- variables --------------------------------------------------------------------------------
     def vr(self, name: str) -> int:
+        """The value reference of a variable.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name ("rho", "q[1]").
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        KeyError
+            If the unit has no such variable.
+        """
         try:
             return self.variables[name].valueReference
         except KeyError:
             raise KeyError(f"{self.name}: no variable {name!r}") from None
 
     def array_vrs(self, names: str | tuple[str, ...], count: int) -> ctypes.Array:
-        """Value references of name[1]..name[count] for each name in turn, as one ctypes array (for
-        the stepping loops: ("q", "qdot") gives the structure's outputs in the aero unit's input order)."""
+        """Value references of name[1]..name[count] for each name in turn, as one ctypes array.
+
+        For the stepping loops: ("q", "qdot") gives the structure's outputs in the aero unit's input order.
+
+        Parameters
+        ----------
+        names : str or tuple of str
+            The array variables' names.
+        count : int
+            The elements of each.
+
+        Returns
+        -------
+        ctypes.Array of c_uint32
+        """
         names = (names,) if isinstance(names, str) else names
         return (ctypes.c_uint32 * (count * len(names)))(
             *[self.vr(f"{name}[{i + 1}]") for name in names for i in range(count)])
 
     def count(self, name: str) -> int:
-        """N for an array variable name[1]..name[N]."""
+        """N for an array variable name[1]..name[N].
+
+        Parameters
+        ----------
+        name : str
+            The array variable's name.
+
+        Returns
+        -------
+        int
+            0 if the unit has no name[1].
+        """
         n = 0
         while f"{name}[{n + 1}]" in self.variables:
             n += 1
@@ -220,12 +302,48 @@ class CoSimUnit:
                        f"fmi2SetReal({name})")
 
     def get(self, name: str) -> float:
+        """A Real variable's value.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name.
+
+        Returns
+        -------
+        float
+
+        Raises
+        ------
+        KeyError
+            If the unit has no such variable.
+        FmuError
+            If fmi2GetReal fails.
+        """
         value = (ctypes.c_double * 1)()
         self.check(self._get_real(self.component, (ctypes.c_uint32 * 1)(self.vr(name)), 1, value),
                    f"fmi2GetReal({name})")
         return value[0]
 
     def get_integer(self, name: str) -> int:
+        """An Integer (or Enumeration) variable's value.
+
+        Parameters
+        ----------
+        name : str
+            The variable's name.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        KeyError
+            If the unit has no such variable.
+        FmuError
+            If fmi2GetInteger fails.
+        """
         value = (ctypes.c_int * 1)()
         self.check(self.dll.fmi2GetInteger(self.component, (ctypes.c_uint32 * 1)(self.vr(name)), 1, value),
                    f"fmi2GetInteger({name})")
@@ -233,7 +351,26 @@ class CoSimUnit:
 
     # ---- life cycle -------------------------------------------------------------------------------
     def initialize(self, start_time: float = 0.0, **parameters) -> "CoSimUnit":
-        """setupExperiment, set parameters, enter and exit initialization mode."""
+        """setupExperiment, set parameters, enter and exit initialization mode.
+
+        The keyword arguments other than `start_time` are the variables set before initialization,
+        as `set` takes them (rho=0.9).
+
+        Parameters
+        ----------
+        start_time : float, optional
+            The experiment's start time [s] (0 by default).
+
+        Returns
+        -------
+        CoSimUnit
+            The unit itself.
+
+        Raises
+        ------
+        FmuError
+            If an FMI call fails.
+        """
         self.check(self.dll.fmi2SetupExperiment(self.component, 0, 0.0, start_time, 0, 0.0),
                    "fmi2SetupExperiment")
         self.set(**parameters)
@@ -243,6 +380,13 @@ class CoSimUnit:
         return self
 
     def reset(self) -> None:
+        """fmi2Reset: the instance back to its state after instantiation (no longer failed).
+
+        Raises
+        ------
+        FmuError
+            If fmi2Reset fails.
+        """
         self.check(self.dll.fmi2Reset(self.component), "fmi2Reset")
         self.initialized = self.failed = False
         self.first_error = None
@@ -270,7 +414,19 @@ class CoSimUnit:
 
 @dataclass(frozen=True)
 class Response:
-    """Sampled co-simulation result: row k is t_k = k dt (u: the controller's command, if any)."""
+    """Sampled co-simulation result: row k is t_k = k dt (u: the controller's command, if any).
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (n_steps,)
+        The times [s].
+    q, qdot : numpy.ndarray, shape (n_steps, N)
+        The generalized displacements and velocities.
+    fa : numpy.ndarray, shape (n_steps, N)
+        The aerodynamic generalized force the structure received (without the external force).
+    u : numpy.ndarray, shape (n_steps, nu), optional
+        The controller's command; None without a controller.
+    """
 
     t: np.ndarray
     q: np.ndarray
@@ -313,25 +469,51 @@ def run_coupled(structure: CoSimUnit, aero: CoSimUnit, n_steps: int, dt: float, 
 
     Parameters
     ----------
-    forcing : optional external generalized force fI, shape (m, N) with m <= n_steps (zero after).
-    order : "gauss-seidel" (docs/design.md timing, reproduces the G_sa recursion) or "jacobi".
-    initial_transfer : Jacobi only. Before the first step, pass the structure's outputs to the
-        aerodynamic unit's inputs, as generic masters (libcosim) do while initializing, so that at t_0
-        the feedthrough sees q(0); pass False when continuing a run.
-    controller : a controller unit closing the loop: its inputs y are the structure's q and qdot
+    structure : CoSimUnit
+        structure.fmu's instance, initialized.
+    aero : CoSimUnit
+        The aerodynamic unit's instance, initialized.
+    n_steps : int
+        The steps to run.
+    dt : float
+        The communication step [s].
+    forcing : array_like, optional
+        External generalized force fI, shape (m, N) with m <= n_steps (zero after).
+    order : str, optional
+        "gauss-seidel" (docs/design.md timing, reproduces the G_sa recursion) or "jacobi".
+    start_time : float, optional
+        t_0 [s].
+    initial_transfer : bool, optional
+        Jacobi only. Before the first step, pass the structure's outputs to the aerodynamic unit's
+        inputs, as generic masters (libcosim) do while initializing, so that at t_0 the feedthrough
+        sees q(0); pass False when continuing a run.
+    controller : CoSimUnit, optional
+        A controller unit closing the loop: its inputs y are the structure's q and qdot
         (measurements "q_qdot") or q ("q") at t_k, its outputs u the structure's delta_cmd.
-    progress : called as progress(steps done, n_steps) at each step, after the outputs at t_k are
-        read and before doStep (so that it may read more outputs without a new computation; in the
-        Jacobi order the aerodynamic unit's new inputs are already set, so reading its outputs there
+    measurements : str, optional
+        "q_qdot" or "q", as above.
+    progress : callable, optional
+        Called as progress(steps done, n_steps) at each step, after the outputs at t_k are read and
+        before doStep (so that it may read more outputs without a new computation; in the Jacobi
+        order the aerodynamic unit's new inputs are already set, so reading its outputs there
         computes the step that doStep would compute anyway).
-    checkpoint : every checkpoint.every steps the units' serialized states and the record so far
-        are saved; a run that finds a checkpoint of the same units, parameters and inputs resumes
-        from it (bitwise the same response), a complete one (keep_complete) without a step.
+    checkpoint : Checkpoint, optional
+        Every checkpoint.every steps the units' serialized states and the record so far are saved;
+        a run that finds a checkpoint of the same units, parameters and inputs resumes from it
+        (bitwise the same response), a complete one (keep_complete) without a step.
 
     Returns
     -------
-    Response with q, qdot, fa (and u) at t_0 .. t_{n-1}: fa is the force the structure received
-    (without fI).
+    Response
+        q, qdot, fa (and u) at t_0 .. t_{n-1}: fa is the force the structure received (without fI).
+
+    Raises
+    ------
+    ValueError
+        An unknown order or measurements, units of different numbers of coordinates, a controller
+        whose inputs and outputs do not fit, or a forcing of the wrong shape or not finite.
+    FmuError
+        If an FMI call fails (the first failure in the order the calls ran).
     """
     if order not in COUPLING_ORDERS:
         raise ValueError(f"order must be one of {COUPLING_ORDERS}, got {order!r}")
@@ -436,6 +618,33 @@ def run_driven(aero: CoSimUnit, q: np.ndarray, qdot: np.ndarray, dt: float, star
     This is the training run of the paper's step 2 (and step 1a with q = 0). With a checkpoint the
     unit's serialized state and the forces so far are saved every checkpoint.every steps, and a run
     that finds a checkpoint of the same unit and inputs resumes from it (bitwise the same result).
+
+    Parameters
+    ----------
+    aero : CoSimUnit
+        The aerodynamic unit's instance, initialized.
+    q, qdot : array_like, shape (n_steps, N)
+        The prescribed generalized displacements and velocities.
+    dt : float
+        The communication step [s].
+    start_time : float, optional
+        t_0 [s].
+    progress : callable, optional
+        Called as progress(steps done, n_steps) at each step, before doStep.
+    checkpoint : Checkpoint, optional
+        The run's restart file.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_steps, N)
+        fa at t_0 .. t_{n-1}.
+
+    Raises
+    ------
+    ValueError
+        If q and qdot do not have the shape (n_steps, N).
+    FmuError
+        If an FMI call fails.
     """
     q, qdot = _real_array(q), _real_array(qdot)
     n = aero.count("q")

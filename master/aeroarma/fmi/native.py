@@ -22,6 +22,16 @@ BINARIES = Path(__file__).resolve().parent.parent / "binaries" / PLATFORM
 def unit_library(name: str) -> Path:
     """The installed native library ``name``.so (a unit's, or structure_core's, cfd_core's).
 
+    Parameters
+    ----------
+    name : str
+        The library's name, without .so.
+
+    Returns
+    -------
+    Path
+        Under BINARIES.
+
     Raises
     ------
     FileNotFoundError
@@ -40,5 +50,17 @@ def library(name: str) -> ctypes.CDLL:
 
 
 def pointer(array: np.ndarray, ctype):
-    """A ctypes pointer to a contiguous numpy array's data (the array must outlive the call)."""
+    """A ctypes pointer to a contiguous numpy array's data (the array must outlive the call).
+
+    Parameters
+    ----------
+    array : numpy.ndarray
+        A contiguous array.
+    ctype : ctypes type
+        The element type (ctypes.c_double).
+
+    Returns
+    -------
+    ctypes pointer
+    """
     return array.ctypes.data_as(ctypes.POINTER(ctype))

@@ -10,7 +10,22 @@ __all__ = ["null_fmu"]
 
 
 def null_fmu(n: int, role: str, out_dir: Path) -> Path:
-    """A unit that does no work with the structure's ("structure") or an aero unit's ("aero") variables."""
+    """A unit that does no work with the structure's ("structure") or an aero unit's ("aero") variables.
+
+    Parameters
+    ----------
+    n : int
+        The number of coordinates.
+    role : {"structure", "aero"}
+        Whose variables it has.
+    out_dir : Path
+        The folder of the .fmu.
+
+    Returns
+    -------
+    Path
+        out_dir/null.fmu.
+    """
     # no case: the units of modal coordinates, and rho's
     fields = ("f", "q", "qdot") if role == "structure" else ("q", "qdot", "fa")
     units, text = coordinate_labels(modal_coordinates(n), fields)

@@ -47,8 +47,18 @@ def _tag(prefix: str, name: str) -> str:
 
 @dataclass(frozen=True)
 class Component:
-    """An FMU of the system: its element name, the .fmu, and the values of its parameters (name ->
-    number), written to resources/<name>.ssv."""
+    """An FMU of the system: its element name, the .fmu, and the values of its parameters, written to
+    resources/<name>.ssv.
+
+    Parameters
+    ----------
+    name : str
+        The component's element name.
+    fmu : Path
+        The .fmu.
+    parameters : dict, optional
+        Parameter name -> number.
+    """
 
     name: str
     fmu: Path
@@ -57,7 +67,19 @@ class Component:
 
 @dataclass(frozen=True)
 class Connection:
-    """An output of one component to an input of another."""
+    """An output of one component to an input of another.
+
+    Parameters
+    ----------
+    start : str
+        The component whose output it is.
+    start_connector : str
+        That output's name.
+    end : str
+        The component whose input it is.
+    end_connector : str
+        That input's name.
+    """
 
     start: str
     start_connector: str
