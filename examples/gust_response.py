@@ -35,6 +35,7 @@ import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 
 from aeroarma.aeroelastic.model import make_model  # noqa: E402
+from aeroarma.aero.piston import piston_surface  # noqa: E402
 from aeroarma.case import load_case  # noqa: E402
 
 
@@ -45,7 +46,7 @@ def gust_velocity(t: np.ndarray, amplitude: float, period: float) -> np.ndarray:
 
 def gust_forces(model, density: float) -> np.ndarray:
     """sum_p rho a_inf A_p (z . n0_p)(n0_p . phi_k,p): the generalized force per unit upward gust velocity."""
-    surface = model.structure.piston_surface()
+    surface = piston_surface(model.structure, model.case)
     normal_shape = np.einsum("pc,pkc->pk", surface["normal"], surface["phi"])  # n0 . phi_k
     return density * model.case["flow"]["speed_of_sound"] * (surface["area"] * surface["normal"][:, 2]) @ normal_shape
 

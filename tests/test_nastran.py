@@ -13,6 +13,7 @@ import pytest
 
 pytest.importorskip("pyNastran")
 
+from aeroarma.aero.piston import piston_surface  # noqa: E402
 from aeroarma.case import load_case  # noqa: E402
 from aeroarma.errors import CaseError  # noqa: E402
 from aeroarma.structure.base import structural_model  # noqa: E402
@@ -71,7 +72,7 @@ def test_spline_reproduces_the_rigid_motion_from_the_rotations():
     np.testing.assert_array_equal(np.diag(M), [0.5, 0.5])
     np.testing.assert_allclose(np.sqrt(np.diag(K) / np.diag(M)) / (2 * np.pi), [2.667090, 10.62820], rtol=1e-6)
     assert not C.any()
-    assert len(structure.piston_surface()["area"]) == 100  # the 50 CAERO1 boxes on y >= 5, both faces
+    assert len(piston_surface(structure, case)["area"]) == 100  # the 50 CAERO1 boxes on y >= 5, both faces
 
 
 def test_declared_units_convert_exactly(modes):

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from aeroarma.structure.transfer import piston_matrices, transfer_modes
+from aeroarma.aero.piston import piston_matrices
+from aeroarma.structure.transfer import transfer_modes
 from aeroarma.geometry.airfoils import airfoil_thickness
 from aeroarma.geometry.planform import Planform, surface_points
 from aeroarma.structure.plate_wing.mesh import wing_mesh

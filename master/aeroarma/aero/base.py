@@ -37,7 +37,7 @@ class AeroUnit:
         that use the unit.
     check : (sections, source, structure_kind) -> None, checks across the sections (CaseError).
     closed_form : whether its forces are those of the structure's closed-form reference
-        (ModalStructure.exact_aero), so that the exact continuous flutter density is the reference.
+        (aero.piston.exact_aero), so that the exact continuous flutter density is the reference.
     checkpoint_every : (case) -> steps between checkpoints of its long driven runs (0: none).
     time_march_by_default : whether `flutter` and `ase` time-march through the unit (TM) unless told
         (--tm / --no-tm): yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).

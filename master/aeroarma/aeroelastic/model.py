@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import defaults
 from ..aero.base import AeroUnit, aero_unit
+from ..aero.piston import exact_aero
 from ..case import Case
 from ..preflight import check_time_step, preflight
 from ..structure.actuators import Actuators
@@ -125,7 +126,7 @@ def make_model(case: Case, dt: float | None = None, hold: str | None = None) -> 
     structure = kind.build(case)
     M, C, K = structure.matrices()
     flow = case["flow"]
-    exact = structure.exact_aero(flow["mach"], flow["speed_of_sound"])
+    exact = exact_aero(structure, flow["mach"], flow["speed_of_sound"])
     actuators = None
     if "actuator" in case.sections:
         a = case["actuator"]

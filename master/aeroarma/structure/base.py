@@ -8,7 +8,7 @@ A structural model has two faces:
 - the `ModalStructure` it builds from a validated case (step 0): the modal matrices M, C, K, the
   coordinates' names and units, its geometry (geometry.bodies: what the aerodynamic side meshes and
   checks a mesh against), the mode shapes at any surface points (from which the aerodynamic side
-  builds a CFD wall, aero.cfd_wall), and, where one exists, a closed-form aerodynamic reference.
+  builds a CFD wall, aero.cfd_wall, and piston theory its wetted surface, aero.piston).
 
 Both faces are aero-neutral: what a CFD mesh must be and how its wall moves is decided on the
 aerodynamic side from the geometry and the surface modes. Adding a model is a module (or a
@@ -56,12 +56,6 @@ class ModalStructure(Protocol):
         -------
         phi, dnormal : (P, N, 3) arrays, per unit coordinate (phi in metres).
         """
-
-    def piston_surface(self) -> dict[str, np.ndarray]:
-        """The wetted-surface quadrature of piston.fmu: area, normal, phi, dnormal per point."""
-
-    def exact_aero(self, mach: float, speed_of_sound: float) -> tuple[np.ndarray, np.ndarray] | None:
-        """Closed-form piston theory fa = rho (E q + D qdot) as (E, D), or None if the model has none."""
 
 
 

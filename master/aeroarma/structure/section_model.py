@@ -14,7 +14,7 @@ from ..schema import REQUIRED, Number, each, finite_number, in_range, positive_a
 from ..geometry.bodies import RigidSection
 from ..geometry.rigid_motion import pitch_shape
 from .base import register_structural_model
-from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
+from .typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices  # closed_form_system
 
 __all__ = ["SectionStructure", "TypicalSectionKind", "SECTIONS"]
 
@@ -40,11 +40,10 @@ def section_geometry(section: TypicalSection, flapped: bool) -> RigidSection:
 
 @dataclass(frozen=True)
 class SectionStructure:
-    """A built typical section: its matrices, coordinates, surface and exact piston theory."""
+    """A built typical section: its matrices, coordinates, geometry and rigid shapes."""
 
     section: TypicalSection
     hinge: float | None   # x of the flap hinge from mid-chord [m], or None without a flap
-    panels: int           # chordwise panels of piston.fmu's quadrature
 
     @property
     def coordinates(self) -> tuple:
@@ -57,9 +56,6 @@ class SectionStructure:
 
     def matrices(self):
         return self.section.matrices()
-
-    def piston_surface(self) -> dict[str, np.ndarray]:
-        return self.section.surface_points(self.panels, self.hinge)
 
     @property
     def geometry(self) -> RigidSection:
@@ -78,10 +74,6 @@ class SectionStructure:
             pitch, turn = pitch_shape(points, normals, (pivot, 0.0))
             phi[moving, k], dnormal[moving, k] = pitch[moving], turn[moving]
         return phi, dnormal
-
-    def exact_aero(self, mach: float, speed_of_sound: float):
-        # closed-form chord integrals, independent of the surface quadrature of piston.fmu
-        return piston_matrices(self.section, mach, speed_of_sound, self.hinge)
 
     def __repr__(self) -> str:
         return f"SectionStructure({self.section}, flap hinge {self.hinge})"
@@ -208,7 +200,7 @@ class TypicalSectionKind:
                                  tuple(s["damping_ratios"]))
         flap = case.sections.get("flap")
         hinge = section.hinge_position(flap["hinge"]) if flap else None
-        return SectionStructure(section, hinge, case["aerodynamics"]["panels"])
+        return SectionStructure(section, hinge)
 
     def __repr__(self) -> str:
         return f"TypicalSectionKind(sections {list(self.sections)})"

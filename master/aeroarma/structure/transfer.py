@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import RBFInterpolator
 
-__all__ = ["NEIGHBORS", "SurfaceModes", "transfer_modes", "piston_matrices"]
+__all__ = ["NEIGHBORS", "SurfaceModes", "transfer_modes"]
 
 NEIGHBORS = 50  # structural nodes in each local thin-plate spline
 
@@ -63,13 +63,3 @@ def transfer_modes(nodes_xy: np.ndarray, w: np.ndarray, surface: dict, step: flo
     theta = np.stack([wy, -wx, np.zeros_like(wx)], axis=-1)
     dnormal = np.cross(theta, normal[:, None, :])
     return SurfaceModes(points, normal, np.asarray(surface["area"], float), phi, dnormal)
-
-
-def piston_matrices(surface: SurfaceModes, mach: float, speed_of_sound: float,
-                    flow=(1.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
-    """First-order piston theory on the surface points, fa = rho (E q + D qdot) (as piston.fmu)."""
-    normal_shape = np.einsum("pc,pkc->pk", surface.normal, surface.phi)
-    turn = np.einsum("c,pkc->pk", np.asarray(flow, float), surface.dnormal)
-    S = normal_shape.T @ (surface.area[:, None] * turn)
-    W = normal_shape.T @ (surface.area[:, None] * normal_shape)
-    return speed_of_sound * mach * speed_of_sound * S, -speed_of_sound * W

@@ -29,7 +29,7 @@ from ...schema import REQUIRED, Number, each, finite_number, in_range, one_of, p
 from ..base import register_structural_model
 from .files import UNIT_SYSTEMS, NastranModes, read_modes
 from .modes_files import NASTRAN_MODES
-from ..transfer import SurfaceModes, piston_matrices, transfer_modes
+from ..transfer import SurfaceModes, transfer_modes
 
 __all__ = ["NastranStructure", "NastranKind", "SECTIONS", "load_modes"]
 
@@ -143,14 +143,6 @@ class NastranStructure:
         on = transfer_modes(*self.spline_nodes(), dict(points=points, normal=np.asarray(normals, float),
                                                        area=np.ones(len(points))))
         return on.phi, on.dnormal
-
-    def piston_surface(self) -> dict[str, np.ndarray]:
-        s = self.surface
-        return dict(area=s.area, normal=s.normal, phi=s.phi, dnormal=s.dnormal)
-
-    def exact_aero(self, mach: float, speed_of_sound: float):
-        """First-order piston theory on the CAERO1 boxes in closed form."""
-        return piston_matrices(self.surface, mach, speed_of_sound)
 
     @property
     def geometry(self) -> WingSurface:

@@ -16,7 +16,7 @@ from ..base import register_structural_model
 
 from .plate import DOFS_PER_NODE, Material, Modes, PlateMesh, assemble, clamped_dofs, solve_modes
 from .modes_files import PLATE_MODES
-from ..transfer import SurfaceModes, piston_matrices, transfer_modes
+from ..transfer import SurfaceModes, transfer_modes
 from ...geometry.airfoils import airfoil_thickness
 from ...geometry.bodies import WingSurface
 from ...geometry.coordinate_files import resolved
@@ -58,21 +58,12 @@ class WingModes:
                       f"mass-normalized mode {k + 1} ({self.modes.frequencies_hz[k]:.4g} Hz)")
                      for k in self.selection)
 
-    def piston_surface(self) -> dict[str, np.ndarray]:
-        """The data piston.fmu takes: area, normal, phi and dnormal per point and mode."""
-        s = self.surface
-        return dict(area=s.area, normal=s.normal, phi=s.phi, dnormal=s.dnormal)
-
     def surface_modes(self, points, normals):
         """The kept modes at any surface points, by the spline of structure.transfer."""
         points = np.asarray(points, float)
         on = transfer_modes(self.mesh.nodes, kept_deflections(self.modes, self.selection),
                             dict(points=points, normal=np.asarray(normals, float), area=np.ones(len(points))))
         return on.phi, on.dnormal
-
-    def exact_aero(self, mach: float, speed_of_sound: float):
-        """First-order piston theory on the surface points in closed form (the reference of piston.fmu)."""
-        return piston_matrices(self.surface, mach, speed_of_sound)
 
     @property
     def geometry(self) -> WingSurface:
