@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "moving_face.hpp"
+
 namespace cfd {
 
 template <int D, int V>
@@ -22,6 +24,12 @@ template <int D, int V>
 State<D> BoundaryFluxes<D, V>::flux(long k, const State<D>& w) const {
     const BoundaryNode& b = mesh_.boundary[k];
     const Vec<D> n = boundary_normal<D>(b);
+    if (face_speed_) {
+        const Vec<D> velocity = face_velocity<D>(n, (*face_speed_)[k]);
+        const State<D> free_stream = seen_from_face<D>(free_stream_, velocity);
+        const BoundaryData<D> moving{gas_, free_stream, riemann_, entropy_fix_};
+        return to_mesh_frame<D>(conditions_[b.tag](seen_from_face<D>(w, velocity), n, nullptr, moving), velocity);
+    }
     const BoundaryData<D> data{gas_, free_stream_, riemann_, entropy_fix_};
     if (wall_normal_.empty()) return conditions_[b.tag](w, n, nullptr, data);
     WallMotion<D> motion;

@@ -7,39 +7,18 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "dual_faces.hpp"
+
 namespace cfd {
 
 namespace {
 
-using Point = std::array<double, 3>;
-
-Point point(const double* x, int dim, long i) {
-    Point p{0.0, 0.0, 0.0};
-    for (int k = 0; k < dim; k++) p[k] = x[dim * i + k];
-    return p;
-}
-Point sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Point cross(const Point& a, const Point& b) {
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double dotp(const Point& a, const Point& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Point mean(std::initializer_list<Point> points) {
-    Point m{0.0, 0.0, 0.0};
-    for (const Point& p : points)
-        for (int k = 0; k < 3; k++) m[k] += p[k] / points.size();
-    return m;
-}
+using namespace dual;
 
 std::string message(const char* format, long a, double b = 0.0) {
     char text[256];
     std::snprintf(text, sizeof text, format, a, b);
     return text;
-}
-
-// signed measure of a simplex: area in 2D (counter-clockwise > 0), volume in 3D (right-handed > 0)
-double signed_measure(int dim, const Point* p) {
-    if (dim == 2) return 0.5 * ((p[1][0] - p[0][0]) * (p[2][1] - p[0][1]) - (p[2][0] - p[0][0]) * (p[1][1] - p[0][1]));
-    return dotp(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0;
 }
 
 struct EdgeKey {
@@ -105,27 +84,10 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
                                     measure));
         const double size = std::fabs(measure);
         for (int a = 0; a < nv; a++) mesh.volume[v[a]] += size / nv;
-        const Point c = dim == 2 ? mean({p[0], p[1], p[2]}) : mean({p[0], p[1], p[2], p[3]});
+        const Point c = centroid(dim, p.data());
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++) {
-                const Point m = mean({p[a], p[b]});
-                const Point along = sub(p[b], p[a]);
-                Point n{0.0, 0.0, 0.0};
-                if (dim == 2) {  // the segment m -> c, its normal turned towards b
-                    const Point t = sub(c, m);
-                    n = {t[1], -t[0], 0.0};
-                } else {  // two triangles (m, f, c) with f the centroids of the faces holding edge ab,
-                          // each turned towards b before they are added (their vertex orders differ)
-                    for (int o = 0; o < nv; o++) {
-                        if (o == a || o == b) continue;
-                        const Point f = mean({p[a], p[b], p[o]});
-                        const Point t = cross(sub(f, m), sub(c, m));
-                        const double side = dotp(t, along) < 0 ? -0.5 : 0.5;
-                        for (int k = 0; k < 3; k++) n[k] += side * t[k];
-                    }
-                }
-                if (dotp(n, along) < 0)
-                    for (double& nk : n) nk = -nk;
+                const Point n = dual_face(dim, p.data(), c, a, b);
                 add(v[a], v[b], n);
             }
     }
@@ -159,15 +121,7 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         const long* v = faces + dim * f;
         for (int a = 0; a < dim; a++)
             if (v[a] < 0 || v[a] >= n_nodes) throw MeshError(message("boundary face %ld refers to a node out of range", f));
-        Point n;
-        if (dim == 2) {
-            const Point a = point(x, dim, v[0]), b = point(x, dim, v[1]);
-            n = {b[1] - a[1], -(b[0] - a[0]), 0.0};
-        } else {
-            const Point a = point(x, dim, v[0]), b = point(x, dim, v[1]), c = point(x, dim, v[2]);
-            n = cross(sub(b, a), sub(c, a));
-            for (double& nk : n) nk *= 0.5;
-        }
+        Point n = face_normal(dim, x, v);
         // outward: a node's dual cell closes as sum_j n_ij + b_i = 0, so the outward boundary normal
         // points against the sum of the node's edge normals
         double along = 0.0;

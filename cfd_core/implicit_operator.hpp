@@ -51,6 +51,9 @@ class ImplicitOperator {
     void set_linearization(const double* q, size_t size);
     // A new physical step: without a linearization the edge blocks are assembled again.
     void new_physical_step();
+    // The mesh moved: the edge blocks are assembled again (at the linearization's flow, if one is
+    // kept), so that they depend only on the flow and the geometry passed, as a restart needs.
+    void geometry_changed() { edges_current_ = false; }
     size_t memory_bytes() const;
 
   private:

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "moving_face.hpp"
+
 namespace cfd {
 
 // the state at the midpoint of edge (i, j), reconstructed from node i (half = (x_j - x_i) / 2)
@@ -33,11 +35,21 @@ bool InviscidFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, doubl
             wL = flow.primitive(i);
             wR = flow.primitive(j);
         }
-        const State<D> f = riemann_(wL, wR, n, flow.gas, entropy_fix_);
-        for (int v = 0; v < D + 2; v++) put(flux[V * e + v], f[v], first);
-        for (int v = D + 2; v < V; v++) put(flux[V * e + v], 0.0, first);
         double un = 0.0;
         for (int k = 0; k < D; k++) un += 0.5 * (flow.w[V * i + 1 + k] + flow.w[V * j + 1 + k]) * n[k];
+        State<D> f;
+        if (face_speed_) {
+            const double speed = (*face_speed_)[e];
+            const Vec<D> velocity = face_velocity<D>(n, speed);
+            f = to_mesh_frame<D>(riemann_(seen_from_face<D>(wL, velocity), seen_from_face<D>(wR, velocity), n, flow.gas,
+                                          entropy_fix_),
+                                 velocity);
+            un -= speed;
+        } else {
+            f = riemann_(wL, wR, n, flow.gas, entropy_fix_);
+        }
+        for (int v = 0; v < D + 2; v++) put(flux[V * e + v], f[v], first);
+        for (int v = D + 2; v < V; v++) put(flux[V * e + v], 0.0, first);
         put(radius[e], std::fabs(un) + 0.5 * (flow.sound[i] + flow.sound[j]) * norm<D>(n), first);
     }
     return true;

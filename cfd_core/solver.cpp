@@ -154,6 +154,28 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
         residual_current_ = false;
     }
 
+    void set_mesh_motion(const DualMesh& geometry, const std::vector<double>& edge_speed,
+                         const std::vector<double>& boundary_speed, const std::vector<double>& volume_n,
+                         const std::vector<double>& volume_nm1) override {
+        const size_t n = (size_t)mesh_.n_nodes;
+        if (geometry.x.size() != mesh_.x.size() || geometry.edge_normal.size() != mesh_.edge_normal.size() ||
+            geometry.boundary.size() != mesh_.boundary.size() || edge_speed.size() != (size_t)mesh_.n_edges() ||
+            boundary_speed.size() != mesh_.boundary.size() || volume_n.size() != n || volume_nm1.size() != n)
+            throw std::invalid_argument("moving mesh: a geometry or face speeds of another mesh's size");
+        mesh_.x = geometry.x;
+        mesh_.edge_normal = geometry.edge_normal;
+        mesh_.volume = geometry.volume;
+        for (size_t k = 0; k < mesh_.boundary.size(); k++) mesh_.boundary[k].normal = geometry.boundary[k].normal;
+        edge_speed_ = edge_speed;
+        boundary_speed_ = boundary_speed;
+        inviscid_.set_face_speeds(&edge_speed_);
+        boundary_.set_face_speeds(&boundary_speed_);
+        time_.set_level_volumes(mesh_.volume, volume_n.data(), volume_nm1.data());
+        gradients_ = make_gradients<D, V>(config_.gradient, mesh_, graph_);  // its weights are the positions'
+        operator_.geometry_changed();
+        residual_current_ = false;
+    }
+
     void set_time_derivative(double dt, const double* c, const double* q_n, const double* q_nm1) override {
         if (!(dt >= 0.0) || !std::isfinite(dt)) throw std::invalid_argument("physical time step " + std::to_string(dt));
         time_.set(dt, c, q_n, q_nm1, q_.size());
@@ -173,7 +195,8 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
         auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
         size_t total = bytes(mesh_.x) + bytes(mesh_.edges) + bytes(mesh_.edge_normal) + bytes(mesh_.volume) +
                        bytes(mesh_.boundary) + graph_.memory_bytes() + bytes(blocks_.start);
-        for (const auto* v : {&q_, &w_, &sound_, &gradient_, &phi_, &dq_, &dq_previous_}) total += bytes(*v);
+        for (const auto* v : {&q_, &w_, &sound_, &gradient_, &phi_, &dq_, &dq_previous_, &edge_speed_, &boundary_speed_})
+            total += bytes(*v);
         return total + residual_.memory_bytes() + gradients_->memory_bytes() + limiter_.memory_bytes() +
                operator_.memory_bytes() + newton_.memory_bytes();
     }
@@ -194,6 +217,7 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
     NewtonKrylov<V> newton_;
     // the fields (flow.hpp), the limiter's values phi_, the implicit update and its last sweep's
     std::vector<double> q_, w_, sound_, gradient_, phi_, dq_, dq_previous_;
+    std::vector<double> edge_speed_, boundary_speed_;  // the moving mesh's face speeds (empty: at rest)
     bool limiter_frozen_ = false;
     bool residual_current_ = false;  // residual_ belongs to q_ (and the wall, limiter and time levels)
     long residual_evaluations_ = 0;

@@ -145,9 +145,10 @@ void generalized_forces(const ModalWall& wall, const SteadySolver& solver, doubl
         double kinetic = 0.0;
         for (int a = 0; a < D; a++) kinetic += s[1 + a] * s[1 + a];
         const double gauge = (gamma - 1.0) * (s[D + 1] - 0.5 * kinetic / s[0]) - 1.0 / gamma;
+        const double* normal = wall.moving_mesh ? mesh.boundary[k].normal.data() : &wall.normal[D * k];
         for (int m = 0; m < N; m++) {
             double normal_shape = 0.0;
-            for (int a = 0; a < D; a++) normal_shape += wall.normal[D * k + a] * wall.phi[(k * N + m) * D + a];
+            for (int a = 0; a < D; a++) normal_shape += normal[a] * wall.phi[(k * N + m) * D + a];
             fa[m] += gauge * normal_shape;  // the mesh's boundary normal points out of the fluid: -n0
         }
     }

@@ -10,7 +10,8 @@
 //                        renormalized to the area A0) and the velocity sum_k phi_k qdot_k
 //   generalized forces   fa_k = - sum_wall (p - p_inf) A0 (n0 . phi_k), gauge pressure, A0 n0 the
 //                        undeformed face, n0 into the fluid (the dual mesh's boundary normals point
-//                        out of the fluid, -n0)
+//                        out of the fluid, -n0); on a moving mesh (moving_mesh.hpp) A n the face as
+//                        it is now
 //
 // Everything is in the solver's units (rho_inf = 1, a_inf = 1, lengths of the mesh); the FMU scales.
 #pragma once
@@ -57,6 +58,7 @@ struct ModalWall {
     std::vector<char> wall;         // per boundary entry: 1 on a wall
     std::vector<double> phi;        // per entry and mode: displacement per unit q (dim)
     std::vector<double> dnormal;    // per entry and mode: the change of the unit normal per unit q (dim)
+    bool moving_mesh = false;       // the forces on the mesh's boundary normals now (moved), not A0 n0
     long entries() const { return (long)wall.size(); }
 };
 

@@ -1,0 +1,205 @@
+#include "dual_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include "dual_faces.hpp"
+
+namespace cfd {
+
+namespace {
+
+using namespace dual;
+
+long edge_of(const DualMesh& mesh, long i, long j) {
+    const long a = std::min(i, j), b = std::max(i, j);
+    long lo = 0, hi = mesh.n_edges();
+    while (lo < hi) {  // the edges are sorted by their nodes (build_dual_mesh)
+        const long mid = (lo + hi) / 2;
+        const long ma = mesh.edges[2 * mid], mb = mesh.edges[2 * mid + 1];
+        if (ma < a || (ma == a && mb < b)) lo = mid + 1;
+        else hi = mid;
+    }
+    if (lo == mesh.n_edges() || mesh.edges[2 * lo] != a || mesh.edges[2 * lo + 1] != b)
+        throw MeshError("edge (" + std::to_string(a) + ", " + std::to_string(b) + ") is not an edge of the dual mesh");
+    return lo;
+}
+
+Point scaled(const Point& p, double s) { return {s * p[0], s * p[1], s * p[2]}; }
+Point sum(const Point& a, const Point& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+
+// the positions of an element's (or face's) nodes at the start, the middle and the end of the motion
+struct Positions {
+    Point at[3][4];  // [time: 0, 1/2, 1][local node]
+    Point delta[4];  // end - start
+};
+
+Positions positions(int dim, const double* x_from, const double* x_to, const long* v, int count) {
+    Positions p;
+    for (int a = 0; a < count; a++) {
+        p.at[0][a] = point(x_from, dim, v[a]);
+        p.at[2][a] = point(x_to, dim, v[a]);
+        p.delta[a] = sub(p.at[2][a], p.at[0][a]);
+        p.at[1][a] = sum(p.at[0][a], scaled(p.delta[a], 0.5));
+    }
+    return p;
+}
+
+// The time integral of a facet's area-weighted normal over the motion: its normal is linear in time in
+// 2D (the midpoint rule is exact) and quadratic in 3D (Simpson's rule is exact). normal(t) gives it at
+// time level t (0, 1, 2 for the start, the middle, the end).
+template <class Normal>
+Point integrated_normal(int dim, Normal normal) {
+    if (dim == 2) return normal(1);
+    const Point n0 = normal(0), n1 = normal(1), n2 = normal(2);
+    Point n;
+    for (int k = 0; k < 3; k++) n[k] = (n0[k] + 4.0 * n1[k] + n2[k]) / 6.0;
+    return n;
+}
+
+}  // namespace
+
+DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* elements, long n_faces, const long* faces,
+                           const int* face_tags) {
+    DualTopology t;
+    const int dim = mesh.dim, nv = dim + 1;
+    t.dim = dim;
+    t.elements.assign(elements, elements + nv * n_elements);
+    t.faces.assign(faces, faces + dim * n_faces);
+    for (long e = 0; e < n_elements; e++) {
+        const long* v = elements + nv * e;
+        if (e == 0) {
+            Point p[4];
+            for (int a = 0; a < nv; a++) p[a] = point(mesh.x.data(), dim, v[a]);
+            t.reference_sign = signed_measure(dim, p) > 0 ? 1.0 : -1.0;
+        }
+        for (int a = 0; a < nv; a++)
+            for (int b = a + 1; b < nv; b++) t.element_edges.push_back(edge_of(mesh, v[a], v[b]));
+    }
+    std::map<std::pair<long, int>, long> entry;
+    for (size_t k = 0; k < mesh.boundary.size(); k++) entry[{mesh.boundary[k].node, mesh.boundary[k].tag}] = (long)k;
+    std::vector<Point> closure(mesh.n_nodes, Point{0.0, 0.0, 0.0});
+    for (long e = 0; e < mesh.n_edges(); e++)
+        for (int k = 0; k < dim; k++) {
+            closure[mesh.edges[2 * e]][k] += mesh.edge_normal[dim * e + k];
+            closure[mesh.edges[2 * e + 1]][k] -= mesh.edge_normal[dim * e + k];
+        }
+    for (long f = 0; f < n_faces; f++) {
+        const long* v = faces + dim * f;
+        const Point n = face_normal(dim, mesh.x.data(), v);
+        double along = 0.0;  // outward as in build_dual_mesh: against the nodes' edge normals
+        for (int a = 0; a < dim; a++) along += dotp(n, closure[v[a]]);
+        t.face_sign.push_back(along > 0 ? -1 : 1);
+        for (int a = 0; a < dim; a++) {
+            auto found = entry.find({v[a], face_tags[f]});
+            if (found == entry.end()) throw MeshError("boundary face " + std::to_string(f) + " is not in the dual mesh");
+            t.face_entries.push_back(found->second);
+        }
+    }
+    return t;
+}
+
+void update_dual_geometry(const DualTopology& t, const double* x, DualMesh& mesh) {
+    const int dim = t.dim, nv = dim + 1;
+    std::copy(x, x + dim * mesh.n_nodes, mesh.x.begin());
+    std::fill(mesh.volume.begin(), mesh.volume.end(), 0.0);
+    std::fill(mesh.edge_normal.begin(), mesh.edge_normal.end(), 0.0);
+    for (BoundaryNode& b : mesh.boundary) b.normal = {0.0, 0.0, 0.0};
+    Point p[4];
+    for (long e = 0; e < t.n_elements(); e++) {
+        const long* v = &t.elements[nv * e];
+        for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
+        const double measure = signed_measure(dim, p);
+        if (!(measure * t.reference_sign > 0.0)) {
+            char text[200];
+            std::snprintf(text, sizeof text, "element %ld is inverted (signed measure %g against the mesh's orientation)", e,
+                          measure);
+            throw MeshError(text);
+        }
+        const double size = std::fabs(measure);
+        for (int a = 0; a < nv; a++) mesh.volume[v[a]] += size / nv;
+        const Point c = centroid(dim, p);
+        const long* edges = &t.element_edges[(long)nv * dim / 2 * e];
+        int local = 0;
+        for (int a = 0; a < nv; a++)
+            for (int b = a + 1; b < nv; b++, local++) {
+                const Point n = dual_face(dim, p, c, a, b);
+                const bool flip = v[a] > v[b];
+                for (int k = 0; k < dim; k++) mesh.edge_normal[dim * edges[local] + k] += flip ? -n[k] : n[k];
+            }
+    }
+    for (long f = 0; f < t.n_faces(); f++) {
+        const Point n = face_normal(dim, x, &t.faces[dim * f]);
+        for (int a = 0; a < dim; a++) {
+            BoundaryNode& node = mesh.boundary[t.face_entries[dim * f + a]];
+            for (int k = 0; k < 3; k++) node.normal[k] += t.face_sign[f] * n[k] / dim;
+        }
+    }
+}
+
+void swept_volumes(const DualTopology& t, const double* x_from, const double* x_to, std::vector<double>& edge,
+                   std::vector<double>& boundary, long n_edges, long n_entries) {
+    const int dim = t.dim, nv = dim + 1;
+    edge.assign(n_edges, 0.0);
+    boundary.assign(n_entries, 0.0);
+    for (long e = 0; e < t.n_elements(); e++) {
+        const long* v = &t.elements[nv * e];
+        const Positions p = positions(dim, x_from, x_to, v, nv);
+        Point c[3];
+        for (int s = 0; s < 3; s++) c[s] = centroid(dim, p.at[s]);
+        const Point dc = centroid(dim, p.delta);
+        const long* edges = &t.element_edges[(long)nv * dim / 2 * e];
+        int local = 0;
+        for (int a = 0; a < nv; a++)
+            for (int b = a + 1; b < nv; b++, local++) {
+                const Point along = sub(p.at[1][b], p.at[1][a]);  // the facets turned towards b at mid-motion
+                double swept = 0.0;
+                for (int f = 0; f < dim - 1; f++) {
+                    const Point n = integrated_normal(dim, [&](int s) { return dual_facet(dim, p.at[s], c[s], a, b, f); });
+                    const Point mid = dual_facet(dim, p.at[1], c[1], a, b, f);
+                    // the facet's points' mean displacement: m and c in 2D, m, g and c in 3D
+                    Point moved = mean({p.delta[a], p.delta[b]});
+                    if (dim == 2) {
+                        moved = mean({moved, dc});
+                    } else {
+                        int o = 0;
+                        for (int seen = -1; o < nv; o++)
+                            if (o != a && o != b && ++seen == f) break;
+                        moved = mean({moved, mean({p.delta[a], p.delta[b], p.delta[o]}), dc});
+                    }
+                    const double side = (dotp(mid, along) < 0 ? -1.0 : 1.0) * (dim == 2 ? 1.0 : 0.5);
+                    swept += side * dotp(n, moved);
+                }
+                edge[edges[local]] += v[a] > v[b] ? -swept : swept;
+            }
+    }
+    for (long f = 0; f < t.n_faces(); f++) {
+        const long* v = &t.faces[dim * f];
+        const Positions p = positions(dim, x_from, x_to, v, dim);
+        // the face's area-weighted normal at time level s, outward
+        auto normal = [&](int s) {
+            Point n = dim == 2 ? Point{p.at[s][1][1] - p.at[s][0][1], -(p.at[s][1][0] - p.at[s][0][0]), 0.0}
+                               : scaled(cross(sub(p.at[s][1], p.at[s][0]), sub(p.at[s][2], p.at[s][0])), 0.5);
+            return scaled(n, t.face_sign[f]);
+        };
+        const Point n = integrated_normal(dim, normal);
+        for (int a = 0; a < dim; a++) {
+            // node a's share of the face: half of it in 2D (the segment to the midpoint, its points'
+            // mean displacement (3 d_a + d_b) / 4), a third in 3D (its centroid moves by
+            // 11/18 d_a + 7/36 (d_b + d_c))
+            Point moved;
+            if (dim == 2) {
+                moved = scaled(sum(scaled(p.delta[a], 3.0), p.delta[1 - a]), 0.25);
+            } else {
+                const int b = (a + 1) % 3, c = (a + 2) % 3;
+                moved = sum(scaled(p.delta[a], 11.0 / 18.0), scaled(sum(p.delta[b], p.delta[c]), 7.0 / 36.0));
+            }
+            boundary[t.face_entries[dim * f + a]] += dotp(n, moved) / dim;
+        }
+    }
+}
+
+}  // namespace cfd

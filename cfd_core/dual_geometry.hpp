@@ -1,0 +1,42 @@
+// dual_geometry.hpp: the median dual of a mesh whose nodes move and whose connectivity does not. The
+// topology (which edge and which boundary entry each element and boundary face feeds) is found once
+// from the mesh at rest; the geometry of any node positions is then one pass over the elements and
+// faces, with the construction's own formulas (dual_faces.hpp). The swept volumes of the dual faces
+// between two positions (the nodes moving on straight lines) are exact, so that a cell's volume change
+// is the sum of its faces' swept volumes to round-off: the discrete geometric conservation law is
+// built on that identity (moving_mesh.hpp).
+#pragma once
+
+#include <vector>
+
+#include "dual_mesh.hpp"
+
+namespace cfd {
+
+struct DualTopology {
+    int dim = 2;
+    std::vector<long> elements;       // n_elements x (dim + 1)
+    std::vector<long> element_edges;  // per element and local edge (a < b, in the construction's order): its edge
+    std::vector<long> faces;          // n_faces x dim
+    std::vector<long> face_entries;   // per face and node: its boundary entry
+    std::vector<signed char> face_sign;  // +1 if the face's node order gives its outward normal at rest
+    double reference_sign = 1.0;      // the orientation of the elements at rest
+    long n_elements() const { return (long)elements.size() / (dim + 1); }
+    long n_faces() const { return (long)faces.size() / dim; }
+};
+
+// The topology of `mesh` (built by build_dual_mesh from these elements and faces).
+DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* elements, long n_faces, const long* faces,
+                           const int* face_tags);
+
+// mesh's x, edge normals, volumes and boundary normals for the node positions x (n_nodes x dim).
+// Throws MeshError naming the first element whose measure is not of the mesh's orientation.
+void update_dual_geometry(const DualTopology& topology, const double* x, DualMesh& mesh);
+
+// The volumes the dual faces sweep while the nodes move on straight lines from x_from to x_to: per
+// edge, positive when its face moves towards the edge's second node; per boundary entry, positive
+// outward. For every node, sum of sign * edge + its entries = V(x_to) - V(x_from) to round-off.
+void swept_volumes(const DualTopology& topology, const double* x_from, const double* x_to, std::vector<double>& edge,
+                   std::vector<double>& boundary, long n_edges, long n_entries);
+
+}  // namespace cfd

@@ -1,0 +1,55 @@
+// moving_mesh.hpp: the mesh that moves with the structure's modes, as dual time stepping needs it.
+// The volume modes (mesh_modes.hpp) give the mesh at any q, x0 + sum q_k d_k; a physical step from
+// q_n (and q_nm1) to q_np1 then sets on the solver
+//
+//   the geometry at q_np1        (the fluxes, the gradients, the wall's normals for the forces)
+//   the dual faces' normal speeds from the volumes they sweep between the levels, the discrete
+//                                geometric conservation law (Mavriplis & Yang, J. Comput. Phys. 213,
+//                                2006): BDF2 s = (3/2 dV(n -> n+1) - 1/2 dV(n-1 -> n)) / dt, BDF1
+//                                s = dV(n -> n+1) / dt; with each cell's volume change the sum of its
+//                                faces' swept volumes (dual_geometry.hpp), sum over a cell of s equals
+//                                (c0 V_np1 + c1 V_n + c2 V_nm1) / dt, so a uniform flow stays uniform
+//   the volumes of the levels before, for the time derivative of V q.
+//
+// Everything is a function of the q passed, so a rollback or a restart from the flows and the q of
+// the levels reproduces a step bitwise. Positions in the solver's lengths.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "mesh_modes.hpp"
+#include "solver.hpp"
+
+namespace cfd {
+
+class MovingMesh {
+  public:
+    // The mesh at rest is the solver's; elements, faces and tags as build_dual_mesh took them;
+    // wall_displacement per boundary entry, mode and axis (the walls' entries are read).
+    MovingMesh(const SteadySolver& solver, long n_elements, const long* elements, long n_faces, const long* faces,
+               const int* face_tags, const std::vector<TagMotion>& tag_motion, int modes,
+               const double* wall_displacement);
+
+    // The same with the volume modes given (nodes x modes x dim displacements of the mesh at rest).
+    MovingMesh(const SteadySolver& solver, long n_elements, const long* elements, long n_faces, const long* faces,
+               const int* face_tags, MeshModes modes);
+
+    int modes() const { return modes_.modes; }
+    // per mode the amplitude limit (mesh_modes.hpp), computed on first use
+    const std::vector<double>& limits() const;
+    // the dual mesh at q; throws MeshError naming an element the motion inverts
+    DualMesh at(const double* q) const;
+    // Sets the solver's mesh for the step to q_np1 (q_nm1 nullptr: BDF1, as dual_time_step's first
+    // step without history); throws MeshError naming an element a level inverts.
+    void set_step(SteadySolver& solver, double dt, const double* q_nm1, const double* q_n, const double* q_np1) const;
+    const MeshModes& volume_modes() const { return modes_; }
+
+  private:
+    DualMesh rest_;
+    DualTopology topology_;
+    MeshModes modes_;
+    mutable std::vector<double> limits_;
+};
+
+}  // namespace cfd
