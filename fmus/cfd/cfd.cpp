@@ -1,14 +1,19 @@
 // cfd.fmu: the unsteady Euler solver of cfd_core as an aerodynamic unit (DESIGN.md): inputs q[i],
 // qdot[i], output fa[i] (generalized aerodynamic forces, SI), parameter rho (tunable).
 //
-// The mesh never moves: the modes turn the wall normals and give the wall velocity (the
-// transpiration wall). Timing: when fa at t_k is first asked for after q(k), qdot(k) changed, the unit
+// Two walls (the data file's `wall_motion`): the transpiration wall (0), where the mesh never moves and
+// the modes turn the wall normals and give the wall velocity; or the moving mesh (1), where the volume
+// mesh follows the modes (x0 + sum q_k phi_k / length_scale, the volume modes of cfd_core's
+// mesh_modes.hpp), the fluxes are those of the moving faces under the geometric conservation law, the
+// wall's velocity is the mesh's (from the q of the last three levels: qdot is not read) and the forces
+// are integrated on the moved wall. Timing: when fa at t_k is first asked for after q(k), qdot(k) changed, the unit
 // takes the implicit step t_{k-1} -> t_k (dual time stepping, BDF2; the flow at rest before t_0 is its
 // first history, Q_{-2} = Q_{-1} = the steady flow) to the
 // wall at q(k); doStep(t_k, h) commits that flow. The initial (steady) flow is the flow at t_{-1}, so
 // that fa(0) responds to q(0) as every later fa(k) to q(k): the unit is time invariant, as the ARMA
 // surrogate that is identified from it.
-// Internal state: [Q_k, Q_{k-1}, pending, linearization, steps since it], the conservative flows by
+// Internal state: [Q_k, Q_{k-1}, pending, linearization, steps since it] (the moving mesh adds
+// [q_k, q_{k-1}, pending q], the mesh's levels, so the state still needs no mesh), the conservative flows by
 // value with the flow Newton-Krylov's preconditioner is assembled at (the steady flow, then the
 // committed flow every krylov_lag steps), so FMU state get/set/serialize copies the flow, its
 // history and the preconditioner's point, and a rollback reproduces the outputs bitwise.
@@ -16,7 +21,9 @@
 // Units: the solver's flow is non-dimensional (rho_inf = 1, a_inf = 1, mesh lengths); a mesh length
 // is length_scale metres. So dt = h a_inf / length_scale, the wall velocity is sum phi_k qdot_k / a_inf
 // (phi in metres per unit q), and fa_k = rho a_inf^2 length_scale^(dim-1) x the solver's forces.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -24,6 +31,7 @@
 
 #include "aero_interface.h"
 #include "boundary.hpp"
+#include "moving_mesh.hpp"
 #include "solver.hpp"
 #include "unit.h"
 #include "unit_data.hpp"
@@ -36,6 +44,7 @@ struct Cfd {
     long nodes = 0;
     std::unique_ptr<cfd::SteadySolver> solver;
     cfd::ModalWall wall;
+    std::unique_ptr<cfd::MovingMesh> motion;  // the moving mesh; empty: the transpiration wall
     std::vector<double> steady;  // the initial flow
     double gamma = 1.4, mach = 0.0;
     AeroInterface aero{};  // q, qdot, fa, rho
@@ -51,7 +60,22 @@ struct Cfd {
     double* pending(UnitState* s) const { return s->internal + 2 * flow_size(); }
     double* linearization(UnitState* s) const { return s->internal + 3 * flow_size(); }
     double* steps_since_linearization(UnitState* s) const { return s->internal + 4 * flow_size(); }
+    // the moving mesh's levels: q at t_k, at t_{k-1}, and the pending step's (SI)
+    double* mesh_q(UnitState* s, int level) const { return s->internal + 4 * flow_size() + 1 + (long)level * n; }
 };
+
+// per mode the amplitude limit in q (SI): the mesh's, times length_scale
+std::string amplitude_limits(const Cfd& self, double length) {
+    std::string text;
+    const std::vector<double>& limits = self.motion->limits();
+    for (size_t k = 0; k < limits.size(); k++) {
+        char item[64];
+        if (limits[k] >= 1e12) std::snprintf(item, sizeof item, "%sq[%zu] none", k ? ", " : "", k + 1);
+        else std::snprintf(item, sizeof item, "%sq[%zu] %.4g", k ? ", " : "", k + 1, limits[k] * length);
+        text += item;
+    }
+    return text;
+}
 
 // The solver's options in the data file: the choices by their codes (cfd::option_choices), the
 // integers in the ranges the unit accepts, the free stream and the scheme's constants in `flow`.
@@ -154,6 +178,28 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         return false;
     self.n = (int)n;
     self.wall = cfd::make_modal_wall(*self.solver, wall_tags, (int)n, phi.data(), dnormal.data());
+    long moving;
+    if (data_file_integer(data, "wall_motion", 0, 1, &moving, log) != 0) return false;
+    if (moving) {
+        // per tag how its nodes move: 0 with the modes, 1 fixed, 2 in their plane (the master writes the
+        // walls' tags as moving; a verification may move a far field's)
+        Eigen::VectorXd motion;
+        if (!aeroarma::read_record(data, "tag_motion", tags, motion, log)) return false;
+        std::vector<cfd::TagMotion> tag_motion;
+        for (long t = 0; t < tags; t++) {
+            const long code = std::lround(motion[t]);
+            if (code < 0 || code > 2 || motion[t] != (double)code) {
+                log_error(log, "data file '%s': tag_motion[%ld] = %g is not 0 (moves), 1 (fixed) or 2 (slides)",
+                          data_file_path(data), t, motion[t]);
+                return false;
+            }
+            tag_motion.push_back((cfd::TagMotion)code);
+        }
+        self.motion = std::make_unique<cfd::MovingMesh>(*self.solver, elements, element_index.data(), faces,
+                                                        face_index.data(), tag_of_face.data(), tag_motion, (int)n,
+                                                        phi.data());
+        self.wall.moving_mesh = true;
+    }
     return true;
 }
 
@@ -187,12 +233,17 @@ bool declare(Cfd& self, UnitBuilder* b, const DataFile* data, const Logger* log)
                         self.vr_max_inner, self.vr_renormalize, self.vr_inner, self.vr_drop, self.vr_evaluations};
     for (int r : refs)
         if (r < 0) return false;
-    unit_set_internal_size(b, 4 * self.flow_size() + 1);
-    const size_t flow = (size_t)self.flow_size();  // named for the generic layer's checks
+    const size_t flow = (size_t)self.flow_size(), levels = self.motion ? 3 * (size_t)self.n : 0;
+    unit_set_internal_size(b, 4 * flow + 1 + levels);
+    // named for the generic layer's checks
     if (unit_name_internal(b, 0, flow, "flow Q(k)") != 0 || unit_name_internal(b, flow, flow, "flow Q(k-1)") != 0 ||
         unit_name_internal(b, 2 * flow, flow, "pending flow") != 0 ||
         unit_name_internal(b, 3 * flow, flow, "preconditioner's linearization flow") != 0 ||
         unit_name_internal(b, 4 * flow, 1, "steps since the linearization") != 0)
+        return false;
+    if (levels && (unit_name_internal(b, 4 * flow + 1, self.n, "mesh q(k)") != 0 ||
+                   unit_name_internal(b, 4 * flow + 1 + self.n, self.n, "mesh q(k-1)") != 0 ||
+                   unit_name_internal(b, 4 * flow + 1 + 2 * self.n, self.n, "pending mesh q") != 0))
         return false;
     return true;
 }
@@ -217,6 +268,11 @@ int initialize(void* p, UnitState* s, const Logger* log) {
     *self->steps_since_linearization(s) = 0.0;
     self->warned_cap = false;
     const double* v = s->values;
+    if (self->motion) {  // at rest before t_0, as the flow
+        for (int level = 0; level < 3; level++) std::fill(self->mesh_q(s, level), self->mesh_q(s, level) + self->n, 0.0);
+        log_event(log, "cfd: moving mesh; amplitude limits (the largest |q_i| that keeps every cell positive): %s",
+                  amplitude_limits(*self, v[self->vr_length]).c_str());
+    }
     log_event(log, "cfd: %dD, %ld nodes, %d modes, Mach %g, rho %g kg/m^3, a_inf %g m/s, length scale %g m, step %g s "
               "(%g flow times), inner (%s): cfl %g, tolerance %g, cap %d", self->dim, self->nodes, self->n,
               self->mach, v[self->aero.rho], v[self->vr_a_inf], v[self->vr_length],
@@ -233,17 +289,43 @@ void forces(Cfd* self, UnitState* s) {
     for (int k = 0; k < self->n; k++) s->values[self->aero.fa + k] = scale * fa[k];
 }
 
+// the mesh's levels for the step to q (SI) in the mesh's lengths (q / length_scale); false (logged,
+// the q and the limits named) if a level inverts an element
+bool move_mesh(Cfd* self, UnitState* s, double dt, const Logger* log) {
+    const double* v = s->values;
+    const double length = v[self->vr_length];
+    std::vector<double> levels[3];
+    const double* from[3] = {self->mesh_q(s, 1), self->mesh_q(s, 0), v + self->aero.q};
+    for (int l = 0; l < 3; l++)
+        for (int k = 0; k < self->n; k++) levels[l].push_back(from[l][k] / length);
+    try {
+        self->motion->set_step(*self->solver, dt, levels[0].data(), levels[1].data(), levels[2].data());
+    } catch (const cfd::MeshError& e) {
+        std::string q;
+        for (int k = 0; k < self->n; k++) q += (k ? ", " : "") + std::to_string(v[self->aero.q + k]);
+        log_error(log, "cfd: t = %g s: the mesh cannot take q = (%s): %s; the amplitude limits are %s", s->time, q.c_str(),
+                  e.what(), amplitude_limits(*self, length).c_str());
+        return false;
+    }
+    std::copy(v + self->aero.q, v + self->aero.q + self->n, self->mesh_q(s, 2));
+    return true;
+}
+
 int compute_outputs(void* p, UnitState* s, const Logger* log) {
     auto* self = static_cast<Cfd*>(p);
     double* v = s->values;  // finite: the FMI layer refuses non-finite inputs (fmi2SetReal)
-    std::vector<double> normal, velocity;
-    cfd::wall_motion(self->wall, v + self->aero.q, v + self->aero.qdot, 1.0 / v[self->vr_a_inf], v[self->vr_renormalize] != 0.0,
-                     normal, velocity);
-    self->solver->set_wall_motion(normal.data(), velocity.data());
+    const double dt = v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length];
+    if (self->motion) {
+        if (!move_mesh(self, s, dt, log)) return -1;
+    } else {
+        std::vector<double> normal, velocity;
+        cfd::wall_motion(self->wall, v + self->aero.q, v + self->aero.qdot, 1.0 / v[self->vr_a_inf],
+                         v[self->vr_renormalize] != 0.0, normal, velocity);
+        self->solver->set_wall_motion(normal.data(), velocity.data());
+    }
     cfd::InnerControls controls;
     controls.cfl = v[self->vr_cfl], controls.tolerance = v[self->vr_tolerance];
     controls.max_iterations = (int)v[self->vr_max_inner];
-    const double dt = v[self->vr_step] * v[self->vr_a_inf] / v[self->vr_length];
     cfd::StepReport r;
     try {
         r = cfd::dual_time_step(*self->solver, dt, self->current(s), self->previous(s), controls, self->linearization(s));
@@ -283,6 +365,10 @@ int do_step(void* p, UnitState* s, double h, const Logger* log) {
     const size_t bytes = self->flow_size() * sizeof(double);
     std::memcpy(self->previous(s), self->current(s), bytes);
     std::memcpy(self->current(s), self->pending(s), bytes);
+    if (self->motion) {
+        std::copy(self->mesh_q(s, 0), self->mesh_q(s, 0) + self->n, self->mesh_q(s, 1));
+        std::copy(self->mesh_q(s, 2), self->mesh_q(s, 2) + self->n, self->mesh_q(s, 0));
+    }
     cfd::advance_linearization(self->flow_size(), self->current(s), self->krylov_lag, self->linearization(s),
                                self->steps_since_linearization(s));
     return 0;

@@ -49,6 +49,7 @@ GENERIC_SECTIONS: dict[str, dict[str, Key]] = {
     },
     "aerodynamics": {
         "unit": (str, "piston", None),  # a registered aerodynamic unit (aero.base): steps 1a, 2 and TM
+        "wall": (str, "transpiration", one_of("transpiration", "moving")),  # the unit's AeroUnit.walls
         "panels": (int, 4, in_range(1, 10_000)),  # typical section: chordwise panels
         "chordwise_panels": (int, 24, in_range(1, 10_000)),  # wing surface
         "spanwise_panels": (int, 24, in_range(1, 10_000)),
@@ -166,6 +167,9 @@ def validate(raw: dict, source: str) -> dict[str, dict[str, Any]]:
         sections["evaluation"] = None
     kind = structural_model(sections["structure"]["model"], source)
     unit = aero_unit(sections["aerodynamics"]["unit"], source)
+    if sections["aerodynamics"]["wall"] not in unit.walls:
+        raise CaseError(f"{source}: [aerodynamics] wall = {sections['aerodynamics']['wall']!r}: the unit "
+                        f"{unit.name!r} has " + " or ".join(repr(w) for w in unit.walls))
     for name in raw:
         if name in model_owners and name not in kind.sections:
             raise CaseError(f"{source}: section [{name}] does not apply to [structure] model = {kind.name!r}")

@@ -43,6 +43,8 @@ class AeroUnit:
         (--tm / --no-tm): yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).
     surface_pressure : whether `aeroarma pressure` can drive it: a flow solver whose wall the modes
         move, whose surface pressure has a first harmonic (the CFD unit).
+    walls : the ``[aerodynamics] wall`` values it accepts: how the structure's motion reaches the
+        flow ("transpiration": the wall's normals turned, the mesh at rest; "moving": the mesh moved).
     description : one line for --help and the logs.
     """
 
@@ -54,6 +56,7 @@ class AeroUnit:
     checkpoint_every: Callable[[Any], int] = lambda case: 0
     time_march_by_default: bool = True
     surface_pressure: bool = False
+    walls: tuple[str, ...] = ("transpiration",)
     description: str = ""
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:

@@ -69,11 +69,51 @@ def inner_controls(case):
     return InnerControls(cfl=cfd["inner_cfl"], tolerance=cfd["inner_tolerance"], max_iterations=cfd["inner_max_iterations"])
 
 
+# per boundary kind how its nodes move with a moving mesh (fmus/cfd's tag_motion: 0 with the modes,
+# 1 fixed, 2 in their plane)
+TAG_MOTION = {"wall": 0, "farfield": 1, "symmetry": 2}
+
+
 def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_scale: float, dt: float,
-            inner, coordinates, out_dir: Path, model_name: str, renormalize: bool = False) -> Path:
-    """cfd.fmu of a converged solver (its mesh, numerics, state and frozen limiter are the unit's
-    data), with the wall's modal shapes per boundary entry: phi in metres per unit q and dnormal per
-    unit q, shape (entries, N, dim); length_scale is the metres of one mesh length."""
+            inner, coordinates, out_dir: Path, model_name: str, renormalize: bool = False,
+            wall: str = "transpiration", tag_motion: list[int] | None = None) -> Path:
+    """cfd.fmu of a converged solver.
+
+    Parameters
+    ----------
+    solver : cfd.solver.Solver
+        The converged steady solver: its mesh, numerics, state and frozen limiter are the unit's data.
+    phi, dnormal : (entries, N, dim) arrays
+        The wall's modal shapes per boundary entry: phi in metres per unit q, dnormal per unit q.
+    rho : float
+        The free-stream density [kg/m^3] the unit starts with.
+    speed_of_sound : float
+        a_inf [m/s].
+    length_scale : float
+        The metres of one mesh length.
+    dt : float
+        The physical time step [s], the only communication step the unit accepts.
+    inner : cfd.unsteady.InnerControls
+        The inner iterations' controls.
+    coordinates : list of str
+        The structure's coordinates, for the variables' descriptions.
+    out_dir : Path
+        Where the FMU is written.
+    model_name : str
+        The case's name, for the FMU's description.
+    renormalize : bool
+        The transpiration wall's turned normals keep their length.
+    wall : str
+        "transpiration" (the mesh at rest) or "moving" (the volume mesh follows the modes).
+    tag_motion : list of int, optional
+        With a moving wall, per boundary tag (in tag order) how its nodes move (TAG_MOTION's codes);
+        by default from the tags' kinds.
+
+    Returns
+    -------
+    Path
+        The FMU.
+    """
     mesh, config = solver.mesh, solver.config
     n = phi.shape[1]
     names = sorted(mesh.tags, key=mesh.tags.get)
@@ -101,10 +141,13 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
         flow=[config.mach, config.alpha_deg, config.gamma, config.entropy_fix, config.venkatakrishnan_k],
         N=n, boundary_entries=len(solver.boundary.node), phi=phi, dnormal=dnormal,
         rho=rho, a_inf=speed_of_sound, length_scale=length_scale, step_size=dt, inner_cfl=inner.cfl,
-        inner_tolerance=inner.tolerance, inner_max_iterations=inner.max_iterations, renormalize=int(renormalize))
+        inner_tolerance=inner.tolerance, inner_max_iterations=inner.max_iterations, renormalize=int(renormalize),
+        wall_motion=int(wall == "moving"))
+    if wall == "moving":
+        records["tag_motion"] = tag_motion if tag_motion is not None else [TAG_MOTION[mesh.kinds[name]] for name in names]
     spec = FmuSpec("cfd", records, dt, f"{model_name} Euler CFD",
-                   f"Unsteady Euler (dual time stepping, transpiration wall) on {len(mesh.points)} nodes, "
-                   f"Mach {config.mach:g}", units, text, variable_step=False)
+                   f"Unsteady Euler (dual time stepping, {'moving mesh' if wall == 'moving' else 'transpiration wall'}) "
+                   f"on {len(mesh.points)} nodes, Mach {config.mach:g}", units, text, variable_step=False)
     return build_fmu(spec, out_dir)
 
 
@@ -122,7 +165,7 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
     return cfd_fmu(solver, np.ascontiguousarray(phi), np.ascontiguousarray(dnormal), rho=flow["training_density"],
                    speed_of_sound=flow["speed_of_sound"], length_scale=length_scale, dt=model.dt,
                    inner=inner_controls(case), coordinates=model.coordinates, out_dir=fmu_dir, model_name=case.name,
-                   renormalize=cfd["renormalize_normals"])
+                   renormalize=cfd["renormalize_normals"], wall=case["aerodynamics"]["wall"])
 
 
 def check_case(sections: dict, source: str, structure_kind) -> None:
@@ -136,4 +179,5 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,
                                   checkpoint_every=lambda case: case["cfd"]["checkpoint_every"],
                                   time_march_by_default=False, surface_pressure=True,
-                                  description="unsteady Euler CFD with a transpiration wall"))
+                                  walls=("transpiration", "moving"),
+                                  description="unsteady Euler CFD with a transpiration wall or a moving mesh"))
