@@ -1,4 +1,4 @@
-"""The two inner solvers of cfd_core side by side (issue 15): block Gauss-Seidel sweeps on the
+"""The two inner solvers of cfd_core side by side: block Gauss-Seidel sweeps on the
 first-order Jacobian ("gauss_seidel", the defect correction) against Newton-Krylov ("newton_krylov":
 FGMRES on the second-order residual's Jacobian, preconditioned by the sweeps on the upwind
 first-order Jacobian), each in a fresh process with the same OMP_NUM_THREADS.

@@ -1,4 +1,4 @@
-"""Speed and memory of the steady Euler solver (issue 4), printed as a table.
+"""Speed and memory of the steady Euler solver, printed as a table.
 
 For a 2D airfoil mesh of about 20k nodes and the 3D half wing at about 35k nodes, with 1 and 2
 threads (OMP_NUM_THREADS, each in a fresh process): microseconds per node for one full second-order

@@ -1,4 +1,4 @@
-"""Steady transpiration against geometry (issue 5): a 0.5 deg nose-up pitch applied by turning the
+"""Steady transpiration against geometry: a 0.5 deg nose-up pitch applied by turning the
 wall normals (steady.pitch_by_transpiration, the mesh unmoved) against the free stream at 0.5 deg
 on the same mesh (the same as a mesh at that incidence), at M 2 (models/naca0012_m2's mesh) and
 M 0.5 (models/naca0012_transonic's mesh), for NACA 0012, 0006 and 0003, and at M 2 for biconvex

@@ -1,4 +1,4 @@
-"""Verification runs of the steady Euler solver (issue 4), written to docs/cfd_verification.md.
+"""Verification runs of the steady Euler solver, written to docs/cfd_verification.md.
 
     1. NACA 0012, M 0.8, alpha 1.25 deg (AGARD AR-211) on four meshes: CL, CD, CM, shock positions,
        iterations and time: the mesh-convergence table, against published Euler values

@@ -1,4 +1,4 @@
-"""The TM sweep of models/typical_section_cfd on Dask workers against serial (issue 16), and on
+"""The TM sweep of models/typical_section_cfd on Dask workers against serial, and on
 paper the wall time of a seven-Mach flutter boundary of a 3D wing on 16, 64 and 256 workers.
 
 1. Build the case's FMUs (steady flow included) and f0 (the unit's steady output), as `flutter` does.

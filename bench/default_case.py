@@ -1,6 +1,6 @@
 """The default case end to end, after the build: `aeroarma flutter models/typical_section`.
 
-Target (issue 2): under 60 s on this 2-core machine. Prints the wall time of the whole command (a
+Target: under 60 s on this 2-core machine. Prints the wall time of the whole command (a
 fresh Python process, as a user runs it) and the per-stage timings the run reports in flutter.json.
 """
 

@@ -1,5 +1,5 @@
 """What a generic Jacobi master does to the default case's structure.fmu + arma.fmu loop, and what it
-does to aeroelastic.fmu (issue 17).
+does to aeroelastic.fmu.
 
 A Jacobi master (libcosim's default, most generic tools') steps every unit on the others' outputs
 of the previous step: arma.fmu's direct feedthrough then sees q one step late, a lag in the loop

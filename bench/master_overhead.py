@@ -6,7 +6,7 @@ Measured in one run, against two baselines on the same machine at the same momen
           do no work; nothing recorded.
   master  aeroarma.fmi.cosim.run_coupled on the real units, recording q, qdot, fa every step.
   master on null units, to separate the master's own Python cost from the units' work.
-Target (issue 2): master / floor <= 1.5. Each figure is the best of REPEATS runs (noise only adds).
+Target: master / floor <= 1.5. Each figure is the best of REPEATS runs (noise only adds).
 """
 
 import ctypes

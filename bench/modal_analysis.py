@@ -1,5 +1,5 @@
 """Wall time and peak memory of the FE modal analysis (10 modes) of the AGARD 445.6 plate at about
-1k, 10k and 50k degrees of freedom (issue 3 target: 50k DOF in at most 20 s). Each size runs in a
+1k, 10k and 50k degrees of freedom (the target: 50k DOF in at most 20 s). Each size runs in a
 fresh process, so its peak resident memory is its own; assembly (C++ elements + scipy COO->CSR) and
 the eigen-solution (ARPACK shift-invert, SuperLU) are timed apart.
 """

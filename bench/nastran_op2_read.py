@@ -1,4 +1,4 @@
-"""Reading a 100k-grid SOL 103 result through `[structure] model = "nastran"`'s reader (issue 19's
+"""Reading a 100k-grid SOL 103 result through `[structure] model = "nastran"`'s reader (the
 target: under 10 s).
 
 Builds, in a temporary folder, a deck of GRIDS grids on a flat rectangle (every other grid with its

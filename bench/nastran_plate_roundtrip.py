@@ -1,6 +1,6 @@
 """What stands between a plate case's modes written as BDF + OP2 (pyNastran 1.4.1's writers) and a
-bit-for-bit equal flutter result when they are read back as `[structure] model = "nastran"`
-(issue 19, point 3), measured on models/agard445 (or CASE):
+bit-for-bit equal flutter result when they are read back as `[structure] model = "nastran"`,
+measured on models/agard445 (or CASE):
 
 A. the GRIDs of the plate's nodes written by pyNastran's BDF writer (large field, double) and read
    back: the positions' largest error;

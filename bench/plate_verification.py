@@ -2,7 +2,7 @@
 445.6 weakened wing against its ground-vibration test. Writes docs/structure_verification.md.
 
 AGARD 445.6 weakened model 3 (Yates, NASA TM-100492 / AGARD R-765, 1987): planform and orthotropic
-mahogany properties as in issue 3; the fibre direction and the transverse shear moduli are modelling
+mahogany properties of that report; the fibre direction and the transverse shear moduli are modelling
 choices (the literature is not uniform), so the table shows the combinations tried.
 """
 

@@ -1,4 +1,4 @@
-"""Cost of a structure.fmu step with the first-order hold against the zero-order hold (issue 6).
+"""Cost of a structure.fmu step with the first-order hold against the zero-order hold.
 
 Times fmi2DoStep alone (inputs set once) for N = 3 and N = 30 modes, and, for scale, one step of
 piston.fmu's feedthrough (the cheapest aerodynamic unit: a CFD step costs many orders more).

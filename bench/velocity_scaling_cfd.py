@@ -1,4 +1,4 @@
-"""The surrogate scaled in velocity through cfd.fmu (issue 18, part 2): TM at U' = 0.85 U against
+"""The surrogate scaled in velocity through cfd.fmu: TM at U' = 0.85 U against
 the surrogate identified at U and scaled, at three densities, with the same comparison at U itself
 as the baseline (the surrogate's own error), in the same run.
 
