@@ -1,6 +1,6 @@
 """Time-step convergence of the flutter density, both holds, TM and ARMA, through the FMUs.
 
-Runs the whole procedure (`run_flutter`) on models/typical_section for dt = 2e-3 .. 1e-4 s with the
+Runs the whole procedure (`aeroelastic.flutter.flutter_study`) on models/typical_section for dt = 2e-3 .. 1e-4 s with the
 zero-order (paper's) and first-order holds, and compares each flutter density with the exact
 continuous-time value. Writes docs/time_step.md (table and observed orders) and docs/time_step.png.
 The multistep signals are given in seconds, so every step trains on the same input; the densities are
@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from aeroarma.case import load_case  # noqa: E402
-from aeroarma.commands.flutter import run_flutter  # noqa: E402
+from aeroarma.aeroelastic.flutter import flutter_study  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 STEPS = (2e-3, 1e-3, 5e-4, 2.5e-4, 1e-4)
@@ -34,7 +34,7 @@ def main(docs: Path = ROOT / "docs"):
             case = copy.deepcopy(base)
             case["sweep"]["densities"] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
             with tempfile.TemporaryDirectory() as out:
-                result = run_flutter(case, Path(out), dt=dt, hold=hold)
+                result = flutter_study(case, Path(out), dt=dt, hold=hold).result
             exact = result["flutter_density"]["exact"]
             for method in METHODS:
                 errors[hold, dt, method] = result["relative_error"][method]

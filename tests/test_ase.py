@@ -19,7 +19,7 @@ from aeroarma.aero.piston import piston_fmu
 from aeroarma.structure.fmu import structure_fmu
 from aeroarma.structure.actuators import Actuators
 from aeroarma.ase.procedure import check_windows, prepare
-from aeroarma.commands.ase import run_ase
+from aeroarma.commands.cli import main
 from aeroarma.case import CaseError, load_case, validate
 from aeroarma.fmi.cosim import CoSimUnit, FmuError, run_coupled
 from aeroarma.structure.typical_section import COORDINATES, FLAP, TypicalSection, piston_matrices
@@ -31,8 +31,10 @@ MACH, A_INF = 2.0, 340.29
 
 @pytest.fixture(scope="module")
 def ase_result(tmp_path_factory):
-    out = tmp_path_factory.mktemp("ase")
-    return run_ase(load_case(CASE), out), out
+    """`aeroarma ase` on the flap case: ase.json's content and the folder the command wrote."""
+    out = tmp_path_factory.mktemp("ase") / "out"
+    assert main(["ase", CASE, "--out", str(out)]) == 0
+    return json.loads((out / "ase.json").read_text()), out
 
 
 @pytest.fixture(scope="module")

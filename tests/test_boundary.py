@@ -16,10 +16,12 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from aeroarma.aero.piston import exact_aero
 from aeroarma.aeroelastic import coupled
 from aeroarma.aeroelastic.model import make_model
 from aeroarma.case import load_case
-from aeroarma.commands.boundary import run_boundary
+from aeroarma.boundary.study import boundary_study
+from aeroarma.commands.cli import main
 from aeroarma.errors import CaseError
 
 CASE = Path(__file__).parents[1] / "models" / "typical_section"
@@ -49,9 +51,11 @@ def _case(tmp_path: Path, extra: str = BOUNDARY) -> Path:
 
 @pytest.fixture(scope="module")
 def boundary(tmp_path_factory):
+    """`aeroarma boundary` on the section over MACHS: the case, boundary.json's content and the folder."""
     tmp = tmp_path_factory.mktemp("boundary")
     case = load_case(_case(tmp))
-    return case, run_boundary(case, tmp / "out", MACHS), tmp / "out"
+    assert main(["boundary", str(_case(tmp)), "--out", str(tmp / "out")]) == 0
+    return case, json.loads((tmp / "out" / "boundary.json").read_text()), tmp / "out"
 
 
 def _exact(case, mach, speed_of_sound):
@@ -59,7 +63,7 @@ def _exact(case, mach, speed_of_sound):
     from aeroarma.boundary.procedure import case_at_mach
     model = make_model(case_at_mach(case, mach))
     structure = model.structure
-    return model, lambda a: structure.exact_aero(mach, a)
+    return model, lambda a: exact_aero(structure, mach, a)
 
 
 def test_flutter_density_and_velocity_agree_with_exact_piston_theory(boundary):
@@ -206,7 +210,7 @@ def test_a_lighter_model_is_searched_at_the_test_s_mass_ratio(tmp_path):
     test density (the test's mass ratio for the model), against the exact continuous system there,
     and mu and V_f use the test article's mass."""
     case = load_case(_case(tmp_path, BOUNDARY.replace("mass = 80.0", "mass = 100.0")))
-    point = run_boundary(case, tmp_path / "out", [2.0])["points"][0]
+    point = boundary_study(case, tmp_path / "out", [2.0])["points"][0]
     assert point["structure_mass"] == 80.0
     assert point["search_density"] == pytest.approx(0.8 * point["test_density"], rel=1e-15)
     model, piston = _exact(case, 2.0, point["speed_of_sound"])
@@ -269,7 +273,7 @@ def test_the_tm_check_at_each_mach_number(boundary):
 
 def test_no_tm_leaves_the_check_out(tmp_path):
     case = load_case(_case(tmp_path))
-    point = run_boundary(case, tmp_path / "out", [2.0], tm=False)["points"][0]
+    point = boundary_study(case, tmp_path / "out", [2.0], tm=False)["points"][0]
     assert point["tm"] is None and point["flutter_velocity"] is not None
 
 

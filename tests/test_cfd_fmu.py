@@ -206,10 +206,10 @@ def test_bad_input_is_refused_with_a_message(model, tmp_path, caplog):
 
 
 def test_typical_section_flutter_by_arma_within_one_percent_of_tm_through_cfd_fmu(tmp_path):
-    from aeroarma.commands.flutter import run_flutter
+    from aeroarma.aeroelastic.flutter import flutter_study
     case = coarse_case()
     case["sweep"].update(densities=[0.47, 0.48, 0.49, 0.50], duration=0.6, refine=False)  # flutter near 0.48
-    result = run_flutter(case, tmp_path, tm=True)  # a CFD case time-marches only when asked
+    result = flutter_study(case, tmp_path, tm=True).result  # a CFD case time-marches only when asked
     rho = result["flutter_density"]
     assert result["aerodynamics"] == "cfd" and result["reference"] == "tm"
     assert rho["tm"] is not None and rho["arma"] is not None, result["notes"]

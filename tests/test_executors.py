@@ -228,10 +228,10 @@ def test_a_boundary_on_workers_equals_the_serial_one(cluster, tmp_path):
     points, wall times aside."""
     from test_boundary import BOUNDARY, _case
     from aeroarma.case import load_case
-    from aeroarma.commands.boundary import run_boundary
+    from aeroarma.boundary.study import boundary_study
     case = load_case(_case(tmp_path, BOUNDARY))
-    serial = run_boundary(case, tmp_path / "serial", [1.8, 2.2])
-    parallel = run_boundary(case, tmp_path / "workers", [1.8, 2.2], executor=cluster)
+    serial = boundary_study(case, tmp_path / "serial", [1.8, 2.2])
+    parallel = boundary_study(case, tmp_path / "workers", [1.8, 2.2], executor=cluster)
 
     def untimed(value):  # wall times aside, at any depth (the point's, its identification's, its TM check's)
         if isinstance(value, dict):

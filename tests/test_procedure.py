@@ -1,5 +1,6 @@
 """The paper's procedure on the default case, against the exact continuous-time flutter density."""
 
+import json
 import zipfile
 from pathlib import Path
 
@@ -10,12 +11,20 @@ from aeroarma.aeroelastic import coupled
 from aeroarma.identification.arx import fit_arx, nrmse
 from aeroarma.case import load_case
 from aeroarma.fmi.cosim import CoSimUnit, run_driven
-from aeroarma.commands.flutter import run_flutter
+from aeroarma.aeroelastic.flutter import flutter_study
+from aeroarma.atomic import finite
+from aeroarma.commands.cli import main
 from aeroarma.identification.signals import bdf2_velocity, training_signals
 from aeroarma.structure.typical_section import TypicalSection, piston_matrices
 
 CASE = Path(__file__).parents[1] / "models" / "typical_section"
 SECTION = TypicalSection(0.5, -0.2, 0.4, 0.25, 10.0, 20.0, 80.0)
+
+
+def flutter(case, out: Path, **options) -> dict:
+    """flutter.json's content of the flutter study (aeroelastic.flutter), as the command writes it."""
+    out.mkdir(parents=True, exist_ok=True)
+    return json.loads(json.dumps(finite(flutter_study(case, out, **options).result)))
 
 
 def test_arx_trained_on_piston_fmu_predicts_a_held_out_response(build):
@@ -48,8 +57,10 @@ def test_exact_flutter_density_is_independent_of_the_fmus():
 
 @pytest.fixture(scope="module")
 def default_result(tmp_path_factory):
-    out = tmp_path_factory.mktemp("typical_section")
-    result = run_flutter(load_case(CASE), out)
+    """`aeroarma flutter` on the default case: flutter.json's content and the folder it wrote."""
+    out = tmp_path_factory.mktemp("typical_section") / "out"
+    assert main(["flutter", str(CASE), "--out", str(out)]) == 0
+    result = json.loads((out / "flutter.json").read_text())
     result["out"] = out
     return result
 
@@ -106,7 +117,7 @@ def test_zero_order_hold_converges_at_first_order(tmp_path):
 def test_first_order_hold_flutter_density_converges_at_second_order_through_the_fmus(tmp_path, default_result):
     # issue 6: the observed order of the FOH flutter density between dt = 1e-3 and 2.5e-4 s, TM and
     # ARMA, the whole procedure through the FMUs (the multistep signals are durations in seconds)
-    fine = run_flutter(load_case(CASE), tmp_path, dt=2.5e-4, hold="foh")
+    fine = flutter(load_case(CASE), tmp_path, dt=2.5e-4, hold="foh")
     assert default_result["hold"] == "foh" and default_result["dt"] == 1e-3
     for method in ("tm", "arma"):
         order = np.log(default_result["relative_error"][method] / fine["relative_error"][method]) / np.log(4)
@@ -117,16 +128,18 @@ def test_plate_wing_runs_end_to_end_and_arma_matches_tm(tmp_path):
     # the paper's cantilever wing as a solid aluminium plate with piston theory at Mach 2: three
     # FE modes through structure.fmu, piston.fmu and arma.fmu; piston theory finds it stable in the
     # density range (aerodynamic damping grows with density), and the surrogate must say the same
-    result = run_flutter(load_case(CASE.parent / "cantilever_wing"), tmp_path)
+    out = tmp_path / "out"
+    assert main(["flutter", str(CASE.parent / "cantilever_wing"), "--out", str(out)]) == 0
+    result = json.loads((out / "flutter.json").read_text())
     assert result["flutter_density"]["exact"] is None and "no flutter up to" in result["notes"]["exact"]
     tm, arma = np.array(result["damping"]["tm"]), np.array(result["damping"]["arma"])
     assert tm.shape == (6, 3) and np.all(tm > 0) and np.all(np.diff(tm, axis=0) > 0)
     assert np.abs(arma - tm).max() < 0.02 * np.abs(tm).max()
-    assert (tmp_path / "damping_vs_density.png").stat().st_size > 0
+    assert (out / "damping_vs_density.png").stat().st_size > 0
 
 
 def test_without_tm_the_surrogate_s_results_are_those_of_the_full_run(default_result, tmp_path):
-    result = run_flutter(load_case(CASE), tmp_path, tm=False)
+    result = flutter(load_case(CASE), tmp_path, tm=False)
     assert result["reference"] == "exact"  # piston theory's closed form needs no time marching
     assert result["flutter_density"]["tm"] is None and "not run" in result["notes"]["tm"]
     assert "tm" not in result["damping"] and "tm" in default_result["damping"]
@@ -156,7 +169,7 @@ def test_clamped_f0_and_a_separate_run_give_the_piston_case_the_same_surrogate(d
              'arrangement = "uncorrelated"\ntail_duration = 0.1\nseed = 1\n')
     (tmp_path / "case").mkdir()
     (tmp_path / "case" / "case.toml").write_text(text)
-    result = run_flutter(load_case(tmp_path / "case"), tmp_path / "out", tm=False)
+    result = flutter(load_case(tmp_path / "case"), tmp_path / "out", tm=False)
     ident = json.loads((tmp_path / "out" / "identification.json").read_text())
     assert ident["f0_source"] == "clamped" and ident["clamped_variation"] == 0.0 and ident["evaluation_method"] == "separate"
     assert ident["aero_steps"] == 50 + 310 + 442 and ident["aero_initializations"] == 3

@@ -7,21 +7,27 @@ import numpy as np
 import pytest
 
 from aeroarma.aero.base import AeroUnit, aero_units, register_aero_unit, unregister_aero_unit
-from aeroarma.aero.piston import piston_fmu
+from aeroarma.aero.piston import exact_aero, piston_fmu, piston_surface
 from aeroarma.aeroelastic.model import build_model
 from aeroarma.case import CaseError, load_case
-from aeroarma.commands.flutter import run_flutter
+from aeroarma.aeroelastic.flutter import flutter_study
 from aeroarma.structure.base import ModalStructure, structural_models
 from aeroarma.structure.typical_section import TypicalSection, piston_matrices
 
 MODELS = Path(__file__).parents[1] / "models"
 
 
+def flutter(case, out: Path) -> dict:
+    """flutter.json's content of the flutter study (aeroelastic.flutter)."""
+    out.mkdir(parents=True, exist_ok=True)
+    return flutter_study(case, out).result
+
+
 def wrapped_piston_fmu(model, out_dir: Path) -> Path:
     """A unit defined here: piston.fmu of the model's surface, written into a folder of its own (as
     a unit wrapping another tool's FMU would be)."""
     flow = model.case["flow"]
-    return piston_fmu(model.structure.piston_surface(), model.n, flow["mach"], flow["speed_of_sound"],
+    return piston_fmu(piston_surface(model.structure, model.case), model.n, flow["mach"], flow["speed_of_sound"],
                       flow["training_density"], model.dt, model.coordinates, Path(out_dir) / "fmus" / "wrapped",
                       model.case.name)
 
@@ -44,8 +50,8 @@ def case_with_unit(tmp_path: Path, unit: str) -> Path:
 
 def test_a_unit_registered_from_a_test_file_runs_the_whole_flutter_procedure(tmp_path, wrapped_unit):
     case = load_case(case_with_unit(tmp_path / "case", "wrapped_piston"))
-    wrapped = run_flutter(case, tmp_path / "wrapped")
-    builtin = run_flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
+    wrapped = flutter(case, tmp_path / "wrapped")
+    builtin = flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
     assert wrapped["aerodynamics"] == "wrapped_piston" and wrapped["reference"] == "exact"
     assert wrapped["fmus"]["wrapped_piston"] == "fmus/wrapped/piston.fmu"
     # the same forces by another path: every flutter density equal to the built-in unit's, bit for bit
@@ -80,23 +86,14 @@ def test_each_builtin_structure_implements_the_protocol(name, tmp_path):
     M, C, K = structure.matrices()
     n = structural_models()[name].coordinate_count(case.sections)
     assert M.shape == C.shape == K.shape == (n, n) and len(structure.coordinates) == n
-    # the shapes at the piston points, evaluated again through surface_modes at the same points
-    surface = structure.piston_surface()
-    phi, dnormal = structure.surface_modes(surface_points(structure, surface), surface["normal"])
-    np.testing.assert_allclose(phi, surface["phi"], atol=1e-9 * np.abs(surface["phi"]).max())
-    np.testing.assert_allclose(dnormal, surface["dnormal"], atol=1e-6 * np.abs(surface["dnormal"]).max())
-
-
-def surface_points(structure, surface):
-    """The piston points' positions (the typical section's quadrature keeps only its weights)."""
-    if hasattr(structure, "surface"):  # the plate wing keeps its SurfaceModes
-        return structure.surface.points
-    section = structure.section
-    b = section.semichord
-    edges = np.linspace(-b, b, structure.panels + 1)
-    centres, half = 0.5 * (edges[1:] + edges[:-1]), 0.5 * np.diff(edges)
-    x = (centres[:, None] + half[:, None] * np.array([-1.0, 1.0])[None, :] / np.sqrt(3.0)).ravel()
-    return np.c_[np.r_[x, x], np.zeros(2 * len(x)), np.zeros(2 * len(x))]
+    # the model's own piston surface (registered in aero.piston) and the one any structure of its
+    # geometry gets (from its geometry and surface_modes) agree
+    own = piston_surface(structure, case)
+    generic = piston_surface.dispatch(object)(structure, case)
+    for key in ("area", "normal"):
+        np.testing.assert_allclose(generic[key], own[key], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(generic["phi"], own["phi"], atol=1e-9 * np.abs(own["phi"]).max())
+    np.testing.assert_allclose(generic["dnormal"], own["dnormal"], atol=1e-6 * np.abs(own["dnormal"]).max())
 
 
 def test_the_section_exact_aero_is_the_closed_form_piston_theory():
@@ -105,7 +102,7 @@ def test_the_section_exact_aero_is_the_closed_form_piston_theory():
     s = case["typical_section"]
     section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
                              s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"])
-    E, D = model_structure.exact_aero(2.0, 340.29)
+    E, D = exact_aero(model_structure, 2.0, 340.29)
     E0, D0 = piston_matrices(section, 2.0, 340.29)
     np.testing.assert_array_equal(E, E0)
     np.testing.assert_array_equal(D, D0)
@@ -153,11 +150,8 @@ class BareSection:
 
         class Structure:
             coordinates = inner.coordinates
-            geometry = None
-            matrices, surface_modes, piston_surface = inner.matrices, inner.surface_modes, inner.piston_surface
-
-            def exact_aero(self, mach, speed_of_sound):
-                return None
+            geometry = inner.geometry  # a rigid section: piston theory's surface is made from it (aero.piston)
+            matrices, surface_modes = inner.matrices, inner.surface_modes
         return Structure()
 
 
@@ -186,7 +180,7 @@ def test_a_structural_model_and_an_open_unit_registered_here_run_from_the_comman
     assert main(["flutter", str(tmp_path / "case"), "--out", str(tmp_path / "out")]) == 0
     import json
     result = json.loads((tmp_path / "out" / "flutter.json").read_text())
-    builtin = run_flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
+    builtin = flutter(load_case(MODELS / "typical_section"), tmp_path / "builtin")
     # without a closed form TM is the reference, and the comparisons that need one say why they are missing
     assert result["reference"] == "tm" and "tm" in result["damping"]
     assert result["flutter_density"]["piston_theory"] is None and "no closed-form aerodynamics" in result["notes"]["exact"]

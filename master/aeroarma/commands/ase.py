@@ -22,11 +22,11 @@ from pathlib import Path
 from ..aeroelastic.model import Model
 from ..ase.procedure import ase_study, check_windows, require_flap
 from ..atomic import write_csv, write_json
-from ..case import Case, load_case
+from ..case import load_case
 from ..plots import ase as ase_plots
 from .run_context import density_text, executor_of, print_closing, run_folder
 
-__all__ = ["HELP", "run_ase", "main"]
+__all__ = ["HELP", "write_ase", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -42,15 +42,9 @@ plots, identification.json, training.csv, fmus/ (with aeroelastic.fmu), aeroelas
 
 
 
-def run_ase(case: Case, out_dir: Path, tm: bool | None = None, executor=None) -> dict:
-    """Run the ase study (ase.procedure) and write its results; return ase.json's content.
-
-    Parameters are those of `ase_study`; the files are docs/results.md's.
-    """
-    start = time.perf_counter()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    study = ase_study(case, out_dir, tm, executor)
+def write_ase(study, out_dir: Path, start: float) -> dict:
+    """Write an ase study's results (docs/results.md: ase.json, ase_sweep.csv, ase_time_history.csv,
+    the plots); return ase.json's content, its total time counted from `start` (time.perf_counter)."""
     result, model = study.result, study.model
     free = model.free
     write_csv(out_dir / "ase_sweep.csv", ["method", "density"] + [f"frequency{i + 1}_hz" for i in range(2 * free)]
@@ -83,7 +77,10 @@ def main(args) -> int:
     require_flap(case)
     check_windows(case["control"], source=case.path)
     with executor_of(args) as executor, run_folder(args, 'ase', case.path) as run:
-        result = run_ase(case, run.path, tm=args.tm, executor=executor)
+        start = time.perf_counter()
+        out_dir = Path(run.path)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        result = write_ase(ase_study(case, out_dir, args.tm, executor), out_dir, start)
     closed = result["closed_loop"]
 
     print(f"\nflutter density [kg/m^3]: open loop {result['open_loop_flutter_density']:.6g} | closed loop "

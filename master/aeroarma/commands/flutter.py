@@ -13,11 +13,11 @@ from pathlib import Path
 from ..aeroelastic.flutter import flutter_study
 from ..aeroelastic.sweep_files import sweep_csv_writer, write_sweep_results
 from ..atomic import write_json
-from ..case import Case, load_case
+from ..case import load_case
 from ..plots import flutter as plots
 from .run_context import executor_of, print_closing, run_folder
 
-__all__ = ["HELP", "run_flutter", "main"]
+__all__ = ["HELP", "write_flutter", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -35,16 +35,9 @@ flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG 
 aeroelastic.fmu), aeroelastic.ssp, run.json, run.log (and cfd_steady.json)."""
 
 
-def run_flutter(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None,
-                tm: bool | None = None, executor=None) -> dict:
-    """Run the flutter study (aeroelastic.flutter) and write its results; return flutter.json's content.
-
-    Parameters are those of `flutter_study`; the files are docs/results.md's.
-    """
-    start = time.perf_counter()
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    study = flutter_study(case, out_dir, dt, hold, tm, sweep_csv_writer(out_dir), executor)
+def write_flutter(study, out_dir: Path, start: float) -> dict:
+    """Write a flutter study's results (docs/results.md: flutter.json, root_locus.csv, the plots);
+    return flutter.json's content, its total time counted from `start` (time.perf_counter)."""
     result = study.result
     write_sweep_results(out_dir, "flutter.json", result, study.locus_densities, study.locus)
     plots.sweep_plots(result, study.locus_densities, study.locus, out_dir)
@@ -60,7 +53,11 @@ def main(args) -> int:
     """`aeroarma flutter CASE --out DIR [--dt DT] [--hold H] [--tm | --no-tm] [--workers N | --scheduler A]`."""
     case = load_case(args.case, dt=args.dt)  # a --dt is checked before the folder is touched
     with executor_of(args) as executor, run_folder(args, 'flutter', case.path) as run:
-        result = run_flutter(case, run.path, dt=args.dt, hold=args.hold, tm=args.tm, executor=executor)
+        start = time.perf_counter()
+        out_dir = Path(run.path)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        study = flutter_study(case, out_dir, args.dt, args.hold, args.tm, sweep_csv_writer(out_dir), executor)
+        result = write_flutter(study, out_dir, start)
     rho, error = result["flutter_density"], result["relative_error"]
     time_marched = "tm" in result["damping"]
 
