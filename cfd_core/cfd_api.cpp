@@ -1,5 +1,6 @@
 // cfd_api.cpp: a C interface to the steady solver for the master (ctypes). Every function returns 0
 // on success or -1 with the reason in `error` (never throws across the boundary).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "boundary.hpp"
+#include "moving_mesh.hpp"
 #include "solver.hpp"
 #include "unsteady.hpp"
 
@@ -189,4 +191,24 @@ CFD_API void cfd_apply_modal_motion(void* solver, void* wall, const double* q, c
 
 CFD_API void cfd_generalized_forces(void* solver, void* wall, double gamma, double* fa) {
     cfd::generalized_forces(*static_cast<cfd::ModalWall*>(wall), *static_cast<cfd::SteadySolver*>(solver), gamma, fa);
+}
+
+// The moving mesh's amplitude limits (mesh_modes.hpp) of the solver's mesh at rest: elements, faces and
+// tags as cfd_create took them; tag_motion per tag (0 moves with the modes, 1 fixed, 2 slides);
+// displacement per boundary entry, mode and axis in mesh lengths per unit q; limits (modes values, 1e12
+// for none) in q.
+CFD_API int cfd_amplitude_limits(void* solver, long n_elements, const long* elements, long n_faces, const long* faces,
+                                 const int* face_tags, int n_tags, const int* tag_motion, int modes,
+                                 const double* displacement, double* limits, char* error, size_t error_size) {
+    return guarded(error, error_size, [&] {
+        std::vector<cfd::TagMotion> motion;
+        for (int t = 0; t < n_tags; t++) {
+            if (tag_motion[t] < 0 || tag_motion[t] > 2) throw std::invalid_argument("tag_motion " + std::to_string(tag_motion[t]));
+            motion.push_back((cfd::TagMotion)tag_motion[t]);
+        }
+        const cfd::SteadySolver& s = *static_cast<cfd::SteadySolver*>(solver);
+        const cfd::MovingMesh moving(s, n_elements, elements, n_faces, faces, face_tags, motion, modes, displacement);
+        const std::vector<double>& found = moving.limits();
+        std::copy(found.begin(), found.end(), limits);
+    });
 }

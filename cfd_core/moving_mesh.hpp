@@ -15,6 +15,7 @@
 // the levels reproduces a step bitwise. Positions in the solver's lengths.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,19 @@ class MovingMesh {
     DualTopology topology_;
     MeshModes modes_;
     mutable std::vector<double> limits_;
+    // the last levels' meshes and swept volumes by their q: a step's three levels are mostly the last
+    // step's (a cache of pure functions, so the results do not depend on it)
+    struct Level {
+        std::vector<double> q;
+        DualMesh mesh;
+    };
+    struct Sweep {
+        std::vector<double> from, to, edge, boundary;
+    };
+    mutable std::vector<std::shared_ptr<const Level>> levels_;
+    mutable std::vector<std::shared_ptr<const Sweep>> sweeps_;
+    std::shared_ptr<const Level> level(const double* q) const;
+    std::shared_ptr<const Sweep> sweep(const double* q_from, const double* q_to) const;
 };
 
 }  // namespace cfd

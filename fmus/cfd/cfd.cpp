@@ -178,8 +178,8 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         return false;
     self.n = (int)n;
     self.wall = cfd::make_modal_wall(*self.solver, wall_tags, (int)n, phi.data(), dnormal.data());
-    long moving;
-    if (data_file_integer(data, "wall_motion", 0, 1, &moving, log) != 0) return false;
+    long moving = 0;  // a data file from before the moving mesh has no wall_motion: the transpiration wall
+    if (data_file_has(data, "wall_motion") && data_file_integer(data, "wall_motion", 0, 1, &moving, log) != 0) return false;
     if (moving) {
         // per tag how its nodes move: 0 with the modes, 1 fixed, 2 in their plane (the master writes the
         // walls' tags as moving; a verification may move a far field's)

@@ -223,6 +223,8 @@ static const Record *find_kind(const DataFile *file, const char *name, int text,
     return r;
 }
 
+int data_file_has(const DataFile *file, const char *name) { return find(file, name) != NULL; }
+
 long data_file_count(const DataFile *file, const char *name, const Logger *log) {
     const Record *r = find_kind(file, name, 0, log);
     return r ? (long)r->count : -1;

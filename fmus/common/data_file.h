@@ -33,6 +33,9 @@ const char *data_file_path(const DataFile *file);
 const char *data_file_identifier(const DataFile *file);
 const char *data_file_guid(const DataFile *file);
 
+/* 1 if record `name` is there (numbers or text), 0 if not: for a record a later version added, whose
+   absence means its old behaviour. Nothing is logged. */
+int data_file_has(const DataFile *file, const char *name);
 /* Number of values of record `name`, or -1 (logged as an error) if it is missing. */
 long data_file_count(const DataFile *file, const char *name, const Logger *log);
 /* Copy exactly `count` values of record `name` into `out`; -1 (logged) if missing or of another size. */

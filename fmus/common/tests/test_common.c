@@ -111,6 +111,10 @@ static void test_text_records(const char *dir) {
     CHECK(data_file_reals(file, "names", 3, x, &log) != 0 && strstr(last_error, "'names' holds text, not numbers"),
           "%s", last_error);
     CHECK(data_file_count(file, "names", &log) < 0, "count of a text record");
+    last_error[0] = '\0';
+    CHECK(data_file_has(file, "names") && data_file_has(file, "y") && !data_file_has(file, "missing") &&
+              last_error[0] == '\0',
+          "data_file_has: a text record, a number record, none (nothing logged)");
     CHECK(data_file_word_count(file, "x", &log) < 0 && strstr(last_error, "'x' holds numbers, not text"), "%s",
           last_error);
     CHECK(data_file_word(file, "missing", 0, &log) == NULL && strstr(last_error, "'missing' is missing"), "%s",

@@ -45,6 +45,8 @@ class AeroUnit:
         move, whose surface pressure has a first harmonic (the CFD unit).
     walls : the ``[aerodynamics] wall`` values it accepts: how the structure's motion reaches the
         flow ("transpiration": the wall's normals turned, the mesh at rest; "moving": the mesh moved).
+    mesh_check : (case) -> lines, the checks `aeroarma check` makes that need the unit's mesh (None:
+        none); a line starting "warning: " is a warning.
     description : one line for --help and the logs.
     """
 
@@ -57,6 +59,7 @@ class AeroUnit:
     time_march_by_default: bool = True
     surface_pressure: bool = False
     walls: tuple[str, ...] = ("transpiration",)
+    mesh_check: Callable[[Any], list[str]] | None = None
     description: str = ""
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:

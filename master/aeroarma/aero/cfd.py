@@ -21,7 +21,7 @@ from .base import AeroUnit, register_aero_unit
 from .cfd_wall import cfd_wall, check_cfd_geometry
 from ..atomic import write_json
 
-__all__ = ["steady_flow", "inner_controls", "cfd_fmu", "CFD"]
+__all__ = ["steady_flow", "inner_controls", "cfd_fmu", "amplitude_limits", "check_amplitudes", "CFD"]
 
 log = logging.getLogger(__name__)
 
@@ -151,11 +151,97 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
     return build_fmu(spec, out_dir)
 
 
+# a training amplitude above this fraction of its mode's amplitude limit is warned of: the cells
+# nearest the wall are then squeezed to a small part of their volume at the signal's peaks
+AMPLITUDE_WARNING = 0.5
+
+
+def amplitude_limits(solver, phi, length_scale: float) -> np.ndarray:
+    """The moving mesh's amplitude limit of each coordinate, in its units.
+
+    Parameters
+    ----------
+    solver : cfd.solver.EulerSolver
+        The solver of the case's mesh (at rest).
+    phi : (entries, N, dim) array
+        The wall's shapes in metres per unit q (cfd_wall).
+    length_scale : float
+        The metres of one mesh length.
+
+    Returns
+    -------
+    (N,) array
+        The largest |q_k| that keeps every cell positive (1e12: none).
+    """
+    names = sorted(solver.mesh.tags, key=solver.mesh.tags.get)
+    return solver.amplitude_limits([TAG_MOTION[solver.mesh.kinds[name]] for name in names], phi / length_scale)
+
+
+def check_amplitudes(case, limits, coordinates) -> list[str]:
+    """The case's training amplitudes against the moving mesh's limits.
+
+    Parameters
+    ----------
+    case : Case
+        The case ([training] amplitude, per coordinate).
+    limits : (N,) array
+        The coordinates' amplitude limits (amplitude_limits).
+    coordinates : list of str
+        The coordinates' names, for messages.
+
+    Returns
+    -------
+    list of str
+        A warning per amplitude above AMPLITUDE_WARNING of its limit.
+
+    Raises
+    ------
+    CaseError
+        If an amplitude reaches its limit (the mesh would turn a cell over at the signal's peak).
+    """
+    from ..errors import CaseError
+    warnings = []
+    for name, amplitude, limit in zip(coordinates, case["training"]["amplitude"], limits):
+        if amplitude >= limit:
+            raise CaseError(f"{case.path}: [training] amplitude {amplitude:g} of {name} reaches the moving mesh's "
+                            f"amplitude limit {limit:.4g} (a cell turns over): lower it, or use [aerodynamics] wall "
+                            f"= \"transpiration\"")
+        if amplitude > AMPLITUDE_WARNING * limit:
+            warnings.append(f"[training] amplitude {amplitude:g} of {name} is {amplitude / limit:.0%} of the moving "
+                            f"mesh's amplitude limit {limit:.4g} (more than {AMPLITUDE_WARNING:.0%})")
+    return warnings
+
+
+def mesh_check(case) -> list[str]:
+    """What `aeroarma check` finds with the mesh: a moving-wall case's amplitude limits (the mesh is
+    made and the structure's modes found, seconds in 2D), its training amplitudes against them."""
+    if case["aerodynamics"]["wall"] != "moving":
+        return []
+    from ..cfd.solver import EulerSolver, SolverConfig
+    from ..cfd.steady import build_mesh
+    from ..structure.base import structural_model
+    structure = structural_model(case["structure"]["model"]).build(case)
+    solver = EulerSolver(build_mesh(case["geometry"]), SolverConfig(mach=case["flow"]["mach"]))
+    phi, _, length_scale = cfd_wall(structure, solver)
+    limits = amplitude_limits(solver, phi, length_scale)
+    coordinates = [c[0] for c in structure.coordinates]
+    notes = [f"moving mesh: amplitude limits " + ", ".join(f"{c} {x:.4g}" for c, x in zip(coordinates, limits))]
+    return notes + [f"warning: {w}" for w in check_amplitudes(case, limits, coordinates)]
+
+
 def case_cfd_fmu(model, out_dir: Path) -> Path:
     """Step 1 and cfd.fmu of a case's model in out_dir/fmus (writes out_dir/cfd_steady.json)."""
     case = model.case
     solver, summary = steady_flow(case)
     phi, dnormal, length_scale = cfd_wall(model.structure, solver)
+    if case["aerodynamics"]["wall"] == "moving":
+        limits = amplitude_limits(solver, phi, length_scale)
+        labels = [c[0] for c in model.coordinates]
+        summary["amplitude_limits"] = dict(zip(labels, limits.tolist()))
+        log.info("moving mesh: amplitude limits (the largest |q| that keeps every cell positive): %s",
+                 ", ".join(f"{c} {x:.4g}" for c, x in zip(labels, limits)))
+        for warning in check_amplitudes(case, limits, labels):
+            log.warning(warning)
     flow, cfd = case["flow"], case["cfd"]
     fmu_dir = Path(out_dir) / "fmus"
     fmu_dir.mkdir(parents=True, exist_ok=True)
@@ -179,5 +265,5 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,
                                   checkpoint_every=lambda case: case["cfd"]["checkpoint_every"],
                                   time_march_by_default=False, surface_pressure=True,
-                                  walls=("transpiration", "moving"),
+                                  walls=("transpiration", "moving"), mesh_check=mesh_check,
                                   description="unsteady Euler CFD with a transpiration wall or a moving mesh"))

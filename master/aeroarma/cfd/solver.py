@@ -141,6 +141,9 @@ def _library():
     lib.cfd_apply_modal_motion.argtypes = [ctypes.c_void_p, ctypes.c_void_p, c_double_p, c_double_p,
                                            ctypes.c_double, ctypes.c_int]
     lib.cfd_generalized_forces.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_double, c_double_p]
+    lib.cfd_amplitude_limits.argtypes = [ctypes.c_void_p, ctypes.c_long, c_long_p, ctypes.c_long, c_long_p, c_int_p,
+                                         ctypes.c_int, c_int_p, ctypes.c_int, c_double_p, c_double_p, ctypes.c_char_p,
+                                         ctypes.c_size_t]
     return lib
 
 
@@ -268,6 +271,41 @@ class EulerSolver:
     def memory_bytes(self) -> int:
         """The solver's own arrays (the mesh's dual included), by their sizes."""
         return int(self._lib.cfd_memory_bytes(self._handle))
+
+    def amplitude_limits(self, tag_motion, displacement) -> np.ndarray:
+        """The moving mesh's amplitude limit of each mode: the largest |q_k| that keeps every element
+        of this mesh positive when its nodes move by q_k times the mode's volume displacement
+        (interpolated from the moving tags' by inverse-distance weighting, cfd_core/mesh_modes.hpp).
+
+        Parameters
+        ----------
+        tag_motion : sequence of int
+            Per boundary tag (in tag order) how its nodes move: 0 with the modes, 1 fixed, 2 in
+            their plane.
+        displacement : (entries, N, dim) array
+            Per boundary entry the displacement per unit q_k, in mesh lengths (the moving tags'
+            entries are read).
+
+        Returns
+        -------
+        (N,) array
+            The limits in q (1e12 where a mode inverts no element).
+
+        Raises
+        ------
+        CfdError
+            If no tag moves, or a code is not 0, 1 or 2.
+        """
+        _, elements, faces, tags, _ = self._arrays
+        motion = np.ascontiguousarray(tag_motion, np.intc)
+        d = np.ascontiguousarray(displacement, float)
+        limits = np.empty(d.shape[1])
+        if self._lib.cfd_amplitude_limits(self._handle, len(elements), _pointer(elements, ctypes.c_long), len(faces),
+                                          _pointer(faces, ctypes.c_long), _pointer(tags, ctypes.c_int), len(motion),
+                                          _pointer(motion, ctypes.c_int), d.shape[1], _pointer(d, ctypes.c_double),
+                                          _pointer(limits, ctypes.c_double), self._error, len(self._error)) != 0:
+            raise CfdError(f"cfd_core: {self._error.value.decode()}")
+        return limits
 
     def freeze_limiter(self, frozen: bool = True) -> None:
         """Keep the limiter's values (see run's freeze_orders)."""
