@@ -62,21 +62,22 @@ def converged(case_dir: str, mach: float, **geometry) -> EulerSolver:
     return solver
 
 
-def unit_of(solver, wall: str, dt: float, folder: Path, wall_as_farfield: bool = False) -> Path:
-    """cfd.fmu of the solver with the section's plunge and pitch (rho 1, a 1, chord 1)."""
-    phi, dnormal = section_shapes(solver, (PIVOT, 0.0))
+def unit_of(solver, wall: str, dt: float, folder: Path, wall_as_farfield: bool = False, shapes=None,
+            coordinates=COORDINATES, length_scale: float = 1.0) -> Path:
+    """cfd.fmu of the solver (rho 1, a 1) with the section's plunge and pitch (chord 1), or the
+    shapes (phi, dnormal) given."""
+    phi, dnormal = shapes if shapes is not None else section_shapes(solver, (PIVOT, 0.0))
     names = sorted(solver.mesh.tags, key=solver.mesh.tags.get)
     tag_motion = [TAG_MOTION[solver.mesh.kinds[n]] for n in names]
+    kinds = dict(solver.mesh.kinds)
     if wall_as_farfield:  # the free-stream check: the wall keeps moving but is a far field to the flow
-        solver.mesh.kinds = {n: ("farfield" if k == "wall" else k) for n, k in solver.mesh.kinds.items()}
+        solver.mesh.kinds = {n: ("farfield" if k == "wall" else k) for n, k in kinds.items()}
     try:
-        return cfd_fmu(solver, phi, dnormal, rho=1.0, speed_of_sound=1.0, length_scale=1.0, dt=dt,
-                       inner=InnerControls(tolerance=1e-3), coordinates=COORDINATES, out_dir=folder,
+        return cfd_fmu(solver, phi, dnormal, rho=1.0, speed_of_sound=1.0, length_scale=length_scale, dt=dt,
+                       inner=InnerControls(tolerance=1e-3), coordinates=coordinates, out_dir=folder,
                        model_name=f"{wall} check", wall=wall, tag_motion=tag_motion if wall == "moving" else None)
     finally:
-        if wall_as_farfield:
-            solver.mesh.kinds = {n: ("wall" if tag_motion[solver.mesh.tags[n]] == 0 else k)
-                                 for n, k in solver.mesh.kinds.items()}
+        solver.mesh.kinds = kinds
 
 
 def drive(fmu: Path, q: np.ndarray, qdot: np.ndarray, dt: float) -> tuple[np.ndarray, float]:
@@ -104,30 +105,53 @@ def harmonic(solver, wall: str, mode: int, amplitude: float, mach: float, folder
     return first_harmonic(fa[last] - fa[0], omega * t[last]), seconds, omega
 
 
-def free_stream(folder: Path) -> list[dict]:
-    solver = converged("models/naca0012_m2", 2.0)
-    rows = []
-    dt = 0.05
-    for mode, name in enumerate(("plunge", "pitch")):
-        fmu = unit_of(solver, "moving", dt, folder / f"free_{mode}", wall_as_farfield=True)
-        limits = solver.amplitude_limits([TAG_MOTION[k] for k in (solver.mesh.kinds[n] for n in
-                                          sorted(solver.mesh.tags, key=solver.mesh.tags.get))],
-                                         section_shapes(solver, (PIVOT, 0.0))[0])
+def uniform(solver) -> None:
+    """The solver's state the free stream (the unit starts from it)."""
+    gamma, mach, n = solver.config.gamma, solver.config.mach, len(solver.mesh.points)
+    energy = 1.0 / (gamma * (gamma - 1.0)) + 0.5 * mach**2
+    solver.state = np.tile([1.0, mach] + [0.0] * (solver.mesh.dim - 1) + [energy], (n, 1))
+
+
+def free_stream_rows(solver, name: str, shapes, coordinates, length_scale: float, folder: Path) -> list[dict]:
+    """Each mode at half its amplitude limit, 200 steps from the free stream: the largest gauge
+    pressure the moving surface's forces show, over the sum of |A n . phi|."""
+    uniform(solver)
+    phi = shapes[0]
+    names = sorted(solver.mesh.tags, key=solver.mesh.tags.get)
+    limits = solver.amplitude_limits([TAG_MOTION[solver.mesh.kinds[n]] for n in names], phi / length_scale)
+    walls = [solver.mesh.tags[n] for n, k in solver.mesh.kinds.items() if k == "wall"]
+    on_wall = np.isin(solver.boundary.tag, walls)
+    dt, rows = 0.05, []
+    fmu = unit_of(solver, "moving", dt, folder / name.replace(" ", "_"), wall_as_farfield=True, shapes=shapes,
+                  coordinates=coordinates, length_scale=length_scale)
+    for mode in range(phi.shape[1]):
         t = dt * np.arange(200)
-        q = np.zeros((200, 2))
+        q = np.zeros((200, phi.shape[1]))
         q[:, mode] = 0.5 * limits[mode] * np.sin(2 * math.pi * t / (40 * dt))
         with CoSimUnit(fmu) as unit:
             unit.initialize(rho=1.0)
             fa = run_driven(unit, q, np.gradient(q, dt, axis=0), dt)
-        phi, _ = section_shapes(solver, (PIVOT, 0.0))
-        walls = [solver.mesh.tags[n] for n, k in solver.mesh.kinds.items() if k == "wall"]
-        on_wall = np.isin(solver.boundary.tag, walls)
-        scale = np.abs(np.einsum("ed,ed->e", solver.boundary.normal[on_wall], phi[on_wall, mode])).sum()
-        rows.append(dict(mode=name, nodes=len(solver.mesh.points), limit=float(limits[mode]),
-                         amplitude=float(0.5 * limits[mode]), pressure=float(np.abs(fa).max() / scale)))
-        print(f"| NACA 0012 | {name} | {rows[-1]['nodes']} | {limits[mode]:.4g} | {rows[-1]['pressure']:.2e} |",
-              flush=True)
+        scale = np.abs(np.einsum("ed,ed->e", solver.boundary.normal[on_wall], phi[on_wall, mode])).sum() / length_scale
+        rows.append(dict(section=name, mode=coordinates[mode][0], nodes=len(solver.mesh.points),
+                         limit=float(limits[mode]), pressure=float(np.abs(fa[:, mode]).max() / scale)))
+        print(f"| {name} | {coordinates[mode][0]} | {rows[-1]['nodes']} | {limits[mode]:.4g} | "
+              f"{rows[-1]['pressure']:.2e} |", flush=True)
     return rows
+
+
+def free_stream(folder: Path) -> list[dict]:
+    solver = converged("models/naca0012_m2", 2.0)
+    rows = free_stream_rows(solver, "NACA 0012", section_shapes(solver, (PIVOT, 0.0)), COORDINATES, 1.0, folder)
+    # the 3D half wing of models/cantilever_wing_cfd with its plate modes (the symmetry plane's nodes slide)
+    from aeroarma.aero.cfd_wall import cfd_wall
+    from aeroarma.case import load_case
+    from aeroarma.structure.base import structural_model
+    case = load_case("models/cantilever_wing_cfd")
+    structure = structural_model(case["structure"]["model"]).build(case)
+    wing = EulerSolver(build_mesh(case["geometry"]), SolverConfig(mach=case["flow"]["mach"]))
+    phi, dnormal, length_scale = cfd_wall(structure, wing)
+    return rows + free_stream_rows(wing, "cantilever half wing", (phi, dnormal), structure.coordinates, length_scale,
+                                   folder)
 
 
 def main() -> int:

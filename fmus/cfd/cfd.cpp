@@ -198,6 +198,11 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         self.motion = std::make_unique<cfd::MovingMesh>(*self.solver, elements, element_index.data(), faces,
                                                         face_index.data(), tag_of_face.data(), tag_motion, (int)n,
                                                         phi.data());
+        // the forces on the surface that moves (the walls; a verification's moving far field too)
+        std::vector<int> moving_tags;
+        for (long t = 0; t < tags; t++)
+            if (tag_motion[t] == cfd::TagMotion::moves) moving_tags.push_back((int)t);
+        self.wall = cfd::make_modal_wall(*self.solver, moving_tags, (int)n, phi.data(), dnormal.data());
         self.wall.moving_mesh = true;
     }
     return true;
