@@ -49,12 +49,17 @@ class ModalStructure(Protocol):
 
         Parameters
         ----------
-        points, normals : (P, 3) arrays: points on the structure's surface [m] and their unit normals
-            out of the body (into the fluid), x aft, y spanwise, z up.
+        points : ndarray, shape (P, 3)
+            Points on the structure's surface [m], x aft, y spanwise, z up.
+        normals : ndarray, shape (P, 3)
+            Their unit normals, out of the body (into the fluid).
 
         Returns
         -------
-        phi, dnormal : (P, N, 3) arrays, per unit coordinate (phi in metres).
+        phi : ndarray, shape (P, N, 3)
+            The displacement of each point per unit of each coordinate [m per coordinate unit].
+        dnormal : ndarray, shape (P, N, 3)
+            The change of each unit normal per unit of each coordinate [1 per coordinate unit].
         """
 
 
@@ -114,26 +119,109 @@ class StructuralModelKind(Protocol):
     sections: tuple[str, ...]  # the case sections it owns (validated by `validate_sections`)
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:
-        """Its sections of a parsed case, checked and with defaults filled in."""
+        """Its sections of a parsed case, checked and with defaults filled in.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed case (section name -> table).
+        source : str
+            The case file, for the messages.
+
+        Returns
+        -------
+        dict
+            Section name -> its validated keys, one entry per section of `sections`.
+
+        Raises
+        ------
+        CaseError
+            If a key is missing, unknown or out of range.
+        """
 
     def coordinate_count(self, sections: dict) -> int:
-        """N: the generalized coordinates of the case's FMUs (commanded ones, a flap, included)."""
+        """N: the generalized coordinates of the case's FMUs (commanded ones, a flap, included).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+        """
 
     def commanded_count(self, sections: dict) -> int:
-        """How many of the N coordinates are commanded (move by an actuator, take no force)."""
+        """How many of the N coordinates are commanded (move by an actuator, take no force).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+        """
 
     def check(self, sections: dict, source: str) -> None:
-        """Checks across its sections (list sizes, selections, positions); raise CaseError."""
+        """Checks across its sections (list sizes, selections, positions).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        source : str
+            The case file, for the messages.
+
+        Raises
+        ------
+        CaseError
+            If the sections do not fit together.
+        """
 
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray | None:
-        """The structure's natural frequencies if known before any computation (else None)."""
+        """The structure's natural frequencies if known before any computation.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        ndarray or None
+            The natural frequencies [Hz], or None if they are not known before the model is built.
+        """
 
     def geometry(self, sections: dict):
-        """What the structure is to the aerodynamic side, before it is built (geometry.bodies): a
-        CFD [geometry] is checked against it (aero.cfd_wall.check_cfd_geometry)."""
+        """What the structure is to the aerodynamic side, before it is built (geometry.bodies).
+
+        A CFD [geometry] is checked against it (aero.cfd_wall.check_cfd_geometry).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        geometry.bodies.RigidSection or geometry.bodies.WingSurface
+        """
 
     def build(self, case) -> ModalStructure:
-        """Step 0: the modal structure of a validated case."""
+        """Step 0: the modal structure of a validated case.
+
+        Parameters
+        ----------
+        case : case.Case
+            The validated case.
+
+        Returns
+        -------
+        ModalStructure
+        """
 
     # Optional: what `aeroarma modes` writes of its modes (a model without it has none to report)
     modes_output: ModesOutput
@@ -144,10 +232,34 @@ class StructuralModelKind(Protocol):
     # Optional, for the physical outputs of aeroelastic.fmu (structure/outputs.py): a model without
     # them has none by default and refuses an [outputs] section.
     def default_outputs(self, sections: dict) -> tuple:
-        """The output points (outputs.OutputPoint) of a case without [outputs]."""
+        """The output points of a case without [outputs].
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        tuple of outputs.OutputPoint
+        """
 
     def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
-        """Why the point (x, y) [m] is not on the structure, or None if it is."""
+        """Why the point (x, y) is not on the structure, or None if it is.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        x : float
+            Chordwise position of the point [m], in the model's axes (x aft).
+        y : float
+            Spanwise position of the point [m].
+
+        Returns
+        -------
+        str or None
+        """
 
 
 MODELS: Registry[StructuralModelKind] = Registry("structural model", "[structure] model",
