@@ -28,10 +28,21 @@ class Actuators:
 
     Parameters
     ----------
-    free : number of free (structural) coordinates before the commanded ones.
-    frequency_hz, damping_ratio : the actuators' natural frequency and damping ratio.
-    stroke : position limit (|beta| <= stroke), in the coordinate's unit (rad for a flap).
-    rate_limit : rate limit (|beta'| <= rate_limit), unit per second.
+    free : int
+        Number of free (structural) coordinates before the commanded ones.
+    frequency_hz : float or array_like, shape (count,)
+        The actuators' natural frequencies [Hz].
+    damping_ratio : float or array_like, shape (count,)
+        Their damping ratios (of critical).
+    stroke : float or array_like, shape (count,)
+        Position limit (|beta| <= stroke), in the coordinate's unit (rad for a flap).
+    rate_limit : float or array_like, shape (count,)
+        Rate limit (|beta'| <= rate_limit), in the coordinate's unit per second.
+
+    Raises
+    ------
+    ValueError
+        If a value is not positive and finite, or the four do not have the same count.
     """
 
     free: int
@@ -75,7 +86,26 @@ class Actuators:
         return Bc
 
     def augment(self, M, C, K) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """M, C, K of the free coordinates with the actuators' rows appended (massless surfaces)."""
+        """M, C, K of the free coordinates with the actuators' rows appended (massless surfaces).
+
+        Each actuator's row and column are 1, 2 zeta w and w^2 on the diagonal (w = 2 pi
+        frequency_hz [rad/s]) and zero elsewhere: the free coordinates' inertia and stiffness
+        do not couple into the commanded ones.
+
+        Parameters
+        ----------
+        M : array_like, shape (free, free)
+            Generalized mass of the free coordinates.
+        C : array_like, shape (free, free)
+            Their generalized damping.
+        K : array_like, shape (free, free)
+            Their generalized stiffness.
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (n, n)
+            The matrices of all n = free + count coordinates.
+        """
         w = 2 * np.pi * self.frequency_hz
         blocks = []
         for free_block, actuator in ((M, np.ones(self.count)), (C, 2 * self.damping_ratio * w), (K, w**2)):
@@ -86,7 +116,18 @@ class Actuators:
         return tuple(blocks)
 
     def check_resolved(self, dt: float) -> None:
-        """The command is held over a step: an actuator needs several steps a cycle."""
+        """Check that the step resolves the fastest actuator: its command is held over a step.
+
+        Parameters
+        ----------
+        dt : float
+            The co-simulation step [s].
+
+        Raises
+        ------
+        ValueError
+            If the fastest actuator has fewer than MIN_STEPS_PER_CYCLE steps a cycle at `dt`.
+        """
         steps = 1.0 / (self.frequency_hz.max() * dt)
         if steps < MIN_STEPS_PER_CYCLE:
             raise ValueError(f"actuator frequency {self.frequency_hz.max():g} Hz gives {steps:.1f} steps a cycle at "

@@ -16,9 +16,34 @@ HOLD_TEXT = "how the force varies over a step: zoh (constant) or foh (extrapolat
 
 
 def structure_records(M, C, K, hold: str, actuators: "Actuators | None" = None) -> dict:
-    """The modal structure's records of a unit's data file (fmus/structure/readme.md): N, M, C, K,
-    hold and the actuators' (nc, force_input, and with nc >= 1 command_input, commanded, stroke,
-    rate_limit)."""
+    """The modal structure's records of a unit's data file (fmus/structure/readme.md).
+
+    N, M, C, K, hold and the actuators' records: nc, force_input, and with nc >= 1 command_input,
+    commanded (1-based), stroke and rate_limit. Without actuators nc = 0 and force_input is the identity.
+
+    Parameters
+    ----------
+    M : array_like, shape (N, N)
+        Generalized mass.
+    C : array_like, shape (N, N)
+        Generalized damping.
+    K : array_like, shape (N, N)
+        Generalized stiffness.
+    hold : str
+        How the force varies over a step, a key of enums.HOLDS ("zoh" or "foh").
+    actuators : Actuators, optional
+        The commanded coordinates' actuators, or None.
+
+    Returns
+    -------
+    dict
+        Record name -> value.
+
+    Raises
+    ------
+    KeyError
+        If `hold` is not a key of enums.HOLDS.
+    """
     n = len(M)
     records = dict(N=n, M=M, C=C, K=K, hold=HOLDS[hold])
     if actuators is None:
@@ -30,8 +55,21 @@ def structure_records(M, C, K, hold: str, actuators: "Actuators | None" = None) 
 
 
 def actuator_labels(coordinates, actuators: "Actuators | None") -> tuple[dict[str, str], dict[str, str]]:
-    """Units and descriptions of delta_cmd[j], stroke_limit_steps and rate_limit_steps (none without
-    actuators)."""
+    """Units and descriptions of delta_cmd[j], stroke_limit_steps and rate_limit_steps.
+
+    Parameters
+    ----------
+    coordinates : sequence of tuple
+        Per coordinate: (label, q unit, qdot unit, force unit, description).
+    actuators : Actuators or None
+        The commanded coordinates' actuators.
+
+    Returns
+    -------
+    units, descriptions : dict
+        Variable name -> unit, and -> text (both empty without actuators; stroke_limit_steps and
+        rate_limit_steps have a description only).
+    """
     units, text = {}, {}
     if actuators is None:
         return units, text
@@ -46,7 +84,34 @@ def actuator_labels(coordinates, actuators: "Actuators | None") -> tuple[dict[st
 
 def structure_fmu(M, C, K, dt: float, hold: str, coordinates, out_dir: Path, model_name: str,
                   actuators: "Actuators | None" = None) -> Path:
-    """structure.fmu of M q'' + C q' + K q = P f + Bc delta_cmd (P = I and no command without actuators)."""
+    """structure.fmu of M q'' + C q' + K q = P f + Bc delta_cmd (P = I and no command without actuators).
+
+    Parameters
+    ----------
+    M : array_like, shape (N, N)
+        Generalized mass.
+    C : array_like, shape (N, N)
+        Generalized damping.
+    K : array_like, shape (N, N)
+        Generalized stiffness.
+    dt : float
+        The FMU's step size [s].
+    hold : str
+        How the force varies over a step, a key of enums.HOLDS ("zoh" or "foh").
+    coordinates : sequence of tuple
+        Per coordinate: (label, q unit, qdot unit, force unit, description).
+    out_dir : Path
+        The folder of the .fmu (created if missing).
+    model_name : str
+        The case's name, in the FMU's model name.
+    actuators : Actuators, optional
+        The commanded coordinates' actuators, or None.
+
+    Returns
+    -------
+    Path
+        The written structure.fmu.
+    """
     units, text = coordinate_labels(coordinates, ("f", "q", "qdot", "q0", "qdot0"))
     text["hold"] = HOLD_TEXT
     command_units, command_text = actuator_labels(coordinates, actuators)
