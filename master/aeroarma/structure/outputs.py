@@ -58,7 +58,20 @@ POINT_KEYS = {
 
 @dataclass(frozen=True)
 class OutputPoint:
-    """A named point of the structure [m] and the quantities wanted there (QUANTITIES' keys)."""
+    """A named point of the structure and the quantities wanted there.
+
+    Parameters
+    ----------
+    name : str
+        The point's name, an identifier: the first part of its FMU variables' names.
+    x : float
+        Chordwise position [m] in the structural model's axes (x aft; for the typical section from
+        mid-chord).
+    y : float
+        Spanwise position [m] (0 for the typical section).
+    quantities : tuple of str
+        The quantities wanted there, keys of QUANTITIES ("deflection", "twist").
+    """
 
     name: str
     x: float
@@ -75,11 +88,15 @@ def validate_outputs(raw, source: str) -> tuple[OutputPoint, ...] | None:
 
     Parameters
     ----------
-    raw : the parsed section (name -> table), or None; source : the case file, for the messages.
+    raw : dict or None
+        The parsed section (point name -> table of x, y, quantities), or None.
+    source : str
+        The case file, for the messages.
 
     Returns
     -------
-    tuple of OutputPoint, or None if the case has no [outputs].
+    tuple of OutputPoint or None
+        The points in the section's order, or None if the case has no [outputs].
 
     Raises
     ------
@@ -109,13 +126,18 @@ def check_output_points(sections: dict, source: str, kind) -> None:
 
     Parameters
     ----------
-    sections : the validated sections (their "outputs" from `validate_outputs`); source : the case
-        file; kind : the structural model's registry entry (its `output_point_error`).
+    sections : dict
+        The validated sections (their "outputs" from `validate_outputs`).
+    source : str
+        The case file, for the messages.
+    kind : structure.base.StructuralModelKind
+        The structural model's registry entry (its `output_point_error`).
 
     Raises
     ------
     CaseError
-        Naming the file, the point's table and its coordinates, and why it is off the structure.
+        Naming the file, the point's table and its coordinates, and why it is off the structure; or
+        if the case has output points and the model has no `output_point_error`.
     """
     points = sections.get("outputs")
     if not points:
@@ -135,7 +157,10 @@ def case_outputs(sections: dict, kind) -> tuple[OutputPoint, ...]:
 
     Parameters
     ----------
-    sections : the validated sections; kind : the structural model's registry entry.
+    sections : dict
+        The validated sections.
+    kind : structure.base.StructuralModelKind
+        The structural model's registry entry (its optional `default_outputs`).
 
     Returns
     -------
@@ -152,16 +177,21 @@ def output_matrix(structure, points) -> tuple[list[str], np.ndarray, dict[str, s
 
     Parameters
     ----------
-    structure : structure.base.ModalStructure (its coordinates and surface_modes).
-    points : OutputPoints.
+    structure : structure.base.ModalStructure
+        The built structure (its coordinates and surface_modes).
+    points : iterable of OutputPoint
+        The output points.
 
     Returns
     -------
-    names : the FMU variables, <point>.<quantity>, in order.
-    Y : (len(names), N): deflection [m] and twist [rad] per unit of each coordinate, from the mode
-        shapes at the point (phi_z and the rotation about y, the x component of the normal change of
-        an upward normal).
-    units, descriptions : variable name -> SI unit, and -> text.
+    names : list of str
+        The FMU variables, <point>.<quantity>, in order.
+    Y : ndarray, shape (len(names), N)
+        Deflection [m] and twist [rad] per unit of each coordinate, from the mode shapes at the
+        point (phi_z and the rotation about y, the x component of the normal change of an upward
+        normal).
+    units, descriptions : dict
+        Variable name -> SI unit, and -> text.
     """
     points = list(points)
     n = len(structure.coordinates)

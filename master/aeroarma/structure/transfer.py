@@ -27,7 +27,21 @@ NEIGHBORS = 50  # structural nodes in each local thin-plate spline
 
 @dataclass(frozen=True)
 class SurfaceModes:
-    """Per surface point p and mode k: displacement phi[p, k] and normal change dnormal[p, k] (3-vectors)."""
+    """Per surface point p and mode k: displacement phi[p, k] and normal change dnormal[p, k] (3-vectors).
+
+    Parameters
+    ----------
+    points : ndarray, shape (P, 3)
+        The surface points [m] (x aft, y spanwise, z up).
+    normal : ndarray, shape (P, 3)
+        Their outward unit normals (into the fluid).
+    area : ndarray, shape (P,)
+        The surface area each point stands for [m^2] (quadrature weights).
+    phi : ndarray, shape (P, modes, 3)
+        The displacement of each point per unit of each mode's coordinate.
+    dnormal : ndarray, shape (P, modes, 3)
+        The change of each normal per unit of each mode's coordinate.
+    """
 
     points: np.ndarray
     normal: np.ndarray
@@ -40,8 +54,31 @@ class SurfaceModes:
 
 
 def transfer_modes(nodes_xy: np.ndarray, w: np.ndarray, surface: dict, step: float | None = None) -> SurfaceModes:
-    """Carry the plate deflections w (nodes x modes) to the surface points of `surface`
-    (points (P, 3), normal (P, 3), area (P,), as from wing.surface_points)."""
+    """Carry the plate deflections w to the surface points of `surface` (the module's formulas).
+
+    Parameters
+    ----------
+    nodes_xy : array_like, shape (nodes, 2)
+        The structural nodes' planform positions x, y [m].
+    w : array_like, shape (nodes, modes) or (nodes,)
+        Each mode's transverse deflection (along z) at the nodes; 1-D for one mode.
+    surface : dict
+        The surface points: ``points`` (P, 3) [m], ``normal`` (P, 3) outward unit normals and
+        ``area`` (P,) [m^2], as from geometry.planform.surface_points.
+    step : float, optional
+        The central-difference step of the slopes [m]; by default (None or 0) 1e-6 of the nodes'
+        largest extent in x or y.
+
+    Returns
+    -------
+    SurfaceModes
+        The surface's points, normals and areas with phi and dnormal of every mode.
+
+    Raises
+    ------
+    ValueError
+        If `w` does not have one row per node.
+    """
     nodes_xy, w = np.asarray(nodes_xy, float), np.asarray(w, float)
     if w.ndim == 1:
         w = w[:, None]

@@ -22,13 +22,23 @@ class TypicalSection:
 
     Parameters
     ----------
-    semichord : b, m.
-    elastic_axis : a, the elastic axis at x = a b (a = -0.2: 10% of the chord ahead of mid-chord).
-    x_alpha : distance of the centre of mass aft of the elastic axis, in semichords.
-    r_alpha_squared : squared radius of gyration about the elastic axis, in semichords squared.
-    plunge_frequency_hz, pitch_frequency_hz : uncoupled natural frequencies.
-    mass_per_span : kg/m.
-    damping_ratios : structural damping of the uncoupled plunge and pitch.
+    semichord : float
+        b, half the chord [m].
+    elastic_axis : float
+        a, the elastic axis at x = a b from mid-chord (a = -0.2: 10% of the chord ahead of
+        mid-chord) [semichords].
+    x_alpha : float
+        Distance of the centre of mass aft of the elastic axis [semichords].
+    r_alpha_squared : float
+        Squared radius of gyration about the elastic axis [semichords squared].
+    plunge_frequency_hz : float
+        Uncoupled natural frequency in plunge [Hz].
+    pitch_frequency_hz : float
+        Uncoupled natural frequency in pitch [Hz].
+    mass_per_span : float
+        Mass per unit span [kg/m].
+    damping_ratios : tuple of float, optional
+        Structural damping ratios of the uncoupled plunge and pitch (of critical), none by default.
     """
 
     semichord: float
@@ -49,7 +59,15 @@ class TypicalSection:
         return self.mass_per_span * self.r_alpha_squared * self.semichord**2
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Generalized mass, damping and stiffness of [h, alpha]."""
+        """Generalized mass, damping and stiffness of [h, alpha].
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (2, 2)
+            M = [[m, S], [S, I]] with the static moment S = m x_alpha b and the inertia
+            I = m r_alpha^2 b^2 about the elastic axis; K and C diagonal, from the uncoupled
+            frequencies and damping ratios on m and I (per unit span, SI).
+        """
         m, s, i = self.mass_per_span, self.static_moment, self.pitch_inertia
         w = 2 * np.pi * np.array([self.plunge_frequency_hz, self.pitch_frequency_hz])
         uncoupled_mass = np.array([m, i])
@@ -59,13 +77,38 @@ class TypicalSection:
         return M, C, K
 
     def hinge_position(self, hinge_chord_fraction: float) -> float:
-        """x of a hinge at the given fraction of the chord from the leading edge."""
+        """x of a hinge at the given fraction of the chord from the leading edge.
+
+        Parameters
+        ----------
+        hinge_chord_fraction : float
+            The hinge's position as a fraction of the chord from the leading edge (0.75: at three
+            quarters of the chord).
+
+        Returns
+        -------
+        float
+            Its x from mid-chord, positive aft [m].
+        """
         return self.semichord * (2.0 * hinge_chord_fraction - 1.0)
 
     def shapes(self, hinge: float | None = None) -> list[list[tuple[float, float, np.poly1d]]]:
-        """Downward displacement of the plate per unit coordinate, piecewise polynomial in x:
-        per coordinate, a list of (x_from, x_to, polynomial). h: 1; alpha: x - ab; a flap hinged at
-        x = hinge (positive trailing edge down): x - hinge aft of the hinge, 0 ahead of it."""
+        """Downward displacement of the plate per unit coordinate, piecewise polynomial in x.
+
+        h: 1; alpha: x - ab; a flap hinged at x = hinge (positive trailing edge down): x - hinge
+        aft of the hinge, 0 ahead of it.
+
+        Parameters
+        ----------
+        hinge : float, optional
+            x of the flap hinge from mid-chord [m], or None without a flap.
+
+        Returns
+        -------
+        list of list of (float, float, numpy.poly1d)
+            Per coordinate (h, alpha and the flap's beta with a hinge), its pieces
+            (x_from, x_to, polynomial in x) [m per coordinate unit].
+        """
         b, ab = self.semichord, self.elastic_axis * self.semichord
         shapes = [[(-b, b, np.poly1d([1.0]))], [(-b, b, np.poly1d([1.0, -ab]))]]
         if hinge is not None:
@@ -75,10 +118,25 @@ class TypicalSection:
     def surface_points(self, panels: int = 4, hinge: float | None = None) -> dict[str, np.ndarray]:
         """Wetted-surface quadrature of the plate for piston.fmu: both faces, 2 Gauss points per panel.
 
-        Returns area (weights, m^2 per m of span), normal (outward, into the fluid), phi and dnormal
-        per point and coordinate (shape (points, N, 3)). With a flap the panels are split at the hinge
-        (the flap's shape has a kink there). The integrands of first-order piston theory are
-        polynomials of degree <= 2 in x on each side of the hinge, so 2-point Gauss is exact.
+        With a flap the panels are split at the hinge (the flap's shape has a kink there), in
+        proportion to each side's length, at least one on each side. The integrands of first-order
+        piston theory are polynomials of degree <= 2 in x on each side of the hinge, so 2-point
+        Gauss is exact. The points themselves are not returned.
+
+        Parameters
+        ----------
+        panels : int, optional
+            Panels along the chord.
+        hinge : float, optional
+            x of the flap hinge from mid-chord [m], or None without a flap.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``area`` (points,): the quadrature weights [m^2 per m of span]; ``normal`` (points, 3):
+            outward (into the fluid), +z on the upper face (listed first), -z on the lower;
+            ``phi`` and ``dnormal`` (points, N, 3): the displacement [m] and the normal change per
+            unit of each coordinate.
         """
         b = self.semichord
         if hinge is None:
@@ -123,6 +181,24 @@ def piston_matrices(section: TypicalSection, mach: float, speed_of_sound: float,
     For pitch and plunge this is, in closed form,
         Q_h     = -4 rho a b (hdot + V alpha - a b alphadot)
         Q_alpha =  4 rho a b^2 (a (hdot + V alpha) - b (1 + 3 a^2) alphadot / 3)
+    (a inside the brackets is the elastic axis, outside them the speed of sound).
+
+    Parameters
+    ----------
+    section : TypicalSection
+        The section (its semichord and elastic axis).
+    mach : float
+        The free-stream Mach number.
+    speed_of_sound : float
+        The free stream's speed of sound a [m/s].
+    hinge : float, optional
+        x of the flap hinge from mid-chord [m], or None without a flap.
+
+    Returns
+    -------
+    E, D : ndarray, shape (N, N)
+        The stiffness and damping terms of fa = rho (E q + D qdot), with rho the density [kg/m^3]
+        and fa the generalized forces per unit span.
     """
     a_inf, V = speed_of_sound, mach * speed_of_sound
     shapes = section.shapes(hinge)
