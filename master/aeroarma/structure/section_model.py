@@ -40,7 +40,15 @@ def section_geometry(section: TypicalSection, flapped: bool) -> RigidSection:
 
 @dataclass(frozen=True)
 class SectionStructure:
-    """A built typical section: its matrices, coordinates, geometry and rigid shapes."""
+    """A built typical section: its matrices, coordinates, geometry and rigid shapes.
+
+    Parameters
+    ----------
+    section : TypicalSection
+        The section's structural data.
+    hinge : float or None
+        x of the flap hinge from mid-chord [m], or None without a flap.
+    """
 
     section: TypicalSection
     hinge: float | None   # x of the flap hinge from mid-chord [m], or None without a flap
@@ -55,6 +63,15 @@ class SectionStructure:
         return self.section.mass_per_span
 
     def matrices(self):
+        """Generalized mass, damping and stiffness of [h, alpha] (TypicalSection.matrices).
+
+        Without the flap's row: a commanded flap's actuator rows are added by step 0
+        (structure.actuators.Actuators.augment).
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (2, 2)
+        """
         return self.section.matrices()
 
     @property
@@ -63,7 +80,23 @@ class SectionStructure:
 
     def surface_modes(self, points, normals):
         """Rigid plunge (down) and pitch (nose up about the elastic axis), and the flap's rotation aft
-        of its hinge, at points (x from mid-chord, y, z up)."""
+        of its hinge, at points (x from mid-chord, y, z up).
+
+        The pitch and the flap turn about axes along y at z = 0; the flap moves the points at or
+        aft of the hinge (x >= hinge) only.
+
+        Parameters
+        ----------
+        points : array_like, shape (P, 3)
+            Surface points [m], x from mid-chord (aft), y spanwise, z up.
+        normals : array_like, shape (P, 3)
+            Their unit normals, out of the body.
+
+        Returns
+        -------
+        phi, dnormal : ndarray, shape (P, N, 3)
+            Displacement [m per coordinate unit] and normal change per unit of h, alpha (and beta).
+        """
         points, normals = np.asarray(points, float), np.asarray(normals, float)
         ab = self.section.elastic_axis * self.section.semichord
         pivots = [None, ab] + ([self.hinge] if self.hinge is not None else [])
@@ -95,18 +128,65 @@ class TypicalSectionKind:
             The parsed case.
         source : str
             The case file.
+
+        Returns
+        -------
+        dict
+            {"typical_section": its validated keys}.
+
+        Raises
+        ------
+        CaseError
+            If a key is missing, unknown or out of range.
         """
         return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
 
     def coordinate_count(self, sections: dict) -> int:
+        """N: h and alpha, and the flap's beta with a [flap].
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+        """
         return 2 + ("flap" in sections)
 
     def commanded_count(self, sections: dict) -> int:
+        """How many coordinates are commanded: 1 with a [flap] (its deflection), else 0.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+        """
         return int("flap" in sections)
 
     def check(self, sections: dict, source: str) -> None:
         """Physical checks before any computation: a positive definite mass matrix, the elastic axis
-        and the centre of mass on the chord (unless off_chord = true), one damping ratio a coordinate."""
+        and the centre of mass on the chord (unless off_chord = true), one damping ratio a free coordinate.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        source : str
+            The case file, for the messages.
+
+        Raises
+        ------
+        CaseError
+            If r_alpha_squared <= x_alpha^2, the elastic axis or the centre of mass is off the chord
+            (-1, 1) semichords without off_chord, or damping_ratios does not have one entry per free
+            coordinate.
+        """
         s = sections["typical_section"]
         a, x_alpha, r2 = s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"]
         if r2 <= x_alpha**2:
@@ -126,13 +206,38 @@ class TypicalSectionKind:
                             f"{n_free} free (force-driven) coordinates")
 
     def default_outputs(self, sections: dict) -> tuple:
-        """Without [outputs]: the deflection and twist at the elastic axis (-h and alpha: plunge and pitch)."""
+        """Without [outputs]: the deflection and twist at the elastic axis (-h and alpha: plunge and pitch).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        tuple of outputs.OutputPoint
+            One point, "elastic_axis", at x = a b, y = 0, with every quantity.
+        """
         from .outputs import QUANTITIES, OutputPoint
         s = sections["typical_section"]
         return (OutputPoint("elastic_axis", s["elastic_axis"] * s["semichord"], 0.0, tuple(QUANTITIES)),)
 
     def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
-        """Why (x, y) is not a point of the section (None if it is): on the chord, y = 0 (a 2D section)."""
+        """Why (x, y) is not a point of the section (None if it is): on the chord, y = 0 (a 2D section).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        x : float
+            Chordwise position from mid-chord [m] (the chord is -b .. b, to a relative 1e-9).
+        y : float
+            Spanwise position [m]: must be 0.
+
+        Returns
+        -------
+        str or None
+        """
         b = sections["typical_section"]["semichord"]
         if y != 0.0:
             return "a typical section is two-dimensional: y must be 0"
@@ -142,8 +247,26 @@ class TypicalSectionKind:
 
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
         """The coupled natural frequencies of the section in vacuum (known before any computation).
+
         They do not depend on the mass, which is taken as 1 kg/m here so that a mass of 1e-300
-        kg/m does not underflow (check_coupled_roots judges the mass against the air)."""
+        kg/m does not underflow (check_coupled_roots judges the mass against the air).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            The frequencies of plunge and pitch coupled by the static moment [Hz], undamped, in
+            the order numpy's eigenvalue solver gives them (not sorted).
+
+        Raises
+        ------
+        CaseError
+            If the mass matrix is singular.
+        """
         s = sections["typical_section"]
         section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
                                  s["plunge_frequency_hz"], s["pitch_frequency_hz"], 1.0)
@@ -154,9 +277,25 @@ class TypicalSectionKind:
             raise CaseError(f"[typical_section]: the section's frequencies cannot be computed: {error}") from None
 
     def closed_form_system(self, sections: dict):
-        """(M, C, K, E, D, P) of the case's open loop before step 0, as step 0 builds them
-        (aeroelastic.model.make_model: the section, the flap's actuator rows, piston theory's
-        fa = rho (E q + D qdot) at [flow] and P the force input): for preflight.check_coupled_roots."""
+        """(M, C, K, E, D, P) of the case's open loop before step 0, as step 0 builds them.
+
+        As aeroelastic.model.make_model does: the section, the flap's actuator rows, piston theory's
+        fa = rho (E q + D qdot) at [flow] and P the force input; for preflight.check_coupled_roots.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (N, N)
+            The structure's matrices, with the actuator's rows when the case has an [actuator].
+        E, D : ndarray, shape (N, N)
+            Piston theory's stiffness and damping terms (per unit density).
+        P : ndarray, shape (N, N)
+            The force input: the identity, or zero on the commanded coordinate with an actuator.
+        """
         from .actuators import Actuators
         s, flow = sections["typical_section"], sections["flow"]
         section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
@@ -174,14 +313,40 @@ class TypicalSectionKind:
         return M, C, K, E, D, P
 
     def density_note(self, sections: dict, rho: float) -> str:
-        """What a density means for the section: its mass ratio m / (pi rho b^2) (for messages)."""
+        """What a density means for the section: its mass ratio m / (pi rho b^2) (for messages).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        rho : float
+            The air's density [kg/m^3].
+
+        Returns
+        -------
+        str
+            A parenthesis to append to a message, starting with a space.
+        """
         s = sections["typical_section"]
         mass_ratio = s["mass_per_span"] / (math.pi * rho * s["semichord"] ** 2)
         return (f" ([typical_section] mass_per_span = {s['mass_per_span']:g} kg/m is a mass ratio m / (pi rho b^2) = "
                 f"{mass_ratio:.3g} there; wings in air have about 10 to a few hundred)")
 
     def flutter_note(self, sections: dict, rho: float) -> str:
-        """What sets where the section flutters: its frequency and mass ratios (for messages)."""
+        """What sets where the section flutters: its frequency and mass ratios (for messages).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        rho : float
+            The air's density [kg/m^3].
+
+        Returns
+        -------
+        str
+            A parenthesis to append to a message, starting with a space.
+        """
         s = sections["typical_section"]
         mass_ratio = s["mass_per_span"] / (math.pi * rho * s["semichord"] ** 2)
         return (f" (the flutter density follows [typical_section] pitch_frequency_hz / plunge_frequency_hz = "
@@ -189,11 +354,33 @@ class TypicalSectionKind:
                 f"{mass_ratio:.3g} at {rho:g} kg/m^3)")
 
     def geometry(self, sections: dict) -> RigidSection:
-        """A rigid section (aero.cfd_wall meshes it at unit chord and moves its wall in plunge and pitch)."""
+        """A rigid section (aero.cfd_wall meshes it at unit chord and moves its wall in plunge and pitch).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        geometry.bodies.RigidSection
+            Chord 2b, the pitch axis at (1 + a) / 2 of the chord, flapped with a [flap].
+        """
         s = sections["typical_section"]
         return RigidSection(2.0 * s["semichord"], (1.0 + s["elastic_axis"]) / 2.0, "flap" in sections)
 
     def build(self, case) -> SectionStructure:
+        """Step 0: the section of a validated case, with its flap's hinge if it has a [flap].
+
+        Parameters
+        ----------
+        case : case.Case
+            The validated case.
+
+        Returns
+        -------
+        SectionStructure
+        """
         s = case["typical_section"]
         section = TypicalSection(s["semichord"], s["elastic_axis"], s["x_alpha"], s["r_alpha_squared"],
                                  s["plunge_frequency_hz"], s["pitch_frequency_hz"], s["mass_per_span"],
