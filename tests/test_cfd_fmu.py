@@ -243,6 +243,19 @@ def test_bad_cfd_case_keys_are_refused(tmp_path, edit, message):
         load_case(tmp_path)
 
 
+def coarse_case_file(folder):
+    """The coarse case (coarse_case()) as a case file in `folder`, for the command line."""
+    import re
+    text = open(f"{CASE}/case.toml").read()
+    for key, value in COARSE.items():
+        text, count = re.subn(rf"^{key} = \S+", f"{key} = {value!r}", text, flags=re.M)
+        assert count == 1, key
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "case.toml").write_text(text)
+    assert load_case(folder)["geometry"] == coarse_case()["geometry"]
+    return folder
+
+
 def test_the_pressure_command_s_forces_equal_cfd_fmu_s_in_the_same_motion(model, tmp_path):
     """`aeroarma pressure` on the coarse section: its generalized forces' harmonic per unit density
     (SI, from the solver marched in Python) against cfd.fmu driven through FMI with the same pitch
@@ -251,11 +264,14 @@ def test_the_pressure_command_s_forces_equal_cfd_fmu_s_in_the_same_motion(model,
     import json
     import math
     from aeroarma.cfd.harmonic import first_harmonic
-    from aeroarma.commands.pressure import run_pressure
+    from aeroarma.commands.cli import main
     steps, cycles, amplitude = 16, 2, 0.004
     frequency = 1.0 / (model.dt * steps)  # the unit's only step
-    result = run_pressure(model.case, tmp_path, frequency, modes=[2], amplitude=amplitude, steps_per_cycle=steps,
-                          cycles=cycles)
+    out = tmp_path / "out"
+    assert main(["pressure", str(coarse_case_file(tmp_path / "case")), "--out", str(out), "--frequency", repr(frequency),
+                 "--mode", "2", "--amplitude", repr(amplitude), "--steps-per-cycle", str(steps),
+                 "--cycles", str(cycles)]) == 0
+    result = json.loads((out / "harmonic_pressure.json").read_text())
     t = model.dt * np.arange(1, steps * cycles + 1)
     q = np.c_[np.zeros_like(t), amplitude * np.sin(2 * np.pi * frequency * t)]
     qdot = np.c_[np.zeros_like(t), amplitude * 2 * np.pi * frequency * np.cos(2 * np.pi * frequency * t)]
@@ -269,11 +285,11 @@ def test_the_pressure_command_s_forces_equal_cfd_fmu_s_in_the_same_motion(model,
     b = model.case["typical_section"]["semichord"]
     flow = model.case["flow"]
     assert result["reduced_frequency"] == pytest.approx(2 * math.pi * frequency * b / (flow["mach"] * flow["speed_of_sound"]))
-    with open(tmp_path / "surface_cp_harmonic.csv") as f:
+    with open(out / "surface_cp_harmonic.csv") as f:
         rows = list(csv.DictReader(f))
     assert list(rows[0]) == ["x", "y", "mode2_re", "mode2_im", "upper"] and {r["upper"] for r in rows} == {"0", "1"}
-    assert json.loads((tmp_path / "harmonic_pressure.json").read_text())["modes"][0]["mode"] == 2
-    assert (tmp_path / "cp_harmonic.png").stat().st_size > 10_000 and (tmp_path / "surface_harmonic.vtu").is_file()
+    assert result["modes"][0]["mode"] == 2 and result["frequency_hz"] == frequency
+    assert (out / "cp_harmonic.png").stat().st_size > 10_000 and (out / "surface_harmonic.vtu").is_file()
 
 
 @pytest.mark.parametrize("arguments, message", [
