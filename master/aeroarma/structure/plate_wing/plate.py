@@ -25,7 +25,25 @@ DOFS_PER_NODE = 3
 
 @dataclass(frozen=True)
 class Material:
-    """An orthotropic lamina (1 = fibre direction); isotropic when E1 = E2 and G = E / (2 (1 + nu))."""
+    """An orthotropic lamina (1 = fibre direction); isotropic when E1 = E2 and G = E / (2 (1 + nu)).
+
+    Parameters
+    ----------
+    E1 : float
+        Young's modulus along the fibre [Pa].
+    E2 : float
+        Young's modulus across the fibre, in the plane [Pa].
+    G12 : float
+        In-plane shear modulus [Pa].
+    G13 : float
+        Transverse shear modulus in the 1-3 plane [Pa].
+    G23 : float
+        Transverse shear modulus in the 2-3 plane [Pa].
+    nu12 : float
+        Major in-plane Poisson's ratio.
+    density : float
+        Mass per unit volume [kg/m^3].
+    """
 
     E1: float
     E2: float
@@ -37,16 +55,51 @@ class Material:
 
     @classmethod
     def isotropic(cls, E: float, nu: float, density: float) -> "Material":
+        """An isotropic material: E1 = E2 = E and every G = E / (2 (1 + nu)).
+
+        Parameters
+        ----------
+        E : float
+            Young's modulus [Pa].
+        nu : float
+            Poisson's ratio.
+        density : float
+            Mass per unit volume [kg/m^3].
+
+        Returns
+        -------
+        Material
+        """
         G = E / (2 * (1 + nu))
         return cls(E, E, G, G, G, nu, density)
 
     def as_array(self) -> np.ndarray:
+        """The seven constants in structure_core's order: E1, E2, G12, G13, G23, nu12, density.
+
+        Returns
+        -------
+        ndarray, shape (7,)
+        """
         return np.array([self.E1, self.E2, self.G12, self.G13, self.G23, self.nu12, self.density])
 
 
 @dataclass(frozen=True)
 class PlateMesh:
-    """Quadrilaterals (counter-clockwise) with the thickness at each node and a fibre angle per element."""
+    """Quadrilaterals (counter-clockwise) with the thickness at each node and a fibre angle per element.
+
+    Parameters
+    ----------
+    nodes : ndarray, shape (n, 2)
+        The nodes' x, y [m].
+    quads : ndarray, shape (e, 4)
+        Each element's node indices, counter-clockwise.
+    thickness : ndarray, shape (n,)
+        The plate's thickness at each node [m].
+    fibre_angle : ndarray, shape (e,)
+        Each element's fibre direction [rad], from x towards y.
+    clamped : ndarray of bool, shape (n,)
+        The nodes whose w, bx, by are fixed.
+    """
 
     nodes: np.ndarray        # (n, 2) x, y [m]
     quads: np.ndarray        # (e, 4) node indices
@@ -70,7 +123,28 @@ def _library():
 
 
 def assemble(mesh: PlateMesh, material: Material, point_masses: dict[int, float] | None = None):
-    """Sparse stiffness and mass matrices of the whole plate (all DOFs, nothing clamped yet)."""
+    """Sparse stiffness and mass matrices of the whole plate (all DOFs, nothing clamped yet).
+
+    Parameters
+    ----------
+    mesh : PlateMesh
+        The plate's elements.
+    material : Material
+        The lamina, the same in every element (its fibre turned by each element's fibre_angle).
+    point_masses : dict of int to float, optional
+        Lumped masses [kg] by node index, added to the node's w DOF only (no rotary inertia).
+
+    Returns
+    -------
+    K, M : scipy.sparse.csr_matrix, shape (3 n, 3 n)
+        Stiffness and mass matrices over the DOFs w, bx, by of every node (SI).
+
+    Raises
+    ------
+    ValueError
+        If fibre_angle does not have one value per element or thickness one per node, or
+        structure_core's assembly fails (its message).
+    """
     nodes = np.ascontiguousarray(mesh.nodes, dtype=float)
     quads = np.ascontiguousarray(mesh.quads, dtype=np.int64)
     thickness = np.ascontiguousarray(mesh.thickness, dtype=float)
@@ -99,7 +173,24 @@ def assemble(mesh: PlateMesh, material: Material, point_masses: dict[int, float]
 
 @dataclass(frozen=True)
 class Modes:
-    """Mass-normalized modes: shapes[:, k] over all DOFs (zero at clamped ones)."""
+    """Mass-normalized modes: shapes[:, k] over all DOFs (zero at clamped ones).
+
+    Parameters
+    ----------
+    frequencies_hz : ndarray, shape (count,)
+        Natural frequencies [Hz], ascending.
+    omega_squared : ndarray, shape (count,)
+        Their squared circular frequencies w^2 [rad^2/s^2].
+    shapes : ndarray, shape (dofs, count)
+        The mode shapes over all DOFs, scaled to unit generalized mass, each mode's largest
+        deflection w positive.
+    generalized_mass : ndarray, shape (count, count)
+        phi^T M phi (the identity to round-off).
+    generalized_stiffness : ndarray, shape (count, count)
+        phi^T K phi (diag(omega_squared) to round-off).
+    residual : ndarray, shape (count,)
+        ||K phi - w^2 M phi|| / ||K phi|| per mode.
+    """
 
     frequencies_hz: np.ndarray
     omega_squared: np.ndarray
@@ -123,8 +214,30 @@ def _sign_convention(w: np.ndarray) -> np.ndarray:
 def solve_modes(K, M, clamped_dofs: np.ndarray, count: int) -> Modes:
     """The lowest `count` modes of K phi = w^2 M phi with the clamped DOFs removed.
 
-    Raises ValueError for a model that is singular (a rigid-body or mechanism mode: unsupported) or
-    has fewer free DOFs than modes asked.
+    Shift-invert Lanczos about 0 (scipy's eigsh) from a fixed start vector, so the modes and their
+    signs are the same run to run.
+
+    Parameters
+    ----------
+    K : scipy.sparse matrix, shape (dofs, dofs)
+        The stiffness matrix of all DOFs (`assemble`).
+    M : scipy.sparse matrix, shape (dofs, dofs)
+        The mass matrix of all DOFs.
+    clamped_dofs : ndarray of int
+        The DOFs held at zero (`clamped_dofs`).
+    count : int
+        How many modes.
+
+    Returns
+    -------
+    Modes
+
+    Raises
+    ------
+    ValueError
+        For a model that is singular (no clamped DOF, a stiffness that cannot be factorized, or a
+        zero-frequency mode: a rigid-body or mechanism mode, unsupported) or that has no more free
+        DOFs than modes asked.
     """
     size = K.shape[0]
     if len(clamped_dofs) == 0:
@@ -159,7 +272,26 @@ def solve_modes(K, M, clamped_dofs: np.ndarray, count: int) -> Modes:
 
 
 def rectangular_mesh(a: float, b: float, nx: int, ny: int, thickness: float) -> PlateMesh:
-    """A uniform nx x ny mesh of the rectangle [0, a] x [0, b], clamped along y = 0."""
+    """A uniform nx x ny mesh of the rectangle [0, a] x [0, b], clamped along y = 0.
+
+    Parameters
+    ----------
+    a : float
+        The rectangle's length along x [m].
+    b : float
+        Its length along y [m].
+    nx : int
+        Elements along x.
+    ny : int
+        Elements along y.
+    thickness : float
+        The plate's uniform thickness [m].
+
+    Returns
+    -------
+    PlateMesh
+        With fibre angle 0 (along x) in every element.
+    """
     x, y = np.meshgrid(np.linspace(0, a, nx + 1), np.linspace(0, b, ny + 1), indexing="ij")
     nodes = np.column_stack([x.ravel(), y.ravel()])
     index = np.arange((nx + 1) * (ny + 1)).reshape(nx + 1, ny + 1)
@@ -169,5 +301,17 @@ def rectangular_mesh(a: float, b: float, nx: int, ny: int, thickness: float) -> 
 
 
 def clamped_dofs(mesh: PlateMesh) -> np.ndarray:
+    """The DOFs (w, bx, by) of the mesh's clamped nodes.
+
+    Parameters
+    ----------
+    mesh : PlateMesh
+        The plate's elements (its `clamped` nodes).
+
+    Returns
+    -------
+    ndarray of int
+        3 i, 3 i + 1, 3 i + 2 for each clamped node i, in node order.
+    """
     nodes = np.nonzero(mesh.clamped)[0]
     return (DOFS_PER_NODE * nodes[:, None] + np.arange(DOFS_PER_NODE)[None, :]).ravel()
