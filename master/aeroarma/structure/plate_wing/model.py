@@ -30,7 +30,27 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class WingModes:
-    """The computed modes, the selected ones as a modal structure, and their surface shapes."""
+    """The computed modes, the selected ones as a modal structure, and their surface shapes.
+
+    Parameters
+    ----------
+    planform : geometry.planform.Planform
+        The wing's planform.
+    mesh : PlateMesh
+        The MITC4 mesh of the planform.
+    modes : Modes
+        Every computed mode.
+    selection : ndarray of int
+        0-based indices of the modes kept (the generalized coordinates).
+    surface : SurfaceModes
+        The kept modes on the piston points.
+    damping_ratio : float
+        Modal damping ratio of every kept mode (of critical).
+    total_mass : float
+        The plate's and its lumped masses' mass [kg] (the test article's is [boundary] mass).
+    wing_surface : geometry.bodies.WingSurface
+        The planform and airfoil a CFD half wing must have.
+    """
 
     planform: Planform
     mesh: PlateMesh
@@ -46,7 +66,13 @@ class WingModes:
         return len(self.selection)
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Generalized M, C, K of the selected (mass-normalized) modes."""
+        """Generalized M, C, K of the selected (mass-normalized) modes.
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (n, n)
+            The kept modes' generalized mass and stiffness, and the damping diag(2 zeta w).
+        """
         omega2 = self.modes.omega_squared[self.selection]
         M = self.modes.generalized_mass[np.ix_(self.selection, self.selection)]
         K = self.modes.generalized_stiffness[np.ix_(self.selection, self.selection)]
@@ -59,7 +85,20 @@ class WingModes:
                      for k in self.selection)
 
     def surface_modes(self, points, normals):
-        """The kept modes at any surface points, by the spline of structure.transfer."""
+        """The kept modes at any surface points, by the spline of structure.transfer.
+
+        Parameters
+        ----------
+        points : array_like, shape (P, 3)
+            Surface points [m], the planform's axes (x aft, y spanwise, z up from the mid-plane).
+        normals : array_like, shape (P, 3)
+            Their unit normals, out of the body.
+
+        Returns
+        -------
+        phi, dnormal : ndarray, shape (P, n, 3)
+            Displacement and normal change per unit of each kept mode's coordinate.
+        """
         points = np.asarray(points, float)
         on = transfer_modes(self.mesh.nodes, kept_deflections(self.modes, self.selection),
                             dict(points=points, normal=np.asarray(normals, float), area=np.ones(len(points))))
@@ -95,7 +134,24 @@ def material_from(config: dict) -> Material:
 
 def build_wing_modes(case) -> WingModes:
     """Step 0 of a plate wing: the MITC4 mesh of the planform, its modes (clamped root), the
-    kept ones and their shapes at the piston points."""
+    kept ones and their shapes at the piston points.
+
+    A lumped mass sits on the structural node nearest to its (x, y).
+
+    Parameters
+    ----------
+    case : case.Case
+        The validated case ([wing], [material], [modes], [aerodynamics]).
+
+    Returns
+    -------
+    WingModes
+
+    Raises
+    ------
+    ValueError
+        If the assembly fails or the model is singular (`assemble`, `solve_modes`).
+    """
     wing, modes_config, aero = case["wing"], case["modes"], case["aerodynamics"]
     planform = _planform(wing)
     thickness = airfoil_thickness(wing["airfoil"])
@@ -119,7 +175,19 @@ def build_wing_modes(case) -> WingModes:
 
 
 def kept_deflections(modes: Modes, selection: np.ndarray) -> np.ndarray:
-    """The plate deflection w of the kept modes at the structural nodes, (nodes, kept)."""
+    """The plate deflection w of the kept modes at the structural nodes.
+
+    Parameters
+    ----------
+    modes : Modes
+        The computed modes.
+    selection : ndarray of int
+        0-based indices of the kept modes.
+
+    Returns
+    -------
+    ndarray, shape (nodes, kept)
+    """
     return modes.shapes[0::DOFS_PER_NODE][:, selection]
 
 
@@ -179,20 +247,75 @@ class PlateWingKind:
     modes_output = PLATE_MODES  # `aeroarma modes` writes its FE modes
 
     def validate_sections(self, raw: dict, source: str) -> dict:
-        """The sections checked, a coordinate file's path in [wing] airfoil resolved against the case's folder."""
+        """The sections checked, a coordinate file's path in [wing] airfoil resolved against the case's folder.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed case.
+        source : str
+            The case file, for the messages and the airfoil's path.
+
+        Returns
+        -------
+        dict
+            Section name ([wing], [material], [modes]) -> its validated keys.
+
+        Raises
+        ------
+        CaseError
+            If a key is missing, unknown or out of range.
+        """
         sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
         sections["wing"]["airfoil"] = resolved(sections["wing"]["airfoil"], source)
         return sections
 
     def coordinate_count(self, sections: dict) -> int:
+        """N: the selected modes, or all [modes] count without a selection.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+        """
         modes = sections["modes"]
         return len(modes["selection"]) if modes["selection"] else modes["count"]
 
     def commanded_count(self, sections: dict) -> int:
+        """None of the coordinates is commanded (the plate wing takes no flap).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+            0.
+        """
         return 0
 
     def check(self, sections: dict, source: str) -> None:
-        """Selected modes are computed; the airfoil is known; every lumped mass lies on the planform."""
+        """Selected modes are computed; the airfoil is known; every lumped mass lies on the planform.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        source : str
+            The case file, for the messages.
+
+        Raises
+        ------
+        CaseError
+            If a selected mode number exceeds [modes] count, the airfoil cannot be read, or a lumped
+            mass is off the planform.
+        """
         modes, wing = sections["modes"], sections["wing"]
         if modes["selection"] and max(modes["selection"]) > modes["count"]:
             raise CaseError(f"{source}: [modes] selection = {modes['selection']} asks for mode "
@@ -208,7 +331,18 @@ class PlateWingKind:
                 raise CaseError(f"{source}: [wing] lumped_masses[{i}] at x = {x:g}, y = {y:g} m is off the planform")
 
     def default_outputs(self, sections: dict) -> tuple:
-        """Without [outputs]: the deflection and twist at the tip's leading and trailing edges."""
+        """Without [outputs]: the deflection and twist at the tip's leading and trailing edges.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        tuple of outputs.OutputPoint
+            "tip_leading_edge" and "tip_trailing_edge", with every quantity.
+        """
         from ..outputs import QUANTITIES, OutputPoint
         planform = _planform(sections["wing"])
         tip = planform.semispan
@@ -217,7 +351,21 @@ class PlateWingKind:
                 OutputPoint("tip_trailing_edge", leading + float(planform.chord(tip)), tip, tuple(QUANTITIES)))
 
     def output_point_error(self, sections: dict, x: float, y: float) -> str | None:
-        """Why (x, y) is not a point of the plate (None if it is): on the planform, root to tip."""
+        """Why (x, y) is not a point of the plate (None if it is): on the planform, root to tip.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        x : float
+            Chordwise position [m] (x aft, from the root's leading edge).
+        y : float
+            Spanwise position from the root [m].
+
+        Returns
+        -------
+        str or None
+        """
         planform = _planform(sections["wing"])
         if not -1e-9 * planform.semispan <= y <= planform.semispan * (1 + 1e-9):
             return f"the wing spans y = 0 .. {planform.semispan:g} m"
@@ -227,14 +375,45 @@ class PlateWingKind:
         return None
 
     def natural_frequencies_hz(self, sections: dict) -> None:
-        """Unknown before the FE solve (step 0 checks the step against them)."""
+        """Unknown before the FE solve (step 0 checks the step against them).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        None
+        """
         return None
 
     def geometry(self, sections: dict) -> WingSurface:
-        """A wing surface of the [wing]'s planform and airfoil (aero.cfd_wall: a CFD half wing must be it)."""
+        """A wing surface of the [wing]'s planform and airfoil (aero.cfd_wall: a CFD half wing must be it).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        geometry.bodies.WingSurface
+        """
         return wing_geometry(sections["wing"])
 
     def build(self, case) -> WingModes:
+        """Step 0: `build_wing_modes` of the case, its frequencies and kept modes logged.
+
+        Parameters
+        ----------
+        case : case.Case
+            The validated case.
+
+        Returns
+        -------
+        WingModes
+        """
         wing = build_wing_modes(case)
         log.info("step 0: plate wing, %d modes: %s Hz; kept %s", len(wing.modes.frequencies_hz),
                  np.round(wing.modes.frequencies_hz, 3).tolist(), (wing.selection + 1).tolist())
