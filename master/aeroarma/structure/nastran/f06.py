@@ -42,14 +42,20 @@ POINT_TYPES = ("G", "S", "E")                           # GRID, scalar, extra po
 class ResultModes:
     """The real modes of one subcase of a result file, as NASTRAN gives them (no conversion).
 
-    Attributes
+    Parameters
     ----------
-    subcase : the subcase id.
-    grids : (G,) GRID ids, in the result's order.
-    data : (R, G, 6) translations and rotations in the grids' CD systems.
-    omega_squared : (R,) eigenvalues [rad^2/s^2].
-    mode_numbers : (R,) the result's mode numbers.
-    generalized_mass : (R,) from the result's eigenvalue table, or None without one.
+    subcase : int
+        The subcase id.
+    grids : ndarray of int, shape (G,)
+        GRID ids, in the result's order.
+    data : ndarray, shape (R, G, 6)
+        Translations and rotations in the grids' CD systems, in the deck's units.
+    omega_squared : ndarray, shape (R,)
+        Eigenvalues [rad^2/s^2].
+    mode_numbers : ndarray of int, shape (R,)
+        The result's mode numbers.
+    generalized_mass : ndarray, shape (R,), or None
+        From the result's eigenvalue table (in the deck's units), or None without one.
     """
 
     subcase: int

@@ -53,18 +53,30 @@ UNIT_SYSTEMS = {
 class NastranModes:
     """Real modes of a NASTRAN result in SI, in the basic system.
 
-    Attributes
+    Parameters
     ----------
-    grids : (G,) GRID ids with eigenvector data, in the result's order.
-    positions : (G, 3) their positions in the basic system [m].
-    mode_numbers : (R,) the result's mode numbers.
-    omega_squared : (R,) eigenvalues [rad^2/s^2].
-    generalized_mass : (R,) [kg m^2 per unit q^2 in SI: J s^2].
-    shapes : (G, R, 6) translations [m] and rotations [rad] per unit modal coordinate.
-    damping_ratio : (R,) modal damping ratios from the deck's SDAMPING table (NaN without one).
-    sets : SET1 id -> its grid ids (the deck's spline sets).
-    panels : CAERO1 boxes: dict of centre (B, 3) [m], area (B,) [m^2], normal (B, 3).
-    bdf, results : the files read.
+    grids : ndarray of int, shape (G,)
+        GRID ids with eigenvector data, in the result's order.
+    positions : ndarray, shape (G, 3)
+        Their positions in the basic system [m].
+    mode_numbers : ndarray of int, shape (R,)
+        The result's mode numbers.
+    omega_squared : ndarray, shape (R,)
+        Eigenvalues [rad^2/s^2].
+    generalized_mass : ndarray, shape (R,)
+        Generalized masses [kg m^2 per unit q^2 in SI: J s^2].
+    shapes : ndarray, shape (G, R, 6)
+        Translations [m] and rotations [rad] per unit modal coordinate.
+    damping_ratio : ndarray, shape (R,)
+        Modal damping ratios from the deck's SDAMPING table (NaN without one).
+    sets : dict of int to list of int
+        SET1 id -> its grid ids (the deck's spline sets).
+    panels : dict of str to ndarray
+        The CAERO1 boxes: ``centre`` (B, 3) [m], ``area`` (B,) [m^2], ``normal`` (B, 3).
+    bdf : Path
+        The deck read.
+    results : Path
+        The result file read (OP2 or F06).
     """
 
     grids: np.ndarray
@@ -85,7 +97,27 @@ class NastranModes:
         return np.sqrt(np.clip(self.omega_squared, 0.0, None)) / (2 * np.pi)
 
     def index_of_modes(self, numbers, source: str, key: str) -> np.ndarray:
-        """0-based rows of mode numbers; a CaseError naming the missing ones."""
+        """0-based rows of mode numbers.
+
+        Parameters
+        ----------
+        numbers : sequence of int
+            The result's mode numbers wanted.
+        source : str
+            The case file, for the message.
+        key : str
+            The case key that asked for them ("[modes] selection"), for the message.
+
+        Returns
+        -------
+        ndarray of int
+            The rows, in the order of `numbers`.
+
+        Raises
+        ------
+        CaseError
+            Naming the mode numbers that are not in the result.
+        """
         where = {int(m): i for i, m in enumerate(self.mode_numbers)}
         missing = [m for m in numbers if m not in where]
         if missing:
@@ -94,7 +126,27 @@ class NastranModes:
         return np.array([where[m] for m in numbers], int)
 
     def index_of_grids(self, grids, source: str, key: str) -> np.ndarray:
-        """0-based rows of GRID ids; a CaseError naming those absent from the deck or the result."""
+        """0-based rows of GRID ids.
+
+        Parameters
+        ----------
+        grids : sequence of int
+            The GRID ids wanted.
+        source : str
+            The case file, for the message.
+        key : str
+            The case key that asked for them ("[nastran] spline_grids"), for the message.
+
+        Returns
+        -------
+        ndarray of int
+            The rows, in the order of `grids`.
+
+        Raises
+        ------
+        CaseError
+            Naming (up to ten of) the grids absent from the deck or without eigenvectors in the result.
+        """
         where = {int(g): i for i, g in enumerate(self.grids)}
         missing = [g for g in grids if g not in where]
         if missing:

@@ -67,8 +67,27 @@ def _cached(bdf: str, results: str, units: str, subcase, stamp) -> NastranModes:
 
 
 def load_modes(sections: dict, source: str = "") -> NastranModes:
-    """The case's NASTRAN modes (its files resolved by `NastranKind.validate_sections`; read once
-    per file version)."""
+    """The case's NASTRAN modes, read once per file version.
+
+    The files are those of [nastran] bdf and results, resolved by `NastranKind.validate_sections`;
+    the reading is cached by their paths, units, subcase and modification times.
+
+    Parameters
+    ----------
+    sections : dict
+        The case's validated sections.
+    source : str, optional
+        The case file, prefixed to a reading error's message.
+
+    Returns
+    -------
+    NastranModes
+
+    Raises
+    ------
+    CaseError
+        If the files cannot be read or hold no real modes (structure.nastran.files.read_modes).
+    """
     config = sections["nastran"]
     stamp = tuple(Path(p).stat().st_mtime_ns if Path(p).is_file() else None for p in (config["bdf"], config["results"]))
     try:
@@ -104,7 +123,25 @@ def _spline_rows(modes: NastranModes, sections: dict, source: str) -> np.ndarray
 
 @dataclass(frozen=True)
 class NastranStructure:
-    """The kept NASTRAN modes as a modal structure, with their shapes at piston theory's points."""
+    """The kept NASTRAN modes as a modal structure, with their shapes at piston theory's points.
+
+    Parameters
+    ----------
+    modes : NastranModes
+        Every mode of the result, in SI.
+    selection : ndarray of int
+        0-based rows of the kept modes.
+    spline : ndarray of int
+        0-based rows of the spline's grids.
+    origin : ndarray, shape (3,)
+        The aerodynamic frame's origin in the basic system [m].
+    share : float
+        0.5 with symmetric_half, else 1: the factor on M, C, K.
+    damping_ratio : ndarray
+        The kept modes' damping ratios (of critical).
+    surface : SurfaceModes
+        The kept modes on the CAERO1 boxes (piston theory).
+    """
 
     modes: NastranModes
     selection: np.ndarray     # 0-based rows of the kept modes
@@ -119,7 +156,14 @@ class NastranStructure:
         return len(self.selection)
 
     def matrices(self):
-        """M, C, K of the kept modes in SI (halved with symmetric_half)."""
+        """M, C, K of the kept modes in SI (halved with symmetric_half).
+
+        Returns
+        -------
+        M, C, K : ndarray, shape (n, n)
+            diag(m), diag(2 zeta omega m), diag(omega^2 m) with the kept modes' generalized masses
+            m times `share` (omega^2 below zero, a rigid-body mode's round-off, gives no damping).
+        """
         mass = self.share * self.modes.generalized_mass[self.selection]
         omega2 = self.modes.omega_squared[self.selection]
         omega = np.sqrt(np.clip(omega2, 0.0, None))
@@ -133,12 +177,33 @@ class NastranStructure:
                      for k in self.selection)
 
     def spline_nodes(self) -> tuple[np.ndarray, np.ndarray]:
-        """The spline grids' (x, y) in the aerodynamic frame [m] and their T3 of the kept modes."""
+        """The spline grids' (x, y) in the aerodynamic frame [m] and their T3 of the kept modes.
+
+        Returns
+        -------
+        xy : ndarray, shape (grids, 2)
+            The grids' x, y less the origin's [m].
+        w : ndarray, shape (grids, n)
+            Their translation along z per unit of each kept mode's coordinate [m].
+        """
         xy = self.modes.positions[self.spline, :2] - self.origin[:2]
         return xy, self.modes.shapes[np.ix_(self.spline, self.selection)][:, :, 2]
 
     def surface_modes(self, points, normals):
-        """The kept modes at surface points of the aerodynamic frame, by the thin-plate spline."""
+        """The kept modes at surface points of the aerodynamic frame, by the thin-plate spline.
+
+        Parameters
+        ----------
+        points : array_like, shape (P, 3)
+            Surface points in the aerodynamic frame [m] (the basic system shifted by `origin`).
+        normals : array_like, shape (P, 3)
+            Their unit normals, out of the body.
+
+        Returns
+        -------
+        phi, dnormal : ndarray, shape (P, n, 3)
+            Displacement [m] and normal change per unit of each kept mode's coordinate.
+        """
         points = np.asarray(points, float)
         on = transfer_modes(*self.spline_nodes(), dict(points=points, normal=np.asarray(normals, float),
                                                        area=np.ones(len(points))))
@@ -171,22 +236,83 @@ class NastranKind:
     modes_output = NASTRAN_MODES  # `aeroarma modes` reports the modes read
 
     def validate_sections(self, raw: dict, source: str) -> dict:
-        """The sections checked, with the file names resolved against the case's folder."""
+        """The sections checked, with the file names resolved against the case's folder.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed case.
+        source : str
+            The case file, for the messages and the files' paths.
+
+        Returns
+        -------
+        dict
+            Section name ([nastran], [modes]) -> its validated keys.
+
+        Raises
+        ------
+        CaseError
+            If a key is missing, unknown or out of range.
+        """
         sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
         for key in ("bdf", "results"):
             sections["nastran"][key] = _path(source, sections["nastran"][key])
         return sections
 
     def coordinate_count(self, sections: dict) -> int:
+        """N: the selected modes, or every mode of the result without a selection (then read).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+
+        Raises
+        ------
+        CaseError
+            If the result must be read and cannot be.
+        """
         selection = sections["modes"]["selection"]
         return len(selection) if selection else len(load_modes(sections).mode_numbers)
 
     def commanded_count(self, sections: dict) -> int:
+        """None of the coordinates is commanded.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        int
+            0.
+        """
         return 0
 
     def check(self, sections: dict, source: str) -> None:
         """The files parse and hold real modes; the selected modes and the spline grids exist; the
-        deck has CAERO1 boxes (piston theory's surface)."""
+        deck has CAERO1 boxes (piston theory's surface).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+        source : str
+            The case file, for the messages.
+
+        Raises
+        ------
+        CaseError
+            If the files cannot be read, a selected mode or spline grid is missing, both spline_set
+            and spline_grids are given, spline_set is not a SET1 of the deck, two spline grids share
+            an (x, y), or the deck has no CAERO1 panels.
+        """
         modes = load_modes(sections, source)
         _selection(modes, sections, source)
         _spline_rows(modes, sections, source)
@@ -195,15 +321,61 @@ class NastranKind:
                             "theory (the comparison of every run) needs the aerodynamic surface")
 
     def natural_frequencies_hz(self, sections: dict) -> np.ndarray:
-        """The kept modes' frequencies, read from the result."""
+        """The kept modes' frequencies, read from the result.
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        ndarray
+            [Hz], in the selection's order (zero for a rigid-body mode).
+
+        Raises
+        ------
+        CaseError
+            If the result cannot be read or a selected mode is not in it.
+        """
         modes = load_modes(sections)
         return modes.frequencies_hz[_selection(modes, sections, "")]
 
     def geometry(self, sections: dict) -> WingSurface:
-        """Modes at any point of a half wing in metres in the aerodynamic frame (aero.cfd_wall)."""
+        """Modes at any point of a half wing in metres in the aerodynamic frame (aero.cfd_wall).
+
+        Parameters
+        ----------
+        sections : dict
+            The case's validated sections.
+
+        Returns
+        -------
+        geometry.bodies.WingSurface
+            The same for every case: no planform or airfoil is imposed on a CFD half wing.
+        """
         return NASTRAN_SURFACE
 
     def build(self, case) -> NastranStructure:
+        """Step 0: the kept modes of the case's result, splined to the deck's CAERO1 boxes.
+
+        The boxes are those on y >= 0 of the aerodynamic frame with symmetric_half. The damping
+        ratio is [modes] damping_ratio if given, else the deck's (0 where it has none).
+
+        Parameters
+        ----------
+        case : case.Case
+            The validated case.
+
+        Returns
+        -------
+        NastranStructure
+
+        Raises
+        ------
+        CaseError
+            As `check`, for the files, the selection and the spline grids.
+        """
         source = str(case.path)
         modes = load_modes(case.sections, source)
         config = case["nastran"]
