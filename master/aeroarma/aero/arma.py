@@ -21,26 +21,83 @@ RHO_TEXT = "free-stream density (the forces scale with it)"
 
 def arma_records(model: ArxModel, f0, rho_hat: float, dt: float) -> dict:
     """The ARX surrogate's records of a unit's data file (fmus/arma/readme.md): N, na, nb, A, B, f0,
-    rho_hat [kg/m^3] and dt [s]."""
+    rho_hat [kg/m^3] and dt [s].
+
+    Parameters
+    ----------
+    model : ArxModel
+        The identified model of the force per unit density, (fa - f0) / rho_hat from q (its n_out
+        is N; A and B are flattened in C order).
+    f0 : array_like, shape (N,)
+        The steady generalized force at the training density, in the coordinates' force units.
+    rho_hat : float
+        The training density [kg/m^3].
+    dt : float
+        The step the model was identified with [s].
+
+    Returns
+    -------
+    dict
+        Record name -> value.
+    """
     return dict(N=model.n_out, na=model.na, nb=model.nb, A=np.asarray(model.A).ravel(),
                 B=np.asarray(model.B).ravel(), f0=np.asarray(f0, float), rho_hat=rho_hat, dt=dt)
 
 
 def arma_fmu(model: ArxModel, f0, rho_hat: float, dt: float, coordinates, out_dir: Path, model_name: str) -> Path:
-    """arma.fmu of an identified ARX model, its steady force f0 and training density rho_hat [kg/m^3],
-    tied to the step dt [s] it was identified with, in out_dir."""
-    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units["rho"] = "kg/m3"
+    """arma.fmu of an identified ARX model, its steady force f0 and training density rho_hat,
+    tied to the step dt it was identified with, in out_dir.
+
+    Parameters
+    ----------
+    model : ArxModel
+        The identified model of the force per unit density, (fa - f0) / rho_hat from q.
+    f0 : array_like, shape (N,)
+        The steady generalized force at the training density.
+    rho_hat : float
+        The training density [kg/m^3] (the start value of the FMU's tunable rho).
+    dt : float
+        The step the model was identified with [s]: the FMU's fixed step.
+    coordinates : sequence of tuple
+        Per coordinate: (label, q unit, qdot unit, force unit, description).
+    out_dir : Path
+        The folder of the .fmu (created if missing).
+    model_name : str
+        The case's name, in the FMU's model name.
+
+    Returns
+    -------
+    Path
+        The written arma.fmu.
+    """
+    si_units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    si_units["rho"] = "kg/m3"
     text["rho"] = RHO_TEXT
     spec = FmuSpec("arma", arma_records(model, f0, rho_hat, dt), dt, f"{model_name} ARMA surrogate",
                    f"ARX surrogate (na={model.na}, nb={model.nb}) identified at rho = {rho_hat:g} kg/m^3",
-                   units, text, variable_step=False)
+                   si_units, text, variable_step=False)
     return build_fmu(spec, out_dir)
 
 
 def read_arma(fmu: Path) -> tuple[ArxModel, np.ndarray, float, float]:
     """The ARX model, f0, rho_hat [kg/m^3] and dt [s] of an arma.fmu, the file checked first (check_fmu)
     and its data file's records checked as the unit checks them.
+
+    Parameters
+    ----------
+    fmu : Path
+        The arma.fmu.
+
+    Returns
+    -------
+    model : ArxModel
+        The identified model of the force per unit density.
+    f0 : ndarray, shape (N,)
+        The steady generalized force at the training density.
+    rho_hat : float
+        The training density [kg/m^3].
+    dt : float
+        The step the model was identified with [s].
 
     Raises
     ------

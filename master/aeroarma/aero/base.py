@@ -63,7 +63,25 @@ class AeroUnit:
     description: str = ""
 
     def validate_sections(self, raw: dict, source: str) -> dict[str, dict[str, Any]]:
-        """Its sections of a parsed case, checked, with defaults filled in."""
+        """Its sections of a parsed case, checked, with defaults filled in.
+
+        Parameters
+        ----------
+        raw : dict
+            The parsed case (section name -> table); a section it does not have is taken as empty.
+        source : str
+            The case file, for the messages.
+
+        Returns
+        -------
+        dict
+            Section name -> its validated keys, one entry per section of `sections`.
+
+        Raises
+        ------
+        CaseError
+            If a key is missing, unknown or out of range (schema.validate_section).
+        """
         return {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in self.sections.items()}
 
     def __repr__(self) -> str:

@@ -185,16 +185,45 @@ def _(structure, mach: float, speed_of_sound: float):
 
 def piston_fmu(surface: dict, n: int, mach: float, speed_of_sound: float, rho: float, dt: float,
                coordinates, out_dir: Path, model_name: str) -> Path:
-    """piston.fmu for a wetted surface (area, normal, phi, dnormal per point, DESIGN.md's normal
-    velocity) at a free stream (Mach, a_inf [m/s]) and density rho [kg/m^3], with step dt [s], in out_dir."""
-    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units.update(rho="kg/m3", a_inf="m/s", mach="1")
+    """piston.fmu for a wetted surface (docs/design.md's normal velocity) at a free stream, in out_dir.
+
+    The free stream is along +x.
+
+    Parameters
+    ----------
+    surface : dict of str to ndarray
+        The wetted-surface quadrature (`piston_surface`): ``area`` (P,) [m^2], ``normal`` (P, 3)
+        out of the body, ``phi`` and ``dnormal`` (P, N, 3).
+    n : int
+        N, the number of generalized coordinates.
+    mach : float
+        The free-stream Mach number (the unit declares Mach >= 1).
+    speed_of_sound : float
+        The free stream's speed of sound a_inf [m/s].
+    rho : float
+        The free-stream density [kg/m^3] (the start value of the FMU's tunable rho).
+    dt : float
+        The FMU's step size [s].
+    coordinates : sequence of tuple
+        Per coordinate: (label, q unit, qdot unit, force unit, description).
+    out_dir : Path
+        The folder of the .fmu (created if missing).
+    model_name : str
+        The case's name, in the FMU's model name.
+
+    Returns
+    -------
+    Path
+        The written piston.fmu.
+    """
+    si_units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    si_units.update(rho="kg/m3", a_inf="m/s", mach="1")
     text.update(rho="free-stream density", mach="free-stream Mach number", a_inf="free-stream speed of sound")
     records = dict(N=n, points=len(surface["area"]), area=surface["area"], normal=surface["normal"],
                    phi=surface["phi"], dnormal=surface["dnormal"], flow_direction=[1.0, 0.0, 0.0], mach=mach,
                    a_inf=speed_of_sound, rho=rho)
     spec = FmuSpec("piston", records, dt, f"{model_name} piston theory",
-                   "First-order piston theory on the wetted surface", units, text)
+                   "First-order piston theory on the wetted surface", si_units, text)
     return build_fmu(spec, out_dir)
 
 
