@@ -31,10 +31,23 @@ __all__ = ["MeshConvergence", "mesh_convergence"]
 class MeshConvergence:
     """A quantity on three meshes, finest first, and what its differences say.
 
-    values, nodes : the three meshes' values and node counts, finest first; ratios : (r21, r32);
-    order : the observed order p; extrapolated : the Richardson value at h = 0; gci_fine : the finest
-    mesh's grid convergence index (a fraction of its value); kind : "monotone", "oscillatory" or
-    "divergent" (then `extrapolated` and `gci_fine` are NaN).
+    Parameters
+    ----------
+    values : tuple of float
+        The three meshes' values, finest first.
+    nodes : tuple of int
+        Their node counts, finest (largest) first.
+    ratios : tuple of float
+        The refinement ratios (r21, r32) of the representative spacings, h2 / h1 and h3 / h2.
+    order : float
+        The observed order p.
+    extrapolated : float
+        The Richardson value at h = 0 (NaN when divergent).
+    gci_fine : float
+        The finest mesh's grid convergence index, a fraction of its value (NaN when divergent, or
+        when the finest value is 0).
+    kind : str
+        "monotone", "oscillatory" or "divergent".
     """
 
     values: tuple[float, float, float]

@@ -31,8 +31,29 @@ PERIODICITY = 0.01  # the largest change of the harmonic between the last two pe
 class HarmonicPressure:
     """The first harmonic of one mode's harmonic motion, per unit complex amplitude of q.
 
-    cp : complex (nodes,), the mesh's nodes (zero off the wall); force : complex (N,), the
-    generalized forces in the solver's units (fa_k = sum over the wall of (p - p_inf) n0 . phi_k).
+    Parameters
+    ----------
+    mode : int
+        The 0-based coordinate that moved.
+    frequency_hz : float
+        The motion's frequency f [Hz].
+    amplitude : float
+        A of q = A sin(2 pi f t), in the coordinate's unit.
+    steps_per_cycle : int
+        The physical steps of a period.
+    cycles : int
+        The periods marched.
+    cp : ndarray of complex, shape (nodes,)
+        The first harmonic of Cp at the mesh's nodes per unit complex amplitude of q (zero off the
+        wall).
+    force : ndarray of complex, shape (N,)
+        The generalized forces' first harmonic per unit complex amplitude of q, in the solver's units
+        (fa_k = sum over the wall of (p - p_inf) n0 . phi_k).
+    periodicity : float
+        max |C_last - C_before| / max |C_last| of Cp over the wall: the change of the harmonic
+        between the last two periods.
+    inner_iterations : float
+        The mean inner iterations of a physical step.
     """
 
     mode: int                 # 0-based coordinate
@@ -51,7 +72,20 @@ class HarmonicPressure:
 
 
 def first_harmonic(samples: np.ndarray, phase: np.ndarray) -> np.ndarray:
-    """(2 / n) sum_k samples_k e^{-i phase_k} over samples (n, ...) that span exactly one period."""
+    """(2 / n) sum_k samples_k e^{-i phase_k} over samples that span exactly one period.
+
+    Parameters
+    ----------
+    samples : array_like, shape (n, ...)
+        The samples of one period, the first axis in time.
+    phase : array_like, shape (n,)
+        Each sample's phase omega t_k [rad].
+
+    Returns
+    -------
+    ndarray of complex, shape samples.shape[1:]
+        C such that the samples' first harmonic is Re(C e^{i phase}).
+    """
     weights = np.exp(-1j * np.asarray(phase))
     return 2.0 / len(phase) * np.tensordot(weights, np.asarray(samples), axes=(0, 0))
 
@@ -63,12 +97,34 @@ def harmonic_pressure(solver: EulerSolver, phi: np.ndarray, dnormal: np.ndarray,
 
     Parameters
     ----------
-    solver : a converged steady flow (its limiter frozen, as cfd.fmu's); it is marched in place.
-    phi, dnormal : (entries, N, dim) modal shapes per boundary entry, phi in metres per unit q.
-    mode, amplitude, frequency_hz : which coordinate moves, as A sin(2 pi f t).
-    speed_of_sound, length_scale : the free stream's a [m/s] and the metres of one mesh length.
-    steps_per_cycle, cycles : the physical steps of a period, and the periods marched (>= 2).
-    progress : optional callable(step, total, report).
+    solver : EulerSolver
+        A converged steady flow (its limiter frozen, as cfd.fmu's); it is marched in place.
+    phi : ndarray, shape (entries, N, dim)
+        The modal displacements per boundary entry [m per unit q].
+    dnormal : ndarray, shape (entries, N, dim)
+        The modal normal changes per boundary entry [per unit q].
+    mode : int
+        The 0-based coordinate that moves, as q = A sin(2 pi f t).
+    amplitude : float
+        A, in the coordinate's unit.
+    frequency_hz : float
+        f [Hz].
+    speed_of_sound : float
+        The free stream's speed of sound a [m/s]: the solver's unit of speed.
+    length_scale : float
+        The metres of one mesh length.
+    steps_per_cycle : int, optional
+        The physical steps of a period (>= 8).
+    cycles : int, optional
+        The periods marched (>= 2); the last gives the harmonic, the one before its periodicity.
+    controls : InnerControls, optional
+        The inner iterations of a step.
+    progress : callable, optional
+        Called as progress(step, total, report) after each physical step, report a StepReport.
+
+    Returns
+    -------
+    HarmonicPressure
 
     Raises
     ------

@@ -25,7 +25,39 @@ __all__ = ["upper_pressure_first_order", "section_forces_first_order"]
 def upper_pressure_first_order(mach: float, x, pivot: float, omega: float, h_hat: complex, alpha_hat: complex,
                                rho: float = 1.0, speed: float | None = None) -> np.ndarray:
     """Complex amplitude of p_up - p_inf at chord positions x (from the leading edge) of the
-    harmonic motion of section_forces_first_order; the lower side's is its negative."""
+    harmonic motion of section_forces_first_order; the lower side's is its negative.
+
+    Units are any consistent set.
+
+    Parameters
+    ----------
+    mach : float
+        The free-stream Mach number M > 1.
+    x : array_like
+        Chord positions from the leading edge.
+    pivot : float
+        x of the pitch axis from the leading edge.
+    omega : float
+        The motion's circular frequency [rad per unit time].
+    h_hat : complex
+        The plunge's complex amplitude (h positive down), h = Re(h_hat e^{i omega t}).
+    alpha_hat : complex
+        The pitch's complex amplitude [rad] (nose up about the pivot).
+    rho : float, optional
+        The free-stream density.
+    speed : float, optional
+        The free-stream speed U; by default `mach` (a speed of sound of 1, the solver's units).
+
+    Returns
+    -------
+    ndarray of complex, shape of x
+        The upper surface's pressure amplitude, p_up - p_inf = Re(amplitude e^{i omega t}).
+
+    Raises
+    ------
+    ValueError
+        If mach <= 1.
+    """
     if not mach > 1.0:
         raise ValueError(f"mach = {mach}: linearized supersonic theory needs M > 1")
     U = mach if speed is None else speed
@@ -44,7 +76,38 @@ def section_forces_first_order(mach: float, chord: float, pivot: float, omega: f
     motion h = Re(h_hat e^{i omega t}) (down), alpha = Re(alpha_hat e^{i omega t}) (nose up about
     x = pivot from the leading edge): fa_h = -lift, fa_alpha = the nose-up moment about the pivot.
 
-    Units are any consistent set; speed defaults to mach (a speed of sound of 1, the solver's)."""
+    Units are any consistent set; speed defaults to mach (a speed of sound of 1, the solver's).
+    The chord integrals are 4-point Gauss-Legendre, exact for the polynomial integrands.
+
+    Parameters
+    ----------
+    mach : float
+        The free-stream Mach number M > 1.
+    chord : float
+        The section's chord.
+    pivot : float
+        x of the pitch axis from the leading edge.
+    omega : float
+        The motion's circular frequency [rad per unit time].
+    h_hat : complex
+        The plunge's complex amplitude (h positive down), h = Re(h_hat e^{i omega t}).
+    alpha_hat : complex
+        The pitch's complex amplitude [rad] (nose up about the pivot).
+    rho : float, optional
+        The free-stream density.
+    speed : float, optional
+        The free-stream speed U; by default `mach` (a speed of sound of 1, the solver's units).
+
+    Returns
+    -------
+    ndarray of complex, shape (2,)
+        [fa_h, fa_alpha]: minus the lift and the nose-up moment about the pivot, per unit span.
+
+    Raises
+    ------
+    ValueError
+        If mach <= 1.
+    """
     nodes, weights = np.polynomial.legendre.leggauss(4)  # exact: the integrands are polynomials of degree <= 3
     x = 0.5 * chord * (nodes + 1.0)
     weights = 0.5 * chord * weights
