@@ -24,6 +24,22 @@ __all__ = ["gmsh_session", "rcm", "wedge", "airfoil_points", "section_points", "
 
 @contextlib.contextmanager
 def gmsh_session(name: str):
+    """A gmsh session with one model, finalized on leaving (a context manager).
+
+    gmsh is initialized not interruptible and quiet (no terminal output, verbosity 1); the signal
+    handlers its initialize and finalize install in place of Python's are put back
+    (signals.reassert).
+
+    Parameters
+    ----------
+    name : str
+        The model's name.
+
+    Yields
+    ------
+    module
+        The gmsh module, its model `name` added.
+    """
     import gmsh
     from ..signals import reassert
     gmsh.initialize(interruptible=False)
@@ -73,7 +89,18 @@ def _extract(gmsh, dim: int, required: tuple[str, ...]) -> Mesh:
 
 
 def rcm(mesh: Mesh) -> Mesh:
-    """Reverse Cuthill-McKee renumbering of the nodes (scipy.sparse.csgraph)."""
+    """Reverse Cuthill-McKee renumbering of the nodes (scipy.sparse.csgraph).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh; its node graph is that of its elements.
+
+    Returns
+    -------
+    Mesh
+        The same mesh, its nodes renumbered (Mesh.renumbered).
+    """
     n, k = len(mesh.points), mesh.elements.shape[1]
     rows = np.repeat(mesh.elements, k, axis=1).ravel()
     cols = np.tile(mesh.elements, (1, k)).ravel()
@@ -83,7 +110,24 @@ def rcm(mesh: Mesh) -> Mesh:
 
 def wedge(angle_deg: float = 10.0, size: float = 0.02, length: float = 1.0, height: float = 1.0) -> Mesh:
     """A channel over a wedge: flat wall from x = -length/2 to 0, then the ramp at angle_deg to
-    x = length; far field on the inflow, top and outflow."""
+    x = length; far field on the inflow, top and outflow. Triangles, in mesh lengths.
+
+    Parameters
+    ----------
+    angle_deg : float, optional
+        The ramp's angle [deg].
+    size : float, optional
+        The mesh size at every corner of the channel.
+    length : float, optional
+        The ramp's length along x (the flat wall ahead of it is half as long).
+    height : float, optional
+        The channel's height at the inflow and the outflow (y of its top).
+
+    Returns
+    -------
+    Mesh
+        2D, its boundaries "wall" and "farfield".
+    """
     with gmsh_session("wedge") as gmsh:
         geo = gmsh.model.geo
         rise = length * math.tan(math.radians(angle_deg))
@@ -108,7 +152,23 @@ def airfoil_points(thickness, count: int, smooth_closure: bool = True) -> np.nda
     subtracting x^4 t(1): for the 4-digit series this is the standard closed form (x^4 coefficient
     -0.1036 for -0.1015). Setting only the last point to zero left a steep cap there, whose corners
     made the Euler Kutta condition sensitive to the wall normals (docs/decisions.md).
-    smooth_closure=False keeps that cap (the 3D half wing's coarse mesh: see half_wing)."""
+    smooth_closure=False keeps that cap (the 3D half wing's coarse mesh: see half_wing).
+
+    Parameters
+    ----------
+    thickness : callable
+        The section's full thickness / chord as a function of the chord fraction (vectorized).
+    count : int
+        Stations per surface, both ends included (cosine_stations).
+    smooth_closure : bool, optional
+        Close the trailing edge smoothly (subtract x^4 t(1)), else only set its last point to zero.
+
+    Returns
+    -------
+    ndarray, shape (2 count - 2, 2)
+        (x, z) in chords: the upper surface from (1, 0) to the leading edge, then the lower one
+        without its leading- and trailing-edge points.
+    """
     x = cosine_stations(count)
     half = 0.5 * (thickness(x) - x**4 * thickness(1.0)) if smooth_closure else 0.5 * thickness(x)
     half[-1] = 0.0  # closed exactly, not to round-off
@@ -118,9 +178,23 @@ def airfoil_points(thickness, count: int, smooth_closure: bool = True) -> np.nda
 
 
 def section_points(section, count: int, smooth_closure: bool = True) -> np.ndarray:
-    """The closed outline of a section in airfoil_points' layout: `section` is the thickness function
-    of a symmetric formula (airfoil_points) or a Section read from a coordinate file
-    (Section.closed_points: the same cosine stations, its own trailing-edge rule)."""
+    """The closed outline of a section in airfoil_points' layout.
+
+    Parameters
+    ----------
+    section : callable or geometry.coordinate_files.Section
+        The thickness function of a symmetric formula (airfoil_points) or a Section read from a
+        coordinate file (Section.closed_points: the same cosine stations, its own trailing-edge rule).
+    count : int
+        Stations per surface, both ends included.
+    smooth_closure : bool, optional
+        Close the trailing edge smoothly (see airfoil_points).
+
+    Returns
+    -------
+    ndarray, shape (2 count - 2, 2)
+        (x, z) in chords, from the trailing edge over the upper surface and back along the lower.
+    """
     if isinstance(section, Section):
         return section.closed_points(count, smooth_closure)
     return airfoil_points(section, count, smooth_closure)
@@ -130,9 +204,34 @@ def airfoil(section, surface_points: int = 161, wall_size: float = 0.01, leading
             trailing_edge_size: float = 0.002, farfield_chords: float = 25.0, farfield_size: float = 2.0,
             growth: float = 1.15) -> Mesh:
     """An airfoil of unit chord (leading edge at 0) in a circular far field of radius
-    farfield_chords about mid-chord; `section` as section_points takes it. Sizes grow away from the
-    wall at the rate `growth` (a distance field from the surface), from the wall size (refined to the
-    edge sizes at the leading and trailing edges) to the far-field size."""
+    farfield_chords about mid-chord. Sizes grow away from the wall at the rate `growth` (a distance
+    field from the surface), from the wall size (refined to the edge sizes at the leading and
+    trailing edges) to the far-field size. Triangles; every length in chords.
+
+    Parameters
+    ----------
+    section : callable or geometry.coordinate_files.Section
+        The section, as section_points takes it.
+    surface_points : int, optional
+        Stations per surface side, both ends included.
+    wall_size : float, optional
+        The mesh size on the wall.
+    leading_edge_size : float, optional
+        The mesh size at the leading edge.
+    trailing_edge_size : float, optional
+        The mesh size at the trailing edge.
+    farfield_chords : float, optional
+        The far field's radius about mid-chord.
+    farfield_size : float, optional
+        The largest mesh size (on the far field).
+    growth : float, optional
+        The mesh size's growth away from the wall: size = wall size + (growth - 1) distance.
+
+    Returns
+    -------
+    Mesh
+        2D, its boundaries "wall" and "farfield".
+    """
     points = section_points(section, surface_points)
     with gmsh_session("airfoil") as gmsh:
         geo = gmsh.model.geo
@@ -177,8 +276,35 @@ def airfoil(section, surface_points: int = 161, wall_size: float = 0.01, leading
 def half_wing(planform, section, surface_points: int = 61, wall_size: float = 0.05, edge_size: float = 0.02,
               box_chords: float = 3.0, farfield_size: float = 1.0, growth: float = 1.25) -> Mesh:
     """A half wing (the case's planform and airfoil, root on the symmetry plane y = 0) in a box
-    reaching box_chords root chords beyond it in x, z and past the tip in y; tetrahedra. `section`
-    as section_points takes it, surface_points per surface side."""
+    reaching box_chords root chords beyond it in x, z and past the tip in y; tetrahedra.
+
+    The wing is ruled between its root and tip outlines, their trailing edges capped
+    (smooth_closure=False). Lengths are the planform's (metres for a case's).
+
+    Parameters
+    ----------
+    planform : geometry.planform.Planform
+        The wing's planform.
+    section : callable or geometry.coordinate_files.Section
+        The section, as section_points takes it.
+    surface_points : int, optional
+        Stations per surface side, both ends included.
+    wall_size : float, optional
+        The mesh size on the wall.
+    edge_size : float, optional
+        The mesh size on the wall's edges (leading and trailing edges, root and tip outlines).
+    box_chords : float, optional
+        The box's margin beyond the wing, in root chords.
+    farfield_size : float, optional
+        The largest mesh size.
+    growth : float, optional
+        The mesh size's growth away from the wall: size = wall size + (growth - 1) distance.
+
+    Returns
+    -------
+    Mesh
+        3D, its boundaries "wall", "symmetry" and "farfield".
+    """
     c0, span = planform.root_chord, planform.semispan
     with gmsh_session("half_wing") as gmsh:
         occ = gmsh.model.occ

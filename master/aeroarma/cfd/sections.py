@@ -19,7 +19,23 @@ SPAN_STATIONS = (0.1, 0.5, 0.9)  # span fractions of a half wing's pressure sect
 
 @dataclass(frozen=True)
 class SpanSection:
-    """One side of a span station: chord fraction x/c (increasing), x, z [mesh units] and the values."""
+    """One side of a span station: chord fraction x/c (increasing), x, z [mesh units] and the values.
+
+    Parameters
+    ----------
+    station : float
+        y of the section [mesh units].
+    side : str
+        "upper" or "lower".
+    x_over_c : ndarray
+        The local chord fraction of each point, increasing.
+    x : ndarray
+        Their x [mesh units].
+    z : ndarray
+        Their z [mesh units].
+    values : ndarray
+        The nodal field there, interpolated along the triangles' edges.
+    """
 
     station: float
     side: str
@@ -33,7 +49,17 @@ class SpanSection:
 
 
 def wall_triangles(mesh) -> np.ndarray:
-    """The wall's surface triangles (node indices) of a 3D mesh."""
+    """The wall's surface triangles (node indices) of a 3D mesh.
+
+    Parameters
+    ----------
+    mesh : cfd.solver.Mesh
+        The mesh (its faces of the boundaries whose kind is "wall").
+
+    Returns
+    -------
+    ndarray of int, shape (nt, 3)
+    """
     walls = [tag for name, tag in mesh.tags.items() if mesh.kinds.get(name) == "wall"]
     return mesh.faces[np.isin(mesh.face_tags, walls)]
 
@@ -63,15 +89,27 @@ def span_section(points, triangles, values, station: float, leading_edge: float,
 
     Parameters
     ----------
-    points (n, 3), triangles (nt, 3): the wall's surface; values (n,): a nodal field (Cp).
-    station : y of the section; leading_edge, chord : the planform's x of the leading edge and the
-        chord there, for x/c.
+    points : array_like, shape (n, 3)
+        The nodes.
+    triangles : array_like of int, shape (nt, 3)
+        The wall's surface triangles.
+    values : array_like, shape (n,)
+        A nodal field (Cp).
+    station : float
+        y of the section.
+    leading_edge : float
+        The planform's x of the leading edge at the station, for x/c.
+    chord : float
+        The chord there, for x/c.
+    decimals : int, optional
+        Crossings equal when rounded to this many decimals are one point (an edge shared by two
+        triangles).
 
     Returns
     -------
-    (upper, lower) SpanSection: the points where triangle edges cross the plane (each once), split
-    by the side of the chord line (z > 0 upper; the leading and trailing edge points on both), in
-    increasing x/c.
+    upper, lower : SpanSection
+        The points where triangle edges cross the plane (each once), split by the side of the chord
+        line (z > 0 upper; the points on z = 0, to 1e-9 of the thickness, on both), in increasing x/c.
 
     Raises
     ------
@@ -99,8 +137,29 @@ def span_section(points, triangles, values, station: float, leading_edge: float,
 
 
 def planform_sections(mesh, planform, values, stations=SPAN_STATIONS) -> list:
-    """A nodal field of a half wing of `planform` (a geometry.planform.Planform) on true span
-    sections at `stations` (span fractions): [(fraction, (upper, lower))]."""
+    """A nodal field of a half wing of `planform` on true span sections at `stations`.
+
+    Parameters
+    ----------
+    mesh : cfd.solver.Mesh
+        The half wing's 3D mesh.
+    planform : geometry.planform.Planform
+        Its planform (in the mesh's units).
+    values : array_like, shape (n,)
+        A nodal field (Cp).
+    stations : sequence of float, optional
+        Span fractions.
+
+    Returns
+    -------
+    list of (float, (SpanSection, SpanSection))
+        [(fraction, (upper, lower))] per station.
+
+    Raises
+    ------
+    ValueError
+        If a station's plane does not cut the wall.
+    """
     triangles = wall_triangles(mesh)
     sections = []
     for fraction in stations:
