@@ -75,7 +75,17 @@ def _(body: HalfWing, geometry: dict) -> Mesh:
 class Forces:
     """Pressure-force coefficients: 2D per unit span on the unit chord; 3D (half wing) on the half
     wing's planform area and its root chord. Lift is normal to the stream in the x-y (2D) or x-z (3D)
-    plane, CM about the reference point, positive nose up."""
+    plane, CM about the reference point, positive nose up.
+
+    Parameters
+    ----------
+    CL : float
+        Lift coefficient.
+    CD : float
+        Drag coefficient (pressure drag: along the stream).
+    CM : float
+        Pitching-moment coefficient about the reference point, positive nose up.
+    """
 
     CL: float
     CD: float
@@ -86,7 +96,27 @@ class Forces:
 
 
 def wall_forces(solver: EulerSolver, reference=(0.25, 0.0, 0.0), area: float = 1.0, chord: float = 1.0) -> Forces:
-    """Integrated gauge pressure over the wall nodes' dual faces (on the body: the fluid's outward normal)."""
+    """Integrated gauge pressure over the wall nodes' dual faces (on the body: the fluid's outward normal).
+
+    The forces act at the wall points and along the wall normals the solver holds (turned and moved
+    by set_wall_motion, if it was called). Coefficients on the dynamic pressure 0.5 M^2 of the
+    solver's units (free-stream density and speed of sound 1).
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The flow (its present state).
+    reference : sequence of float, optional
+        The moment's reference point, (x, y) or (x, y, z) in mesh units (only the mesh's dim are used).
+    area : float, optional
+        The reference area, in mesh units squared (a length in 2D: per unit span).
+    chord : float, optional
+        The moment's reference chord, in mesh units.
+
+    Returns
+    -------
+    Forces
+    """
     config, mesh, b = solver.config, solver.mesh, solver.boundary
     dim = mesh.dim
     p = solver.primitive()[:, -1]
@@ -105,7 +135,26 @@ def wall_forces(solver: EulerSolver, reference=(0.25, 0.0, 0.0), area: float = 1
 def pitch_by_transpiration(solver: EulerSolver, angle_deg: float, pivot=(0.25, 0.0), nonlinear: bool = False) -> None:
     """Pitch the walls nose up by angle_deg about the pivot without moving the mesh (2D): the wall
     normals turned by the rotation, exactly (nonlinear: the rotated normal) or to first order
-    (n + theta x n, whose length grows as sqrt(1 + theta^2)); no wall velocity (a steady pitch)."""
+    (n + theta x n, whose length grows as sqrt(1 + theta^2)); no wall velocity (a steady pitch).
+
+    The forces' points (wall_points) are the boundary's, rotated about the pivot.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        A 2D flow; its wall motion is set (set_wall_motion).
+    angle_deg : float
+        The pitch, nose up [deg].
+    pivot : sequence of float, optional
+        (x, y) of the pitch axis, in mesh units.
+    nonlinear : bool, optional
+        Turn the normals by the exact rotation, else to first order in the angle.
+
+    Raises
+    ------
+    ValueError
+        If the mesh is not 2D.
+    """
     if solver.mesh.dim != 2:
         raise ValueError("pitch_by_transpiration is for 2D sections")
     theta = -math.radians(angle_deg)  # nose up is clockwise in the x-y plane (x aft, y up)
@@ -118,7 +167,24 @@ def pitch_by_transpiration(solver: EulerSolver, angle_deg: float, pivot=(0.25, 0
 
 
 def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 1.4) -> SolverConfig:
-    """The solver's configuration from a case's [numerics] and its free stream."""
+    """The solver's configuration from a case's [numerics] and its free stream.
+
+    Parameters
+    ----------
+    numerics : dict
+        The case's validated [numerics] (flux, gradient, order, entropy_fix, venkatakrishnan_k,
+        sweeps, sweep_blocks, inner_solver and the krylov_ keys).
+    mach : float
+        The free-stream Mach number.
+    alpha_deg : float
+        The free stream's angle of attack [deg].
+    gamma : float, optional
+        The ratio of specific heats.
+
+    Returns
+    -------
+    SolverConfig
+    """
     return SolverConfig(flux=numerics["flux"], gradient=numerics["gradient"], order=numerics["order"],
                         entropy_fix=numerics["entropy_fix"], venkatakrishnan_k=numerics["venkatakrishnan_k"],
                         gamma=gamma, mach=mach, alpha_deg=alpha_deg, sweeps=numerics["sweeps"],
@@ -129,7 +195,25 @@ def solver_config(numerics: dict, mach: float, alpha_deg: float, gamma: float = 
 
 
 def iterate_to_convergence(solver: EulerSolver, iterations: dict, floor: float = 1e-14, progress=None):
-    """The steady iterations of a case's [iterations] (CFL ramp, orders, limiter freezing)."""
+    """The steady iterations of a case's [iterations] (CFL ramp, orders, limiter freezing).
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The flow, iterated in place from its present state.
+    iterations : dict
+        The case's validated [iterations] (cfl_start, cfl_end, cfl_growth, max_iterations, orders,
+        freeze_limiter_orders: 0 never freezes the limiter).
+    floor : float, optional
+        The density residual below which the iterations stop (round-off).
+    progress : callable, optional
+        Called as progress(iteration, residual, cfl) (cfd.solver.run).
+
+    Returns
+    -------
+    cfd.solver.Convergence
+        The residual history and why the iterations stopped.
+    """
     ramp = CflRamp(iterations["cfl_start"], iterations["cfl_end"], iterations["cfl_growth"])
     return run(solver, iterations["max_iterations"], ramp, iterations["orders"], floor=floor, progress=progress,
                freeze_orders=iterations["freeze_limiter_orders"] or None)
@@ -257,7 +341,23 @@ def steady_summary(case, alpha_deg: float | None = None, progress_every: int = 2
 
 def surface_table(solver: EulerSolver, values: np.ndarray | None = None) -> np.ndarray:
     """Per wall node: its coordinates, Cp (or the nodal `values`, one or more columns), upper (1) or
-    lower (0), ordered by x on each side."""
+    lower (0), ordered by x on each side.
+
+    A node above the chord plane (z > 0 in 3D, y > 0 in 2D) is on the upper side; one on it (the
+    leading and trailing edges, a tip face) by its normal. Rows are per wall boundary entry, the
+    upper side's first.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The flow (its present state).
+    values : ndarray, optional
+        A nodal field, (nodes,) or (nodes, columns), in place of Cp.
+
+    Returns
+    -------
+    ndarray, shape (entries, dim + columns + 1)
+    """
     mesh, b = solver.mesh, solver.boundary
     wall = solver.wall_entries()
     nodes = b.node[wall]
@@ -275,7 +375,21 @@ def surface_table(solver: EulerSolver, values: np.ndarray | None = None) -> np.n
 
 def shock_positions(solver: EulerSolver) -> dict:
     """The chordwise positions where the surface Cp crosses the sonic value upward (compressions)
-    behind the suction peak, on each side: the shock positions of a transonic section."""
+    behind the suction peak, on each side: the shock positions of a transonic section.
+
+    The last such crossing aft of x = 0.05 on each side is taken, midway between the two wall nodes.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        A 2D flow (its present state).
+
+    Returns
+    -------
+    dict
+        ``upper_shock_x`` and ``lower_shock_x`` [mesh units] (None where Cp does not cross), and
+        ``cp_sonic``.
+    """
     cp_sonic = sonic_pressure_coefficient(solver.config)
     table = surface_table(solver)
     out = {}
