@@ -29,10 +29,21 @@ __all__ = ["InnerControls", "StepReport", "TimeMarching", "ModalWall", "section_
 class InnerControls:
     """The inner (pseudo-time) iterations of one physical step.
 
-    cfl : pseudo-time CFL (the physical term bounds the operator, so it may be large).
-    tolerance : stop once the unsteady density residual fell by this factor from the step's first.
-    floor : ... or fell below this (a flow at rest).
-    max_iterations : the cap; a step that reaches it is reported as not converged.
+    Parameters
+    ----------
+    cfl : float, optional
+        Pseudo-time CFL (the physical term bounds the operator, so it may be large).
+    tolerance : float, optional
+        Stop once the unsteady density residual fell by this factor from the step's first.
+    floor : float, optional
+        ... or fell below this (a flow at rest: round-off would never meet the tolerance).
+    max_iterations : int, optional
+        The cap; a step that reaches it is reported as not converged.
+
+    Raises
+    ------
+    ValueError
+        If cfl, tolerance or floor is not finite and > 0, or max_iterations is not an integer >= 1.
     """
 
     cfl: float = 1000.0
@@ -52,7 +63,23 @@ class InnerControls:
 @dataclass(frozen=True)
 class StepReport:
     """What one physical step did: inner iterations, the first and last unsteady residual, and its
-    cost: FGMRES iterations (newton_krylov) and evaluations of the residual."""
+    cost: FGMRES iterations (newton_krylov) and evaluations of the residual.
+
+    Parameters
+    ----------
+    iterations : int
+        The inner iterations taken.
+    first_residual : float
+        The unsteady density residual of the first inner iteration.
+    last_residual : float
+        That of the last.
+    converged : bool
+        Whether the inner iterations met the tolerance or the floor before the cap.
+    linear_iterations : int, optional
+        The FGMRES iterations (newton_krylov; 0 otherwise).
+    residual_evaluations : int, optional
+        The evaluations of the residual over the step.
+    """
 
     iterations: int
     first_residual: float
@@ -75,6 +102,14 @@ class TimeMarching:
     The time history is (q_n, q_nm1), with the flow Newton-Krylov's preconditioner is linearized at
     (the start's, then the committed flow every `krylov_lag` steps, as in cfd.fmu); `levels` gets and
     sets them (a deep copy), so a caller can roll back or restart exactly.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The solver, marched in place from its present state.
+    at_rest : bool, optional
+        Whether the flow was at rest before (q_nm1 = q_n: BDF2 from the first step), else the first
+        step is BDF1.
     """
 
     def __init__(self, solver: EulerSolver, at_rest: bool = True):
@@ -104,7 +139,27 @@ class TimeMarching:
         self.solver.state = self.current
 
     def step(self, dt: float, controls: InnerControls = InnerControls()) -> StepReport:
-        """Advance by dt (the wall motion must already be set for the new time)."""
+        """Advance by dt (the wall motion must already be set for the new time).
+
+        Parameters
+        ----------
+        dt : float
+            The physical step in the solver's units (t a_inf / L for a mesh length of L metres).
+        controls : InnerControls, optional
+            The inner iterations.
+
+        Returns
+        -------
+        StepReport
+
+        Raises
+        ------
+        CfdDivergence
+            If an inner iteration reached a non-physical state (the state of the previous step is
+            kept).
+        CfdError
+            If cfd_core reports an error.
+        """
         solver = self.solver
         iterations, converged, status, bad = (ctypes.c_int * 2)(), ctypes.c_int(), ctypes.c_int(), ctypes.c_long()
         residuals = np.zeros(2)
@@ -139,12 +194,23 @@ class TimeMarching:
 class ModalWall:
     """The walls' modal shapes on one solver's boundary entries.
 
+    Entries that are not on a wall are ignored.
+
     Parameters
     ----------
-    solver : the solver whose boundary entries (solver.boundary) the shapes follow.
-    phi : (entries, modes, dim) displacement per unit generalized coordinate, mesh lengths.
-    dnormal : (entries, modes, dim) change of the unit outward normal per unit coordinate.
-    Entries that are not on a wall are ignored.
+    solver : EulerSolver
+        The solver whose boundary entries (solver.boundary) the shapes follow.
+    phi : array_like, shape (entries, modes, dim)
+        Displacement per unit generalized coordinate [mesh lengths].
+    dnormal : array_like, shape (entries, modes, dim)
+        Change of the unit outward normal per unit coordinate.
+
+    Raises
+    ------
+    ValueError
+        If phi and dnormal do not have that shape.
+    CfdError
+        If cfd_core refuses the shapes: no modes, or a value that is not finite.
     """
 
     def __init__(self, solver: EulerSolver, phi, dnormal):
@@ -179,13 +245,42 @@ class ModalWall:
         return values
 
     def apply(self, q, qdot, velocity_scale: float = 1.0, renormalize: bool = False) -> None:
-        """Set the solver's wall to the position q and velocity qdot (velocity_scale times sum phi qdot)."""
+        """Set the solver's wall to the position q and velocity qdot (velocity_scale times sum phi qdot).
+
+        Per wall entry the area-weighted normal A0 (n0 + sum_k q_k dnormal_k) and the velocity
+        velocity_scale sum_k phi_k qdot_k.
+
+        Parameters
+        ----------
+        q : array_like, shape (modes,)
+            The generalized coordinates.
+        qdot : array_like, shape (modes,)
+            Their rates.
+        velocity_scale : float, optional
+            The factor that makes sum phi qdot a velocity in the solver's units (1 / a_inf for qdot
+            per second and phi in mesh lengths).
+        renormalize : bool, optional
+            Scale each turned normal back to the undeformed face's area A0.
+
+        Raises
+        ------
+        ValueError
+            If q or qdot is not `modes` finite values.
+        """
         q, qdot = self._coordinates(q, "q"), self._coordinates(qdot, "qdot")
         self.solver._lib.cfd_apply_modal_motion(self.solver._handle, self._handle, _pointer(q, ctypes.c_double),
                                                 _pointer(qdot, ctypes.c_double), velocity_scale, int(renormalize))
 
     def generalized_forces(self) -> np.ndarray:
-        """fa_k = - sum over the wall of (p - p_inf) A0 (n0 . phi_k), from the solver's state."""
+        """fa_k = - sum over the wall of (p - p_inf) A0 (n0 . phi_k), from the solver's state.
+
+        A0 n0 is the undeformed face, or on a moving mesh the face as it is now.
+
+        Returns
+        -------
+        ndarray, shape (modes,)
+            The generalized forces in the solver's units.
+        """
         fa = np.empty(self.modes)
         self.solver._lib.cfd_generalized_forces(self.solver._handle, self._handle, self.solver.config.gamma,
                                                 _pointer(fa, ctypes.c_double))
