@@ -30,24 +30,35 @@ class AeroUnit:
 
     Parameters
     ----------
-    name : the case's ``[aerodynamics] unit`` and the key of its FMU in a run's fmus.
-    build_fmu : (model, out_dir) -> the path of the unit's FMU for the case's model (an
+    name : str
+        The case's ``[aerodynamics] unit`` and the key of its FMU in a run's fmus.
+    build_fmu : callable
+        (model, out_dir) -> the path of the unit's FMU for the case's model (an
         aeroelastic.model.Model: its structure, coordinates, dt and case), written in out_dir/fmus.
-    sections : the case sections the unit owns, name -> keys (schema.Key); they exist only in cases
-        that use the unit.
-    check : (sections, source, structure_kind) -> None, checks across the sections (CaseError).
-    closed_form : whether its forces are those of the structure's closed-form reference
+    sections : dict, optional
+        The case sections the unit owns, name -> keys (schema.Key); they exist only in cases that
+        use the unit.
+    check : callable, optional
+        (sections, source, structure_kind) -> None, checks across the sections (raising CaseError).
+    closed_form : bool, optional
+        Whether its forces are those of the structure's closed-form reference
         (aero.piston.exact_aero), so that the exact continuous flutter density is the reference.
-    checkpoint_every : (case) -> steps between checkpoints of its long driven runs (0: none).
-    time_march_by_default : whether `flutter` and `ase` time-march through the unit (TM) unless told
-        (--tm / --no-tm): yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).
-    surface_pressure : whether `aeroarma pressure` can drive it: a flow solver whose wall the modes
-        move, whose surface pressure has a first harmonic (the CFD unit).
-    walls : the ``[aerodynamics] wall`` values it accepts: how the structure's motion reaches the
-        flow ("transpiration": the wall's normals turned, the mesh at rest; "moving": the mesh moved).
-    mesh_check : (case) -> lines, the checks `aeroarma check` makes that need the unit's mesh (None:
-        none); a line starting "warning: " is a warning.
-    description : one line for --help and the logs.
+    checkpoint_every : callable, optional
+        (case) -> steps between checkpoints of its long driven runs (0: none, the default).
+    time_march_by_default : bool, optional
+        Whether `flutter` and `ase` time-march through the unit (TM) unless told (--tm / --no-tm):
+        yes for a unit that costs seconds, no for one whose TM costs an hour (CFD).
+    surface_pressure : bool, optional
+        Whether `aeroarma pressure` can drive it: a flow solver whose wall the modes move, whose
+        surface pressure has a first harmonic (the CFD unit).
+    walls : tuple of str, optional
+        The ``[aerodynamics] wall`` values it accepts: how the structure's motion reaches the flow
+        ("transpiration": the wall's normals turned, the mesh at rest; "moving": the mesh moved).
+    mesh_check : callable, optional
+        (case) -> lines, the checks `aeroarma check` makes that need the unit's mesh (None: none);
+        a line starting "warning: " is a warning.
+    description : str, optional
+        One line for --help and the logs.
     """
 
     name: str

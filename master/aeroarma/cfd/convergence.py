@@ -68,22 +68,28 @@ def mesh_convergence(values, nodes, dimension: int = 3) -> MeshConvergence:
 
     Parameters
     ----------
-    values : three finite floats, the quantity on each mesh, in any order of the meshes
-    nodes : three distinct positive integers, the meshes' node counts, in the order of `values`
-    dimension : the meshes' dimension D (spacing h = N^(-1/D))
+    values : sequence of float
+        Three finite values, the quantity on each mesh, in any order of the meshes.
+    nodes : sequence of int
+        Three distinct positive integers, the meshes' node counts, in the order of `values`.
+    dimension : int, optional
+        The meshes' dimension D, 1, 2 or 3 (spacing h = N^(-1/D)).
 
     Returns
     -------
-    MeshConvergence, finest mesh first. `kind` is "monotone" (e21 and e32 of one sign, the
-    differences shrinking), "oscillatory" (of opposite signs) or "divergent" (the difference
-    growing with refinement: the only root of the order's equation is the mirror image of its
-    absolute value, and the extrapolation and GCI are NaN). The GCI is relative to the finest
-    value, so it is NaN when that value is 0. Celik et al. ask for ratios above 1.3.
+    MeshConvergence
+        Finest mesh first. `kind` is "monotone" (e21 and e32 of one sign, the differences
+        shrinking), "oscillatory" (of opposite signs) or "divergent" (the difference growing with
+        refinement: the only root of the order's equation is the mirror image of its absolute
+        value, and the extrapolation and GCI are NaN). The GCI is relative to the finest value, so
+        it is NaN when that value is 0. Celik et al. ask for ratios above 1.3.
 
     Raises
     ------
-    ValueError naming the values and node counts: not three meshes, a value not finite, node counts
-    not distinct positive integers, a difference of zero, or no observed order in [1e-4, 20].
+    ValueError
+        Naming the values and node counts: not three meshes, a value not finite, node counts not
+        distinct positive integers, a dimension not 1, 2 or 3, a difference of zero, or no observed
+        order in [1e-4, 20].
     """
     values, nodes = list(values), list(nodes)
     if len(values) != 3 or len(nodes) != 3:

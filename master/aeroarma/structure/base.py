@@ -102,9 +102,12 @@ class ModesOutput:
 
     Parameters
     ----------
-    report : (structure) -> modes.json's content.
-    write_files : (structure, folder) -> None, its data files (modes.vtu, surface_modes.vtu).
-    grid : (structure) -> the ModesGrid that modes.png plots.
+    report : callable
+        (structure) -> modes.json's content.
+    write_files : callable
+        (structure, folder) -> None, its data files (modes.vtu, surface_modes.vtu).
+    grid : callable
+        (structure) -> the ModesGrid that modes.png plots.
     """
 
     report: Callable[[Any], dict]

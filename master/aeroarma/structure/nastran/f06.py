@@ -160,8 +160,10 @@ def read_f06_modes(path: str | Path, subcase: int | None = None) -> ResultModes:
 
     Parameters
     ----------
-    path : the F06.
-    subcase : the subcase to read (None: the first with printed real eigenvectors).
+    path : str or Path
+        The F06.
+    subcase : int, optional
+        The subcase to read (None: the first with printed real eigenvectors).
 
     Returns
     -------
@@ -170,7 +172,7 @@ def read_f06_modes(path: str | Path, subcase: int | None = None) -> ResultModes:
     Raises
     ------
     CaseError
-        The file missing, a malformed block (naming the line), no real eigenvectors, modes printed
+        If the file is missing, a malformed block (naming the line), no real eigenvectors, modes printed
         at different grids, a mode without an eigenvalue.
     """
     path = Path(path)

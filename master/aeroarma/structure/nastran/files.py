@@ -281,11 +281,15 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
 
     Parameters
     ----------
-    bdf_path : the deck (GRIDs, coordinate systems, INCLUDEs, SET1, CAERO1, EIGRL).
-    results_path : the OP2 of a SOL 103 or 145 run with real eigenvectors, or its F06 with printed
-        real eigenvectors (structure.nastran.f06), told apart by the suffix.
-    units : a key of `UNIT_SYSTEMS`, the deck's units.
-    subcase : the subcase to read (None: the first with real eigenvectors).
+    bdf_path : str or Path
+        The deck (GRIDs, coordinate systems, INCLUDEs, SET1, CAERO1, EIGRL).
+    results_path : str or Path
+        The OP2 of a SOL 103 or 145 run with real eigenvectors, or its F06 with printed real
+        eigenvectors (structure.nastran.f06), told apart by the suffix (.op2, .f06).
+    units : str
+        A key of `UNIT_SYSTEMS`, the deck's units.
+    subcase : int, optional
+        The subcase to read (None: the first with real eigenvectors).
 
     Returns
     -------
@@ -294,7 +298,8 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     Raises
     ------
     CaseError
-        A file missing or not parsing, no real eigenvectors, unknown units, unknown normalization.
+        If a file is missing or does not parse, there are no real eigenvectors, or the units or the
+        normalization are unknown.
     """
     if units not in UNIT_SYSTEMS:
         raise CaseError(f"[nastran] units = {units!r} must be one of {', '.join(map(repr, UNIT_SYSTEMS))}")

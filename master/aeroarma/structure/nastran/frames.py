@@ -36,12 +36,15 @@ def output_frames(coord, positions: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    coord : a pyNastran coordinate card (cross-referenced).
-    positions : (G, 3) points in the basic system, in the deck's length unit.
+    coord : pyNastran coordinate card
+        The system (cross-referenced).
+    positions : ndarray, shape (G, 3)
+        Points in the basic system, in the deck's length unit.
 
     Returns
     -------
-    (G, 3, 3) array: row k of [g] is the k-th local unit vector at point g, in the basic system.
+    ndarray, shape (G, 3, 3)
+        Row k of [g] is the k-th local unit vector at point g, in the basic system.
     """
     axes = coord.beta()  # rows: the system's i, j, k in the basic system
     count = len(positions)
@@ -69,20 +72,26 @@ def to_basic(bdf, grids: np.ndarray, positions: np.ndarray, data: np.ndarray, pa
 
     Parameters
     ----------
-    bdf : the cross-referenced pyNastran BDF.
-    grids : (G,) GRID ids.
-    positions : (G, 3) their positions in the basic system (the deck's length unit).
-    data : (R, G, 6) translations and rotations in the grids' CD systems.
-    path : the deck (for errors).
+    bdf : pyNastran BDF
+        The cross-referenced deck.
+    grids : ndarray of int, shape (G,)
+        GRID ids.
+    positions : ndarray, shape (G, 3)
+        Their positions in the basic system (the deck's length unit).
+    data : ndarray, shape (R, G, 6)
+        Translations and rotations in the grids' CD systems.
+    path : Path
+        The deck (for errors).
 
     Returns
     -------
-    (R, G, 6) float array in the basic system.
+    ndarray, shape (R, G, 6)
+        The translations and rotations in the basic system.
 
     Raises
     ------
     CaseError
-        A CD system that is not rectangular, cylindrical or spherical (CORD3G, a missing id).
+        For a CD system that is not rectangular, cylindrical or spherical (CORD3G, a missing id).
     """
     out = np.array(data, float)
     cd = np.array([bdf.nodes[int(nid)].cd for nid in grids], int)

@@ -23,15 +23,26 @@ def write_eigenvector_op2(path: str | Path, grids, data, omega_squared, subcase:
 
     Parameters
     ----------
-    path : the OP2 to write.
-    grids : (G,) GRID ids.
-    data : (R, G, 6) translations and rotations of R modes in the grids' CD systems.
-    omega_squared : (R,) eigenvalues [rad^2/s^2].
-    subcase : the subcase id.
+    path : str or Path
+        The OP2 to write.
+    grids : array_like of int, shape (G,)
+        GRID ids.
+    data : array_like, shape (R, G, 6)
+        Translations and rotations of R modes in the grids' CD systems.
+    omega_squared : array_like, shape (R,)
+        Eigenvalues [rad^2/s^2].
+    subcase : int, optional
+        The subcase id.
 
     Returns
     -------
-    (R, G, 6) float32 array: the components as written.
+    ndarray of float32, shape (R, G, 6)
+        The components as written.
+
+    Raises
+    ------
+    ValueError
+        If `data` is not of shape (R, G, 6) for the R eigenvalues and G grids.
     """
     from pyNastran.op2.op2 import OP2
     from pyNastran.op2.tables.oug.oug_eigenvectors import RealEigenvectorArray
