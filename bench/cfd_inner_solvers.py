@@ -45,10 +45,10 @@ else:
     run(steady, 400, CflRamp(2, 50, 1.15), orders=8.0)
     b = steady.boundary  # nose up about the mid-chord line (x aft, z up)
     arm = mesh.points[b.node] - np.array([0.5, 0.0, 0.0])
-    unit = b.normal / np.linalg.norm(b.normal, axis=1, keepdims=True)
+    unit_normal = b.normal / np.linalg.norm(b.normal, axis=1, keepdims=True)
     phi = np.zeros((len(b.node), 1, 3)); dnormal = np.zeros_like(phi)
     phi[:, 0] = np.c_[arm[:, 2], np.zeros(len(arm)), -arm[:, 0]]
-    dnormal[:, 0] = np.c_[unit[:, 2], np.zeros(len(arm)), -unit[:, 0]]
+    dnormal[:, 0] = np.c_[unit_normal[:, 2], np.zeros(len(arm)), -unit_normal[:, 0]]
     pitch = 0
 t0 = time.perf_counter()
 for _ in range(20):

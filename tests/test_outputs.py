@@ -95,10 +95,10 @@ def test_wing_outputs_are_its_mode_shapes_at_the_points():
     nodes), the twist its rotation of the normal about y (MITC4's beta_x, -w_x for a thin plate)."""
     model = make_model(load_case(MODELS / "cantilever_wing"))
     wing = model.structure
-    names, Y, units, _ = output_matrix(wing, model.case["outputs"])
+    names, Y, si_units, _ = output_matrix(wing, model.case["outputs"])
     assert names == ["tip_leading_edge.deflection", "tip_leading_edge.twist", "tip_trailing_edge.deflection",
                      "tip_trailing_edge.twist"]
-    assert [units[n] for n in names] == ["m", "rad", "m", "rad"]
+    assert [si_units[n] for n in names] == ["m", "rad", "m", "rad"]
     shapes = wing.modes.shapes[:, wing.selection]
     nodes = wing.mesh.nodes
     largest_rotation = np.abs(shapes[1::DOFS_PER_NODE]).max(axis=0)  # of each mode, over the plate

@@ -292,7 +292,7 @@ class FlutterPoint:
 
 
 def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: float = 1e-10,
-                        parameter: str = "density", unit: str = "kg/m^3") -> FlutterPoint:
+                        parameter: str = "density", parameter_unit: str = "kg/m^3") -> FlutterPoint:
     """Smallest density where growth(rho) crosses zero upward: scan ``densities``, then Brent.
 
     Parameters
@@ -307,7 +307,7 @@ def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: fl
         The FlutterPoint's method.
     xtol : float, optional
         Brent's absolute tolerance.
-    parameter, unit : str, optional
+    parameter, parameter_unit : str, optional
         What is scanned, as the errors name it (a velocity search: "velocity", "m/s").
 
     Returns
@@ -322,11 +322,11 @@ def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: fl
     densities = np.asarray(densities, dtype=float)
     values = np.array([growth(r) for r in densities])
     if values[0] > 0:
-        raise ValueError(f"already unstable at the lowest {parameter} {densities[0]:g} {unit} "
+        raise ValueError(f"already unstable at the lowest {parameter} {densities[0]:g} {parameter_unit} "
                          f"(growth {values[0]:.3g}): lower the start of the {parameter} range")
     crossing = np.nonzero(values > 0)[0]
     if crossing.size == 0:
-        raise ValueError(f"no flutter up to {densities[-1]:g} {unit} (largest growth {values.max():.3g}): "
+        raise ValueError(f"no flutter up to {densities[-1]:g} {parameter_unit} (largest growth {values.max():.3g}): "
                          f"raise the end of the {parameter} range")
     i = crossing[0]
     rho = brentq(growth, densities[i - 1], densities[i], xtol=xtol, rtol=1e-14)

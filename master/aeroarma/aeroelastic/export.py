@@ -48,7 +48,7 @@ def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, r
     model_name : str
         The name of its model.
     outputs : tuple, optional
-        The physical outputs (names, Y, units, descriptions) as structure.outputs.output_matrix
+        The physical outputs (names, Y, si_units, descriptions) as structure.outputs.output_matrix
         gives them, or None for none.
 
     Returns
@@ -61,22 +61,22 @@ def aeroelastic_fmu(M, C, K, dt: float, hold: str, coordinates, arx_model, f0, r
     ValueError
         If the structure and the surrogate have different numbers of coordinates.
     """
-    names, Y, output_units, output_text = outputs if outputs is not None else ([], np.zeros((0, len(M))), {}, {})
+    names, Y, output_si_units, output_text = outputs if outputs is not None else ([], np.zeros((0, len(M))), {}, {})
     structure = structure_records(M, C, K, hold, actuators)
     surrogate = arma_records(arx_model, f0, rho_hat, dt)
     if structure["N"] != surrogate["N"]:
         raise ValueError(f"the structure has {structure['N']} coordinates but the surrogate {surrogate['N']}")
     records = {**structure, **surrogate, "outputs": len(names), "output_names": Words(names),
                "output_matrix": np.asarray(Y, float).reshape(len(names), len(M))}
-    units, text = coordinate_labels(coordinates, ("f_ext", "q", "qdot", "fa", "q0", "qdot0"))
-    command_units, command_text = actuator_labels(coordinates, actuators)
-    for labels, more in ((units, command_units), (units, output_units), (text, command_text), (text, output_text)):
+    si_units, text = coordinate_labels(coordinates, ("f_ext", "q", "qdot", "fa", "q0", "qdot0"))
+    command_si_units, command_text = actuator_labels(coordinates, actuators)
+    for labels, more in ((si_units, command_si_units), (si_units, output_si_units), (text, command_text), (text, output_text)):
         labels.update(more)
-    units["rho"], text["rho"], text["hold"] = "kg/m3", RHO_TEXT, HOLD_TEXT
+    si_units["rho"], text["rho"], text["hold"] = "kg/m3", RHO_TEXT, HOLD_TEXT
     spec = FmuSpec("aeroelastic", records, dt, f"{model_name} aeroelastic system",
                    f"Modal structure and ARX surrogate (na={arx_model.na}, nb={arx_model.nb}, identified at "
                    f"rho = {rho_hat:g} kg/m^3) coupled in the exact feedthrough order, hold {hold}",
-                   units, text, variable_step=False)
+                   si_units, text, variable_step=False)
     return build_fmu(spec, out_dir)
 
 

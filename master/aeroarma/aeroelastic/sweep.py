@@ -23,14 +23,14 @@ from ..identification.damping import ModalEstimate, dominant_modes, matrix_penci
 from ..progress import progress_bar
 from .coupled import FlutterPoint
 
-__all__ = ["SweepUnits", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "PointTask", "point_checkpoint",
+__all__ = ["SweepFmus", "ActuatorLimits", "SweepConfig", "SweepPoint", "sweep_point", "PointTask", "point_checkpoint",
            "delete_point_checkpoints",
            "ImpulseSweep", "free_response", "fit_modes", "unresolved_padded", "least_damped", "linear_part",
            "refine_crossing", "damping_crossing", "model_sweep"]
 
 
 @dataclass(frozen=True)
-class SweepUnits:
+class SweepFmus:
     """The FMU files of a sweep: structure.fmu, an aerodynamic unit, and optionally a controller
     closing the loop (from y = [q; qdot] or q to the structure's delta_cmd).
 
@@ -48,8 +48,8 @@ class SweepUnits:
     aero: Path
     controller: Path | None = None
 
-    def relocated(self, files: dict[Path, Path]) -> "SweepUnits":
-        """The same units read from other paths.
+    def relocated(self, files: dict[Path, Path]) -> "SweepFmus":
+        """The same FMUs read from other paths.
 
         Parameters
         ----------
@@ -58,9 +58,9 @@ class SweepUnits:
 
         Returns
         -------
-        SweepUnits
+        SweepFmus
         """
-        return SweepUnits(*(None if p is None else files[Path(p)] for p in (self.structure, self.aero, self.controller)))
+        return SweepFmus(*(None if p is None else files[Path(p)] for p in (self.structure, self.aero, self.controller)))
 
     @property
     def files(self) -> tuple[Path, ...]:
@@ -318,7 +318,7 @@ def delete_point_checkpoints(folder: Path, label: str) -> None:
         path.unlink()
 
 
-def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = True,
+def sweep_point(units: SweepFmus, config: SweepConfig, rho: float, fit: bool = True,
                 checkpoints: Path | None = None, show_progress: bool = True) -> SweepPoint:
     """The impulse response of the coupled units at density rho and (fit) its modes.
 
@@ -327,7 +327,7 @@ def sweep_point(units: SweepUnits, config: SweepConfig, rho: float, fit: bool = 
 
     Parameters
     ----------
-    units : SweepUnits
+    units : SweepFmus
         The FMU files.
     config : SweepConfig
         What every point of the sweep shares.
@@ -385,7 +385,7 @@ class PointTask:
         As for `sweep_point`.
     """
 
-    units: SweepUnits
+    units: SweepFmus
     config: SweepConfig
     fit: bool = True
     checkpoints: Path | None = None
@@ -428,7 +428,7 @@ class ImpulseSweep:
 
     Parameters
     ----------
-    units : SweepUnits
+    units : SweepFmus
         The FMU files.
     config : SweepConfig
         What every point shares.
@@ -444,7 +444,7 @@ class ImpulseSweep:
         The aerodynamic unit's work over them (SweepPoint.work), summed.
     """
 
-    units: SweepUnits
+    units: SweepFmus
     config: SweepConfig
     executor: Executor = field(default_factory=SerialExecutor)
     checkpoints: Path | None = None  # the points' checkpoint folder (with config.checkpoint_every)
@@ -745,5 +745,5 @@ def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None =
     config = SweepConfig(label, model.dt, int(round((duration or sweep["duration"]) / model.dt)), tuple(forces),
                          model.free, mode_count or model.free, steady, measurements, limits, enable, switch_on_time,
                          every)
-    return ImpulseSweep(SweepUnits(model.fmus["structure"], aero_fmu, controller_fmu), config,
+    return ImpulseSweep(SweepFmus(model.fmus["structure"], aero_fmu, controller_fmu), config,
                         executor or SerialExecutor(), checkpoints if every else None)

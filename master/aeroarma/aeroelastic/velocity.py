@@ -220,7 +220,7 @@ def flutter_velocity(surrogate: VelocityScaledSurrogate, density: float, velocit
     point = coupled.flutter_from_growth(lambda u: surrogate.growth(density, u), velocities,
                                         lambda u: surrogate.frequency_hz(density, u),
                                         "arma: roots of G_sa scaled in velocity", xtol=1e-9 * float(np.max(velocities)),
-                                        parameter="velocity", unit="m/s")
+                                        parameter="velocity", parameter_unit="m/s")
     return VelocityFlutterPoint(point.density, float(density), point.frequency_hz, point.method)
 
 

@@ -47,17 +47,17 @@ def controller_fmu(A, B, C, D, dt: float, out_dir: Path, model_name: str, E=None
     E = np.zeros((nx, nu)) if E is None else np.asarray(E, float)
     records = dict(nx=nx, ny=ny, nu=nu, dt=dt, A=A.ravel(), B=B.reshape(nx, ny).ravel(), C=C.reshape(nu, nx).ravel(),
                    D=D.ravel(), E=E.reshape(nx, nu).ravel())
-    units, text = {"switch_on_time": "s"}, {"enable": "1: the law acts, 0: the command is 0",
+    si_units, text = {"switch_on_time": "s"}, {"enable": "1: the law acts, 0: the command is 0",
                                             "switch_on_time": "the command is 0 before this time"}
     for name, count, labels, role in (("y", ny, measured, "measurement"), ("u", nu, commanded, "command")):
         if labels is not None and len(labels) != count:
             raise ValueError(f"controller: {len(labels)} labels for its {count} {role}s {name}")
         for i in range(count):
-            what, unit = labels[i] if labels is not None else (None, "1")
-            units[f"{name}[{i + 1}]"] = unit
+            what, si_unit = labels[i] if labels is not None else (None, "1")
+            si_units[f"{name}[{i + 1}]"] = si_unit
             text[f"{name}[{i + 1}]"] = (f"{role} {i + 1}: {what}" if what else
                                         f"{role} {i + 1}, in the unit the law was designed for")
     spec = FmuSpec("controller", records, dt, f"{model_name} controller",
                    f"Discrete linear controller ({nx} states, {ny} measurements, {nu} commands)",
-                   units, text, variable_step=False)
+                   si_units, text, variable_step=False)
     return build_fmu(spec, out_dir)  # switch_on_time is a parameter: set it at initialization

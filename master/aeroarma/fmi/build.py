@@ -270,9 +270,9 @@ def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, st
 
     Returns
     -------
-    units, descriptions : variable name -> unit (a key of SI_UNITS), and -> text.
+    si_units, descriptions : variable name -> unit (a key of SI_UNITS), and -> text.
     """
-    units, text = {}, {}
+    si_units, text = {}, {}
     for i, (label, q_unit, qdot_unit, f_unit, description) in enumerate(coordinates, start=1):
         per_field = {"q": (q_unit, f"{label}: {description}"), "qdot": (qdot_unit, f"rate of {label}"),
                      "q0": (q_unit, f"initial {label}"), "qdot0": (qdot_unit, f"initial rate of {label}"),
@@ -280,8 +280,8 @@ def coordinate_labels(coordinates, fields) -> tuple[dict[str, str], dict[str, st
                      "f_ext": (f_unit, f"external generalized force on {label}, added to the aerodynamic one"),
                      "fa": (f_unit, f"generalized aerodynamic force on {label}")}
         for name in fields:
-            units[f"{name}[{i}]"], text[f"{name}[{i}]"] = per_field[name]
-    return units, text
+            si_units[f"{name}[{i}]"], text[f"{name}[{i}]"] = per_field[name]
+    return si_units, text
 
 
 def describe(identifier: str, resource_dir: Path) -> list[Variable]:

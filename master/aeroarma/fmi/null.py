@@ -28,8 +28,8 @@ def null_fmu(n: int, role: str, out_dir: Path) -> Path:
     """
     # no case: the units of modal coordinates, and rho's
     fields = ("f", "q", "qdot") if role == "structure" else ("q", "qdot", "fa")
-    units, text = coordinate_labels(modal_coordinates(n), fields)
-    units["rho"], text["rho"] = "kg/m3", "free-stream density"
+    si_units, text = coordinate_labels(modal_coordinates(n), fields)
+    si_units["rho"], text["rho"] = "kg/m3", "free-stream density"
     spec = FmuSpec("null", dict(N=n, role={"structure": 0, "aero": 1}[role]), 1e-3, f"null {role}",
-                   "does no work: the floor of the master-overhead benchmark", units, text)
+                   "does no work: the floor of the master-overhead benchmark", si_units, text)
     return build_fmu(spec, out_dir)

@@ -66,20 +66,20 @@ def actuator_labels(coordinates, actuators: "Actuators | None") -> tuple[dict[st
 
     Returns
     -------
-    units, descriptions : dict
+    si_units, descriptions : dict
         Variable name -> unit, and -> text (both empty without actuators; stroke_limit_steps and
         rate_limit_steps have a description only).
     """
-    units, text = {}, {}
+    si_units, text = {}, {}
     if actuators is None:
-        return units, text
+        return si_units, text
     for j in range(actuators.count):
         name = coordinates[actuators.commanded[j]][0]
-        units[f"delta_cmd[{j + 1}]"] = coordinates[actuators.commanded[j]][1]
+        si_units[f"delta_cmd[{j + 1}]"] = coordinates[actuators.commanded[j]][1]
         text[f"delta_cmd[{j + 1}]"] = f"commanded {name} (clipped to the stroke {actuators.stroke[j]:g})"
     text["stroke_limit_steps"] = "steps on which a command or a position was clipped to an actuator's stroke"
     text["rate_limit_steps"] = "steps on which an actuator's rate was clipped to its limit"
-    return units, text
+    return si_units, text
 
 
 def structure_fmu(M, C, K, dt: float, hold: str, coordinates, out_dir: Path, model_name: str,
@@ -112,12 +112,12 @@ def structure_fmu(M, C, K, dt: float, hold: str, coordinates, out_dir: Path, mod
     Path
         The written structure.fmu.
     """
-    units, text = coordinate_labels(coordinates, ("f", "q", "qdot", "q0", "qdot0"))
+    si_units, text = coordinate_labels(coordinates, ("f", "q", "qdot", "q0", "qdot0"))
     text["hold"] = HOLD_TEXT
-    command_units, command_text = actuator_labels(coordinates, actuators)
-    units.update(command_units)
+    command_si_units, command_text = actuator_labels(coordinates, actuators)
+    si_units.update(command_si_units)
     text.update(command_text)
     spec = FmuSpec("structure", structure_records(M, C, K, hold, actuators), dt, f"{model_name} structure",
                    "Modal structure M q'' + C q' + K q = P f + Bc delta_cmd, exact discrete state space",
-                   units, text)
+                   si_units, text)
     return build_fmu(spec, out_dir)

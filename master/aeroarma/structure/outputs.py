@@ -190,7 +190,7 @@ def output_matrix(structure, points) -> tuple[list[str], np.ndarray, dict[str, s
         Deflection [m] and twist [rad] per unit of each coordinate, from the mode shapes at the
         point (phi_z and the rotation about y, the x component of the normal change of an upward
         normal).
-    units, descriptions : dict
+    si_units, descriptions : dict
         Variable name -> SI unit, and -> text.
     """
     points = list(points)
@@ -199,12 +199,12 @@ def output_matrix(structure, points) -> tuple[list[str], np.ndarray, dict[str, s
         return [], np.zeros((0, n)), {}, {}
     xyz = np.array([[p.x, p.y, 0.0] for p in points])
     phi, dnormal = structure.surface_modes(xyz, np.tile([0.0, 0.0, 1.0], (len(points), 1)))
-    names, rows, units, text = [], [], {}, {}
+    names, rows, si_units, text = [], [], {}, {}
     for i, point in enumerate(points):
         for quantity in point.quantities:
             name = f"{point.name}.{quantity}"
             names.append(name)
             rows.append(phi[i, :, 2] if quantity == "deflection" else dnormal[i, :, 0])
-            units[name] = QUANTITIES[quantity][0]
+            si_units[name] = QUANTITIES[quantity][0]
             text[name] = f"{QUANTITIES[quantity][1]} {point.name} (x = {point.x:g} m, y = {point.y:g} m)"
-    return names, np.array(rows), units, text
+    return names, np.array(rows), si_units, text
