@@ -201,7 +201,10 @@ class ModalWall:
     solver : EulerSolver
         The solver whose boundary entries (solver.boundary) the shapes follow.
     phi : array_like, shape (entries, modes, dim)
-        Displacement per unit generalized coordinate [mesh lengths].
+        Displacement per unit generalized coordinate: in mesh lengths for `apply`'s default
+        velocity_scale of 1 (qdot per unit of the solver's time), or in metres with velocity_scale
+        1 / a_inf (qdot per second), as cfd.harmonic and aero.cfd_wall give it. The generalized
+        forces are per unit of this displacement.
     dnormal : array_like, shape (entries, modes, dim)
         Change of the unit outward normal per unit coordinate.
 
@@ -257,8 +260,9 @@ class ModalWall:
         qdot : array_like, shape (modes,)
             Their rates.
         velocity_scale : float, optional
-            The factor that makes sum phi qdot a velocity in the solver's units (1 / a_inf for qdot
-            per second and phi in mesh lengths).
+            The factor that makes sum phi qdot a velocity in the solver's units (a_inf): 1 for phi
+            in mesh lengths and qdot per unit of the solver's time, 1 / a_inf [s/m] for phi in
+            metres and qdot per second.
         renormalize : bool, optional
             Scale each turned normal back to the undeformed face's area A0.
 
