@@ -60,7 +60,7 @@ def training_steps(config: dict, n: int, dt: float, source: str = "", dt_key: st
     dt_key : str, optional
         What names the step in messages ("[time] dt", or "--dt").
     name : str, optional
-        The section's name, for messages ("training" by default).
+        The case section's name, for messages ("training" by default).
 
     Returns
     -------
@@ -549,7 +549,7 @@ def check_coupled_roots(sections: dict, source: str, kind, dt: float, dt_key: st
 
     Each root must be resolved by the step: defaults.MIN_STEPS_PER_CYCLE steps a cycle of |s| (the
     aerodynamic forces reach the structure a step behind its motion, so a faster root is not
-    followed and the co-simulation diverges: a section much lighter than the air it moves does
+    followed and the co-simulation diverges: a typical section much lighter than the air it moves does
     that). And the fastest-growing root (past flutter) must grow less than MAX_GROWTH over the
     response, which otherwise overflows. Both are refused with the density, the root and what to
     change; the structural model may add what the density means for it (its `density_note`, and
@@ -664,7 +664,7 @@ def preflight(sections: dict, source: str, kind, dt: float | None = None) -> lis
     check_actuator(sections, source, dt, dt_key)
     if ident["evaluation"] != "separate" and sections["evaluation"] is not None:
         warnings.append(f"[evaluation] is not used: [identification] evaluation = {ident['evaluation']!r} needs no "
-                        "separate run (the section is the signal of evaluation = \"separate\")")
+                        "separate run (the [evaluation] section is the signal of evaluation = \"separate\")")
     for name in ("training", "evaluation"):
         if sections[name] is None:
             continue

@@ -22,8 +22,8 @@ BOUNDARY_KEYS = {
     # the flutter speed index V_f = U_f / (b_s w_alpha sqrt(mu)), mu = mass / (rho volume)
     "semichord": (Number, REQUIRED, positive),               # b_s [m]: the reference semichord
     "torsion_frequency_hz": (Number, REQUIRED, positive),    # w_alpha / (2 pi) [Hz]
-    "mass": (Number, REQUIRED, positive),                    # [kg] (per unit span for a section)
-    "volume": (Number, REQUIRED, positive),                  # [m^3] (per unit span: pi b^2 for a section)
+    "mass": (Number, REQUIRED, positive),                    # [kg] (per unit span for a typical section)
+    "volume": (Number, REQUIRED, positive),                  # [m^3] (per unit span: pi b^2 for a typical section)
     # the test article's natural frequencies of the kept modes (a ground vibration test) [Hz]: they
     # replace the model's in the flutter searches, the mode shapes kept (docs/decisions.md)
     "measured_frequencies_hz": (list, None, _positive_each),

@@ -62,7 +62,7 @@ def write_pressure(study: PressureStudy, case: Case, out_dir: Path) -> dict:
 
 
 def _plot(solver, table, per_mode, results, out_dir: Path) -> None:
-    """cp_harmonic.png: the first harmonic on the section, or on a half wing's span sections."""
+    """cp_harmonic.png: the first harmonic on the airfoil section (2D), or on a half wing's span sections."""
     from ..plots import steady as plots
     if per_mode is not None:
         plots.harmonic_sections(per_mode, solver.config, out_dir / "cp_harmonic.png")

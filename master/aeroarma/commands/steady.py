@@ -33,19 +33,19 @@ def run_steady(case: Case, out_dir: Path, alpha_deg: float | None = None) -> dic
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     solution, result = steady_summary(case, alpha_deg)
-    table, sections = write_steady_files(solution.solver, solution.history, out_dir, case["flow"], case["geometry"])
-    write_plots(solution, table, sections, out_dir)
+    table, span_sections = write_steady_files(solution.solver, solution.history, out_dir, case["flow"], case["geometry"])
+    write_plots(solution, table, span_sections, out_dir)
     write_json(out_dir / "steady.json", result)
     return result
 
 
-def write_plots(solution, table, sections, out_dir: Path) -> None:
+def write_plots(solution, table, span_sections, out_dir: Path) -> None:
     """convergence.png and cp.png (on a half wing, Cp on its span sections)."""
     from ..plots import steady as steady_plots
     solver = solution.solver
     steady_plots.convergence(solution.history.residuals, out_dir / "convergence.png")
-    if sections is not None:
-        steady_plots.section_pressure(sections, solver.config, out_dir / "cp.png")
+    if span_sections is not None:
+        steady_plots.section_pressure(span_sections, solver.config, out_dir / "cp.png")
     else:
         steady_plots.pressure(table, solver.config, out_dir / "cp.png", solver.mesh.dim)
 
