@@ -19,7 +19,7 @@ from numpydoc import docscrape as numpydoc  # the test extra's (make test instal
 
 import aeroarma
 
-UNDOCUMENTED_LIMIT = 22  # of 489 public functions and methods, measured 2026-12-24 (362 of 486 before the docstrings of issue 29 item 8, 130 of 480 before those of structure/, aero/ and cfd/)
+UNDOCUMENTED_LIMIT = 3  # of 489 public functions and methods, measured 2026-12-24 (22 of 489 before the docstrings of cfd/solver.py and aero/cfd.py, 362 of 486 before the docstrings of issue 29 item 8, 130 of 480 before those of structure/, aero/ and cfd/)
 SKIPPED_PARTS = ("aeroarma.commands", "aeroarma.plots", "aeroarma.__main__")
 
 

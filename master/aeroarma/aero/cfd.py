@@ -43,7 +43,37 @@ SECTIONS = {
 
 def steady_flow(case, alpha_deg: float = 0.0):
     """The converged steady flow of the case's [geometry] at its Mach number (at zero incidence: the
-    flight condition; another for checks), and cfd_steady.json's content."""
+    flight condition; another for checks), and cfd_steady.json's content.
+
+    Step 1 of a CFD case: cfd.steady.solve_steady with the case's [numerics] and [iterations], a
+    residual floor of 1e-13 and gamma 1.4 (an aeroelastic case has no gamma); the limiter is left
+    frozen, so that the unit's unsteady scheme is the one the flow converged with.
+
+    Parameters
+    ----------
+    case : Case
+        A validated CFD case ([geometry], [numerics], [iterations], [flow] mach).
+    alpha_deg : float, optional
+        The free stream's incidence [deg].
+
+    Returns
+    -------
+    solver : cfd.solver.EulerSolver
+        The solver in the converged state, its limiter frozen.
+    summary : dict
+        cfd_steady.json's content: nodes, iterations, residual_drop (orders), stopped, the force
+        coefficients CL, CD, CM (cfd.steady.wall_forces' default reference: the unit chord's
+        quarter chord, area and chord 1), inner_solver, residual_evaluations,
+        linear_iterations and seconds (the mesh and the solve).
+
+    Raises
+    ------
+    RuntimeError
+        If the iterations stopped short of convergence (the iteration limit, a non-physical or
+        non-finite state), with the orders reached.
+    CfdError
+        If cfd_core refuses the mesh or the numerics.
+    """
     from ..cfd.steady import solve_steady  # the solver's modules load its native library: only when a CFD case runs
     solution = solve_steady(case["geometry"], case["numerics"], case["iterations"], case["flow"]["mach"], alpha_deg,
                             floor=1e-13)
@@ -63,7 +93,18 @@ def steady_flow(case, alpha_deg: float = 0.0):
 
 
 def inner_controls(case):
-    """The inner iterations of the case's [cfd]."""
+    """The inner iterations of the case's [cfd] (the floor at InnerControls' default).
+
+    Parameters
+    ----------
+    case : Case
+        A validated CFD case (its [cfd] inner_cfl, inner_tolerance, inner_max_iterations).
+
+    Returns
+    -------
+    cfd.unsteady.InnerControls
+        The pseudo-time controls of each physical step.
+    """
     from ..cfd.unsteady import InnerControls
     cfd = case["cfd"]
     return InnerControls(cfl=cfd["inner_cfl"], tolerance=cfd["inner_tolerance"], max_iterations=cfd["inner_max_iterations"])
@@ -81,7 +122,7 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
 
     Parameters
     ----------
-    solver : cfd.solver.Solver
+    solver : cfd.solver.EulerSolver
         The converged steady solver: its mesh, numerics, state and frozen limiter are the unit's data.
     phi, dnormal : (entries, N, dim) arrays
         The wall's modal shapes per boundary entry: phi in metres per unit q, dnormal per unit q.

@@ -1,6 +1,6 @@
 """The Euler solver of cfd_core through its C interface (ctypes), and what the master computes from
 its state: primitive variables, the pressure coefficient, forces and moments. Physical time steps
-and the modal wall are in cfd_unsteady.py.
+and the modal wall are in cfd/unsteady.py.
 
 Non-dimensional variables: free-stream density 1, pressure 1/gamma (speed of sound 1), speed Mach;
 lengths those of the mesh. So Cp = (p - 1/gamma) / (M^2 / 2).
@@ -24,10 +24,29 @@ __all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "inner_solver_for"
 
 @dataclass
 class Mesh:
-    """A simplex mesh with tagged boundary faces.
+    """A simplex mesh (triangles in 2D, tetrahedra in 3D) with tagged boundary faces.
 
-    points (n, dim); elements (ne, dim + 1); faces (nf, dim) node indices with face_tags (nf,);
-    tags: boundary name -> tag; kinds: boundary name -> "wall" | "farfield" | "symmetry".
+    The arrays are taken as they are (EulerSolver checks them, cfd_core builds the median dual from
+    them); cfd.mesh makes them from gmsh, its nodes renumbered by reverse Cuthill-McKee.
+
+    Parameters
+    ----------
+    points : (n, dim) float array
+        The node coordinates, dim 2 or 3, in mesh lengths (the unit the solver's lengths, areas
+        and volumes are in: a chord of 1 for the 2D sections).
+    elements : (ne, dim + 1) int array
+        Node indices of each triangle or tetrahedron, all oriented alike (either sign of the signed
+        measure, one for the whole mesh).
+    faces : (nf, dim) int array
+        Node indices of each boundary face (an edge in 2D, a triangle in 3D); every face of the
+        mesh's boundary must be among them, or the dual cells do not close.
+    face_tags : (nf,) int array
+        The boundary tag of each face.
+    tags : dict of str to int
+        Boundary name -> tag; the tags must be 0 .. len(tags) - 1.
+    kinds : dict of str to str
+        Boundary name -> its condition, "wall", "farfield" or "symmetry" (enums.BOUNDARY_KINDS); a
+        name for every name of `tags`.
     """
 
     points: np.ndarray
@@ -39,10 +58,24 @@ class Mesh:
 
     @property
     def dim(self) -> int:
+        """The space dimension, 2 or 3 (the points' second axis)."""
         return self.points.shape[1]
 
     def renumbered(self, order: np.ndarray) -> "Mesh":
-        """The mesh with node k of the new numbering being node order[k] of this one."""
+        """The mesh with node k of the new numbering being node order[k] of this one.
+
+        Parameters
+        ----------
+        order : (n,) int array
+            A permutation of 0 .. n - 1 (not checked: a repeated or missing node gives a wrong
+            mesh, not an error).
+
+        Returns
+        -------
+        Mesh
+            A new mesh: points permuted, elements and faces in the new indices; face_tags, tags
+            and kinds shared with this one.
+        """
         inverse = np.empty_like(order)
         inverse[order] = np.arange(len(order))
         return Mesh(self.points[order], inverse[self.elements], inverse[self.faces], self.face_tags, self.tags,
@@ -55,6 +88,60 @@ class Mesh:
 
 @dataclass
 class SolverConfig:
+    """The Euler solver's numerics and free stream (cfd_core's Config; the case's [numerics]).
+
+    Non-dimensional free stream: density 1, pressure 1/gamma (speed of sound 1), speed `mach`.
+
+    Parameters
+    ----------
+    flux : str, optional
+        The numerical flux, "roe" or "hllc" (enums.FLUXES).
+    gradient : str, optional
+        The reconstruction's gradients, "least_squares" or "green_gauss" (enums.GRADIENTS).
+    order : int, optional
+        1 (first order, no reconstruction) or 2 (MUSCL on the primitive variables with
+        Venkatakrishnan's limiter).
+    entropy_fix : float, optional
+        Harten's entropy fix of the Roe flux, delta as a fraction of |u_n| + c; >= 0 (checked by
+        cfd_core when the solver is made).
+    venkatakrishnan_k : float, optional
+        The limiter's K (epsilon^2 = (K h)^3, h in mesh lengths); > 0 (checked by cfd_core).
+    gamma : float, optional
+        The ratio of specific heats.
+    mach : float, optional
+        The free-stream Mach number (the non-dimensional free-stream speed).
+    alpha_deg : float, optional
+        The incidence [deg]: the free stream in the x-y plane (2D) or the x-z plane (3D).
+    sweeps : int, optional
+        Symmetric block Gauss-Seidel sweeps per implicit iteration (per preconditioner
+        application with newton_krylov).
+    sweep_blocks : int, optional
+        Blocks of consecutive nodes relaxed in parallel (Jacobi between them); the results do not
+        depend on the number of threads, but do on this.
+    inner_solver : str, optional
+        "gauss_seidel" (the sweeps alone), "newton_krylov" (FGMRES on the second-order Jacobian,
+        preconditioned by the sweeps) or "auto" (inner_solver_for the mesh, resolved when the
+        EulerSolver is made).
+    krylov_dimension : int, optional
+        newton_krylov: FGMRES iterations (and basis vectors) per Newton step at most, in [1, 1000].
+    krylov_forcing : float, optional
+        newton_krylov: the first and largest Eisenstat-Walker forcing term (the linear
+        tolerance), in (0, 1).
+    krylov_preconditioner : str, optional
+        newton_krylov: the first-order Jacobian the sweeps invert, "upwind" (the case's flux, by
+        differences, stored per edge) or "rusanov" (formed on the fly).
+    krylov_lag : int, optional
+        Dual time stepping (cfd.unsteady): physical steps between linearizations of the upwind
+        preconditioner, in [1, 1000000]; not used by steady iterations.
+
+    Raises
+    ------
+    ValueError
+        If a choice is not one of its names, mach is not finite and > 0, gamma not finite and
+        > 1, order not 1 or 2, sweeps or sweep_blocks not an integer >= 1, krylov_dimension or
+        krylov_lag not an integer in its range, or krylov_forcing not in (0, 1).
+    """
+
     flux: str = "roe"
     gradient: str = "least_squares"
     order: int = 2
@@ -149,7 +236,21 @@ def _library():
 
 @dataclass
 class Boundary:
-    """The dual mesh's boundary: per (node, tag) entry the outward area-weighted normal."""
+    """The dual mesh's boundary: per (node, tag) entry the outward area-weighted normal.
+
+    A node on two boundaries (a half wing's root on the symmetry plane) has an entry for each tag. The entries' order is cfd_core's, the one every per-entry array of the solver uses
+    (set_wall_motion, the modal wall's shapes).
+
+    Parameters
+    ----------
+    node : (nb,) int array
+        The entry's node.
+    tag : (nb,) int array
+        The entry's boundary tag (Mesh.tags).
+    normal : (nb, dim) float array
+        The outward normal of the node's part of the tag's faces, scaled by its area (a length in
+        2D), in mesh lengths.
+    """
 
     node: np.ndarray
     tag: np.ndarray
@@ -159,8 +260,44 @@ class Boundary:
 class EulerSolver:
     """The Euler solver on one mesh and free stream: steady iterations, and physical steps by dual time stepping.
 
+    The state starts as the free stream everywhere. Vertex-centred on the median dual; the
+    variables are non-dimensional (free-stream density 1 and speed of sound 1, lengths the mesh's).
+
     >>> solver = EulerSolver(mesh, SolverConfig(mach=2.0, alpha_deg=1.0))
     >>> history = run(solver, 200, CflRamp())
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh; kept as ``mesh`` (the solver's boundary entries refer to its nodes).
+    config : SolverConfig
+        The numerics and free stream; kept as ``config``, with inner_solver "auto" replaced by
+        inner_solver_for(mesh.dim).
+
+    Raises
+    ------
+    ValueError
+        If the mesh's tags are not 0 .. len(tags) - 1.
+    KeyError
+        If a boundary name of the tags has no kind, or a kind is not one of enums.BOUNDARY_KINDS.
+    CfdError
+        If cfd_core refuses the mesh (a node index out of range, a degenerate or inverted element,
+        a boundary face that is not on the mesh's boundary, a dual cell that does not close) or
+        the configuration (entropy_fix < 0, venkatakrishnan_k <= 0, ...), naming the reason.
+
+    Attributes
+    ----------
+    boundary : Boundary
+        The dual mesh's boundary entries.
+    volume : (n,) array
+        The dual cells' volumes (areas in 2D), in mesh lengths.
+    n_vars : int
+        Conservative variables per node, dim + 2.
+    wall_normals, wall_points : (nb, dim) arrays
+        The normals and points the wall forces use (boundary.normal and the entries' nodes'
+        points until set_wall_motion turns or moves them).
+    linear_iterations : int
+        FGMRES iterations of every iterate so far.
     """
 
     def __init__(self, mesh: Mesh, config: SolverConfig):
@@ -208,8 +345,37 @@ class EulerSolver:
             self._handle = None
 
     def iterate(self, cfl: float) -> tuple[float, int, int]:
-        """One implicit iteration: (density residual before it, status, bad node); its FGMRES
-        iterations (newton_krylov; 0 for the sweeps) are added to `linear_iterations`."""
+        """One implicit iteration in pseudo time with local time steps.
+
+        With inner_solver "gauss_seidel", and with "newton_krylov" while the limiter is live at
+        second order, the sweeps on the first-order Jacobian; with "newton_krylov" once the limiter
+        is frozen (or at first order) a Newton-Krylov step. Its FGMRES iterations (0 for the
+        sweeps) are added to `linear_iterations`.
+
+        Parameters
+        ----------
+        cfl : float
+            The pseudo-time CFL number (local steps dt_i = cfl V_i / the sum of spectral radii).
+
+        Returns
+        -------
+        residual : float
+            The density residual before the iteration: the root mean square over nodes of the
+            density residual per unit dual volume.
+        status : int
+            0, or 1 if the update would make a state non-physical or non-finite (the state is then
+            kept as it was). Newton-Krylov limits its step to a 20% change of density and pressure
+            and halves it up to 4 times before reporting 1, and reports 1 too if FGMRES found no
+            direction at all.
+        bad_node : int
+            The lowest node with a non-physical update, -1 when there is none (also when the
+            status comes from FGMRES).
+
+        Raises
+        ------
+        CfdError
+            If cfd_core fails (its message).
+        """
         residual, status, bad, linear = ctypes.c_double(), ctypes.c_int(), ctypes.c_long(), ctypes.c_int()
         if self._lib.cfd_iterate(self._handle, cfl, ctypes.byref(residual), ctypes.byref(status), ctypes.byref(bad),
                                  ctypes.byref(linear), self._error, len(self._error)) != 0:
@@ -223,7 +389,25 @@ class EulerSolver:
         return int(self._lib.cfd_residual_evaluations(self._handle))
 
     def explicit_step(self, cfl: float) -> tuple[float, int, int]:
-        """One forward-Euler step with local time steps (the explicit reference of the benchmark)."""
+        """One forward-Euler step with local time steps (the explicit reference of the benchmark).
+
+        Parameters
+        ----------
+        cfl : float
+            The CFL number (dq_i = -cfl R_i / the sum of spectral radii); stable up to about 1 at
+            first order.
+
+        Returns
+        -------
+        residual, status, bad_node : float, int, int
+            As iterate's: the density residual before the step, 1 if the step would make a state
+            non-physical (the state is kept), the lowest such node (-1: none).
+
+        Raises
+        ------
+        CfdError
+            If cfd_core fails (its message).
+        """
         residual, status, bad = ctypes.c_double(), ctypes.c_int(), ctypes.c_long()
         if self._lib.cfd_explicit_step(self._handle, cfl, ctypes.byref(residual), ctypes.byref(status),
                                        ctypes.byref(bad), self._error, len(self._error)) != 0:
@@ -232,6 +416,8 @@ class EulerSolver:
 
     @property
     def state(self) -> np.ndarray:
+        """The conservative state, a copy: (n, dim + 2) per node [rho, rho u.., rho E],
+        non-dimensional. Set it with an array of that shape (ValueError otherwise)."""
         q = np.empty((len(self.mesh.points), self.n_vars))
         self._lib.cfd_get_state(self._handle, _pointer(q, ctypes.c_double))
         return q
@@ -252,10 +438,30 @@ class EulerSolver:
         return r
 
     def set_wall_motion(self, normal, velocity, points=None) -> None:
-        """The transpiration wall: per boundary entry (self.boundary's order) the turned,
-        area-weighted normal and the wall velocity, shape (entries, dim); non-wall rows are ignored.
+        """Set the transpiration wall: the wall flux with turned normals and a wall velocity, the mesh at rest.
+
         The wall forces use the turned normals (wall_normals) and, if given, the moved points
-        (wall_points: only where the forces act; the flow still sees the wall where the mesh has it)."""
+        (wall_points: only where the forces act; the flow still sees the wall where the mesh has
+        it). The arrays are copied by cfd_core; the setting holds until the next call.
+
+        Parameters
+        ----------
+        normal : (entries, dim) array_like
+            Per boundary entry (self.boundary's order) the turned, area-weighted outward normal, in
+            mesh lengths (boundary.normal at rest); the rows of entries not on a wall are ignored.
+        velocity : (entries, dim) array_like
+            Per boundary entry the wall's velocity, non-dimensional (in units of a_inf); rows not
+            on a wall are ignored.
+        points : (entries, dim) array_like, optional
+            Per boundary entry where its force acts, in mesh lengths (by default wall_points stays
+            as it is). Not checked.
+
+        Raises
+        ------
+        ValueError
+            If normal or velocity does not have the shape of boundary.normal, or has a non-finite
+            value.
+        """
         normal, velocity = (np.ascontiguousarray(a, float) for a in (normal, velocity))
         shape = self.boundary.normal.shape
         if normal.shape != shape or velocity.shape != shape:
@@ -308,7 +514,16 @@ class EulerSolver:
         return limits
 
     def freeze_limiter(self, frozen: bool = True) -> None:
-        """Keep the limiter's values (see run's freeze_orders)."""
+        """Keep the limiter's values as they are, or resume updating them (see run's freeze_orders).
+
+        A live limiter switching at smooth extrema or at a shock can hold the residual in a limit
+        cycle; frozen, the scheme has a fixed point and Newton-Krylov can differentiate it.
+
+        Parameters
+        ----------
+        frozen : bool, optional
+            True keeps the present values; False updates them again at each residual evaluation.
+        """
         self._lib.cfd_freeze_limiter(self._handle, int(frozen))
 
     @property
@@ -327,6 +542,16 @@ class EulerSolver:
         self._lib.cfd_set_limiter(self._handle, _pointer(phi, ctypes.c_double))
 
     def residual_norms(self) -> np.ndarray:
+        """The last evaluated residual's norm per conservative variable (no new evaluation).
+
+        Returns
+        -------
+        (dim + 2,) array
+            Per variable [rho, rho u.., rho E] the root mean square over nodes of the residual per
+            unit dual volume (the first is iterate's density residual), of the residual last
+            evaluated: after a sweeps iteration its state before the update, after a Newton-Krylov
+            one the state after it (EulerSolver.residual evaluates the present state's).
+        """
         out = np.empty(self.n_vars)
         self._lib.cfd_residual_norms(self._handle, _pointer(out, ctypes.c_double))
         return out
@@ -337,11 +562,27 @@ class EulerSolver:
         return np.isin(self.boundary.tag, walls)
 
     def primitive(self) -> np.ndarray:
-        """[rho, u.., p] per node."""
+        """The primitive variables of the present state, (n, dim + 2) per node [rho, u.., p],
+        non-dimensional (free stream: rho 1, |u| mach, p 1/gamma)."""
         return primitive(self.state, self.config.gamma)
 
 
 def primitive(q: np.ndarray, gamma: float = 1.4) -> np.ndarray:
+    """The primitive variables of conservative ones (a perfect gas).
+
+    Parameters
+    ----------
+    q : (n, dim + 2) array
+        Per node [rho, rho u.., rho E], non-dimensional.
+    gamma : float, optional
+        The ratio of specific heats.
+
+    Returns
+    -------
+    (n, dim + 2) array
+        Per node [rho, u.., p], p = (gamma - 1) (rho E - rho |u|^2 / 2); not checked for rho or p
+        > 0.
+    """
     w = np.empty_like(q)
     w[:, 0] = q[:, 0]
     w[:, 1:-1] = q[:, 1:-1] / q[:, :1]
@@ -350,11 +591,37 @@ def primitive(q: np.ndarray, gamma: float = 1.4) -> np.ndarray:
 
 
 def pressure_coefficient(p: np.ndarray, config: SolverConfig) -> np.ndarray:
+    """The pressure coefficient of non-dimensional pressures, Cp = (p - 1/gamma) / (M^2 / 2).
+
+    Parameters
+    ----------
+    p : array_like
+        Pressures in the solver's units (free stream 1/gamma).
+    config : SolverConfig
+        The free stream (its gamma and mach).
+
+    Returns
+    -------
+    array
+        Cp, the shape of `p`.
+    """
     return (p - 1.0 / config.gamma) / (0.5 * config.mach**2)
 
 
 def sonic_pressure_coefficient(config: SolverConfig) -> float:
-    """Cp where the isentropic flow from the free stream reaches Mach 1."""
+    """Cp where the isentropic flow from the free stream reaches Mach 1 (the sonic line of Cp plots).
+
+    Parameters
+    ----------
+    config : SolverConfig
+        The free stream (its gamma and mach).
+
+    Returns
+    -------
+    float
+        Cp* = 2 / (gamma M^2) (((2 + (gamma - 1) M^2) / (gamma + 1))^(gamma / (gamma - 1)) - 1);
+        negative for a subsonic free stream, positive for a supersonic one.
+    """
     g, M = config.gamma, config.mach
     return 2 / (g * M**2) * (((2 + (g - 1) * M**2) / (g + 1)) ** (g / (g - 1)) - 1)
 
@@ -365,7 +632,18 @@ def inner_solver_for(dim: int) -> str:
     preconditioner's blocks linearized every krylov_lag steps (an unsteady step in 0.23 of the
     sweeps' time on the 2D typical section, 0.74 on the 33k-node 3D half wing, and the identification
     of models/cantilever_wing_cfd in 0.48). Kept as a function of the mesh so that a later measurement
-    can choose by it again."""
+    can choose by it again.
+
+    Parameters
+    ----------
+    dim : int
+        The mesh's dimension, 2 or 3 (not used at present: the same choice for both).
+
+    Returns
+    -------
+    str
+        The inner solver's name, "newton_krylov".
+    """
     return "newton_krylov"
 
 
@@ -376,7 +654,24 @@ NEWTON_CFL_LIMIT = 1e6
 
 @dataclass
 class CflRamp:
-    """CFL growing geometrically from `start` by `growth` per iteration to `end`."""
+    """CFL growing geometrically from `start` by `growth` per iteration to `end`.
+
+    Called with the iteration k (from 0) it gives min(end, start growth^k).
+
+    Parameters
+    ----------
+    start : float, optional
+        The CFL of iteration 0.
+    end : float, optional
+        The largest CFL (below `start`, it holds from the first iteration).
+    growth : float, optional
+        The factor per iteration, >= 1 (1: a constant CFL).
+
+    Raises
+    ------
+    ValueError
+        If start or end is not > 0, or growth is below 1.
+    """
 
     start: float = 5.0
     end: float = 500.0
@@ -397,7 +692,24 @@ class CflRamp:
 
 @dataclass
 class Convergence:
-    """What a steady run did: the residual history and why it stopped."""
+    """What a steady run did: the residual history and why it stopped.
+
+    Parameters
+    ----------
+    residuals : list of float, optional
+        The density residual of each iteration, before its update (EulerSolver.iterate's).
+    stopped : str, optional
+        Why the run stopped: "converged", "iteration limit", "non-physical state at node N in
+        iteration K" or "non-finite residual in iteration K" ("" before it has).
+    bad_node : int, optional
+        With a non-physical state, the node iterate reported (-1 when the status came from FGMRES
+        finding no direction); None otherwise.
+    frozen_at : int, optional
+        The iteration from which the limiter was frozen; None if it was not.
+    frozen_by : str, optional
+        "orders" (freeze_orders reached) or "stall" (no progress for stall_iterations); None if
+        the limiter was not frozen.
+    """
 
     residuals: list[float] = field(default_factory=list)
     stopped: str = ""
@@ -418,16 +730,56 @@ def run(solver: EulerSolver, iterations: int, cfl: CflRamp, orders: float = 8.0,
     """Iterate until the density residual has fallen `orders` orders (or below `floor`, round-off), or
     for `iterations`. A non-physical update stops the run with the node (the last good state kept).
 
-    explicit: forward-Euler steps instead (for comparison; stable up to CFL 1 at first order).
-    Once the residual has fallen freeze_orders orders the limiter is frozen (None: never), so that
-    a limiter switching between iterations cannot hold the residual in a limit cycle; the solution
-    then converges to the fixed point of the scheme with those limiter values. A limit cycle can set
-    in before that: if the residual has not fallen 10% below its lowest value for stall_iterations
-    iterations (None: never), counted from the sixth iteration (the start-up transient is skipped, as
-    in Convergence.drop), the limiter is frozen there too. freeze_orders=None disables both.
-    With inner_solver "newton_krylov" the iterations before the freezing are the sweeps' (the solver
-    does so: a live limiter is not differentiable) at the ramp's CFL; from it on Newton's, at a CFL
-    growing as the residual falls (switched evolution relaxation, capped at NEWTON_CFL_LIMIT)."""
+    Once the residual has fallen freeze_orders orders the limiter is frozen, so that a limiter
+    switching between iterations cannot hold the residual in a limit cycle; the solution then
+    converges to the fixed point of the scheme with those limiter values. A limit cycle can set in
+    before that: if the residual has not fallen 10% below its lowest value for stall_iterations
+    iterations, counted from the sixth iteration (the start-up transient is skipped, as in
+    Convergence.drop), the limiter is frozen there too. Neither freezing happens before the
+    seventh iteration. With inner_solver "newton_krylov" the iterations before the freezing are the
+    sweeps' (the solver does so: a live limiter is not differentiable) at the ramp's CFL; from it on
+    Newton's (at first order all of them), at a CFL growing as the residual falls (switched
+    evolution relaxation, Mulder & van Leer: the ramp's CFL where Newton took over times the
+    residual's fall since, capped at NEWTON_CFL_LIMIT; at first order from the second iteration). Without the freezing (freeze_orders
+    None) a second-order run with newton_krylov is the sweeps' throughout.
+
+    Parameters
+    ----------
+    solver : EulerSolver
+        The flow, iterated in place from its present state (its limiter frozen as above).
+    iterations : int
+        The most iterations.
+    cfl : CflRamp
+        The pseudo-time CFL by iteration (any callable of the iteration, from 0, to a CFL).
+    orders : float, optional
+        The fall of the density residual, in orders of magnitude (Convergence.drop), that counts
+        as converged; checked from the seventh iteration on.
+    floor : float, optional
+        A density residual below which the run counts as converged at once (round-off).
+    progress : callable, optional
+        Called after each iteration as progress(iteration, residual, cfl) with the residual before
+        it and the CFL it used.
+    freeze_orders : float or None, optional
+        The fall in orders at which the limiter is frozen; None never freezes it (the stall
+        check included).
+    explicit : bool, optional
+        Forward-Euler steps (EulerSolver.explicit_step) instead of implicit iterations, for
+        comparison; stable up to CFL 1 at first order, so the ramp should stay there.
+    stall_iterations : int or None, optional
+        Iterations without a 10% fall below the lowest residual after which the limiter is frozen;
+        None: never.
+
+    Returns
+    -------
+    Convergence
+        The residual history, why the run stopped and when and why the limiter was frozen; the
+        solver holds the state reached (on a non-physical update, the state before it).
+
+    Raises
+    ------
+    CfdError
+        If cfd_core fails in an iteration (its message).
+    """
     history = Convergence()
     frozen = False
     lowest, lowest_at = math.inf, 5
