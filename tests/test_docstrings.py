@@ -3,8 +3,8 @@ model): every function and method in a module's __all__ (commands/ and plots/ as
 command line's, documented by --help and docs/results.md) has a docstring whose Parameters section
 names every parameter of its signature, and no parameter that is not there, parsed by numpydoc.
 
-The library is not there yet: UNDOCUMENTED_LIMIT is the count measured when the test was written,
-which may only fall (a new function must come documented). The test prints the count by module
+Every one is documented (0 of 489 incomplete, 2026-12-24; 362 of 486 when the test was written):
+a new function must come documented. The test prints the count by module
 (pytest -s); docs/architecture.md quotes it.
 """
 
@@ -19,7 +19,6 @@ from numpydoc import docscrape as numpydoc  # the test extra's (make test instal
 
 import aeroarma
 
-UNDOCUMENTED_LIMIT = 3  # of 489 public functions and methods, measured 2026-12-24 (22 of 489 before the docstrings of cfd/solver.py and aero/cfd.py, 362 of 486 before the docstrings of issue 29 item 8, 130 of 480 before those of structure/, aero/ and cfd/)
 SKIPPED_PARTS = ("aeroarma.commands", "aeroarma.plots", "aeroarma.__main__")
 
 
@@ -78,9 +77,7 @@ def test_public_functions_have_numpydoc_docstrings():
     print(f"\n{len(bad)} of {len(functions)} public functions and methods lack a complete numpydoc docstring")
     for module, count in sorted(by_module.items(), key=lambda kv: -kv[1])[:15]:
         print(f"  {count:4d}  {module}")
-    assert len(bad) <= UNDOCUMENTED_LIMIT, (
-        f"{len(bad)} public functions lack complete numpydoc docstrings, more than the {UNDOCUMENTED_LIMIT} "
-        f"allowed: document the new ones: {sorted(bad.items())[:10]}")
+    assert not bad, f"{len(bad)} public functions lack complete numpydoc docstrings: {sorted(bad.items())[:10]}"
 
 
 def test_the_check_tells_a_good_docstring_from_a_bad_one():

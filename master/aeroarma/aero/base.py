@@ -24,6 +24,22 @@ from ..schema import Key, validate_section
 __all__ = ["AeroUnit", "UNITS", "register_aero_unit", "unregister_aero_unit", "aero_unit", "aero_units"]
 
 
+def no_checkpoints(case) -> int:
+    """The checkpoint interval of a unit whose runs are short: 0, none.
+
+    Parameters
+    ----------
+    case : Case
+        The case (not read).
+
+    Returns
+    -------
+    int
+        0.
+    """
+    return 0
+
+
 @dataclass(frozen=True)
 class AeroUnit:
     """A registered aerodynamic unit.
@@ -66,7 +82,7 @@ class AeroUnit:
     sections: dict[str, dict[str, Key]] = field(default_factory=dict)
     check: Callable[[dict, str, Any], None] | None = None
     closed_form: bool = False
-    checkpoint_every: Callable[[Any], int] = lambda case: 0
+    checkpoint_every: Callable[[Any], int] = no_checkpoints
     time_march_by_default: bool = True
     surface_pressure: bool = False
     walls: tuple[str, ...] = ("transpiration",)

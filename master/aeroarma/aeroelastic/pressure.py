@@ -25,9 +25,14 @@ __all__ = ["PressureStudy", "pressure_modes", "reference_semichord", "pressure_s
 class PressureStudy:
     """The harmonic pressure of the modes finished so far.
 
-    solver : the marched EulerSolver (its mesh and wall for the files and plots); results :
-    (cfd.harmonic.HarmonicPressure, seconds, steps) per finished mode, in the order marched;
-    summary : harmonic_pressure.json's content (cfd.harmonic.harmonic_summary) of those modes.
+    Parameters
+    ----------
+    solver : cfd.solver.EulerSolver
+        The marched solver (its mesh and wall for the files and plots).
+    results : list of tuple
+        (cfd.harmonic.HarmonicPressure, seconds, steps) per finished mode, in the order marched.
+    summary : dict
+        harmonic_pressure.json's content (cfd.harmonic.harmonic_summary) of those modes.
     """
 
     solver: object

@@ -22,6 +22,21 @@ __all__ = ["GeometryKind", "GEOMETRY_KINDS", "register_geometry_kind",
            "unregister_geometry_kind", "geometry_kind", "geometry_kinds", "known_geometry_kind", "check_geometry"]
 
 
+def no_planform(geometry: dict) -> None:
+    """The planform of a body that is not a wing: none.
+
+    Parameters
+    ----------
+    geometry : dict
+        The [geometry] section (not read).
+
+    Returns
+    -------
+    None
+    """
+    return None
+
+
 @dataclass(frozen=True)
 class GeometryKind:
     """A registered ``[geometry] kind``.
@@ -44,7 +59,7 @@ class GeometryKind:
     body_type: type
     dim: int
     takes_airfoil: bool = False
-    planform: Callable[[dict], Planform | None] = lambda geometry: None
+    planform: Callable[[dict], Planform | None] = no_planform
     reports_shocks: bool = False
     description: str = ""
 
