@@ -189,9 +189,10 @@ void ImplicitOperator<D, V>::assemble_edge_jacobians(const double* flow, const I
     }
     std::vector<float> blocks(2 * ne * V * V);  // the assembly's, rounded to bfloat16 at its end
     edges_current_ = true;
+    const DualMesh& geometry = edge_geometry_ ? *edge_geometry_ : mesh_;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < ne; e++) {
-        const Vec<D> normal = edge_normal<D>(mesh_, e);
+        const Vec<D> normal = edge_normal<D>(geometry, e);
         for (int side = 0; side < 2; side++) {
             const long i = mesh_.edges[2 * e + side], j = mesh_.edges[2 * e + 1 - side];
             State<D> q, qj;

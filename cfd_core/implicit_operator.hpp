@@ -51,9 +51,14 @@ class ImplicitOperator {
     void set_linearization(const double* q, size_t size);
     // A new physical step: without a linearization the edge blocks are assembled again.
     void new_physical_step();
-    // The mesh moved: the edge blocks are assembled again (at the linearization's flow, if one is
-    // kept), so that they depend only on the flow and the geometry passed, as a restart needs.
-    void geometry_changed() { edges_current_ = false; }
+    // The geometry the upwind form's edge blocks are assembled on (nullptr: the mesh's own). A
+    // moving mesh passes its mesh at rest: a preconditioner needs no more, the blocks can then be
+    // kept for krylov_lag steps while the mesh moves, and they depend only on the flow passed, as a
+    // restart needs.
+    void set_edge_geometry(const DualMesh* geometry) {
+        if (geometry != edge_geometry_) edges_current_ = false;
+        edge_geometry_ = geometry;
+    }
     size_t memory_bytes() const;
 
   private:
@@ -70,6 +75,7 @@ class ImplicitOperator {
     std::vector<Mat> own_block_;      // per node: the edges' part of d R_i / d q_i
     bool edges_current_ = false;      // neighbour_block_ belongs to this physical step, or to linearization_
     std::vector<double> linearization_;  // the flow of set_linearization (empty: none)
+    const DualMesh* edge_geometry_ = nullptr;  // set_edge_geometry's
 
     void assemble_edge_jacobians(const double* flow, const InviscidFlux<D, V>& inviscid, const Gas& gas);
 

@@ -162,6 +162,7 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
             geometry.boundary.size() != mesh_.boundary.size() || edge_speed.size() != (size_t)mesh_.n_edges() ||
             boundary_speed.size() != mesh_.boundary.size() || volume_n.size() != n || volume_nm1.size() != n)
             throw std::invalid_argument("moving mesh: a geometry or face speeds of another mesh's size");
+        if (!rest_) rest_ = std::make_unique<DualMesh>(mesh_);  // the first motion starts from rest
         mesh_.x = geometry.x;
         mesh_.edge_normal = geometry.edge_normal;
         mesh_.volume = geometry.volume;
@@ -172,7 +173,7 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
         boundary_.set_face_speeds(&boundary_speed_);
         time_.set_level_volumes(mesh_.volume, volume_n.data(), volume_nm1.data());
         gradients_ = make_gradients<D, V>(config_.gradient, mesh_, graph_);  // its weights are the positions'
-        operator_.geometry_changed();
+        operator_.set_edge_geometry(rest_.get());
         residual_current_ = false;
     }
 
@@ -218,6 +219,7 @@ class Solver final : public SteadySolver, private NewtonProblem<V> {
     // the fields (flow.hpp), the limiter's values phi_, the implicit update and its last sweep's
     std::vector<double> q_, w_, sound_, gradient_, phi_, dq_, dq_previous_;
     std::vector<double> edge_speed_, boundary_speed_;  // the moving mesh's face speeds (empty: at rest)
+    std::unique_ptr<DualMesh> rest_;  // a moving mesh's geometry at rest: the preconditioner's edge blocks'
     bool limiter_frozen_ = false;
     bool residual_current_ = false;  // residual_ belongs to q_ (and the wall, limiter and time levels)
     long residual_evaluations_ = 0;

@@ -50,8 +50,9 @@ class SteadySolver {
     // level (a mesh of the same topology: node positions, dual normals and volumes), the normal speeds
     // of the dual faces (area-weighted, per edge and per boundary entry, from the geometric conservation
     // law) and the dual volumes at the two levels before, for the time derivative of V q. The gradients
-    // follow the new positions; the limiter keeps its values. Throws std::invalid_argument for a
-    // geometry of another size.
+    // follow the new positions; the limiter keeps its values; the upwind preconditioner's edge blocks
+    // stay on the mesh at rest (the first call's). Throws std::invalid_argument for a geometry of
+    // another size.
     virtual void set_mesh_motion(const DualMesh& geometry, const std::vector<double>& edge_speed,
                                  const std::vector<double>& boundary_speed, const std::vector<double>& volume_n,
                                  const std::vector<double>& volume_nm1) = 0;
