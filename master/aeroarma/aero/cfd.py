@@ -158,8 +158,8 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
     mesh, config = solver.mesh, solver.config
     n = phi.shape[1]
     names = sorted(mesh.tags, key=mesh.tags.get)
-    units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
-    units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s", inner_cfl="1", inner_tolerance="1",
+    si_units, text = coordinate_labels(coordinates, ("q", "qdot", "fa"))
+    si_units.update(rho="kg/m3", a_inf="m/s", length_scale="m", step_size="s", inner_cfl="1", inner_tolerance="1",
                  inner_residual_drop="1")
     text.update(rho="free-stream density (the forces scale with it)", a_inf="free-stream speed of sound",
                 length_scale="metres of one mesh length", step_size="the physical time step (the only one accepted)",
@@ -188,7 +188,7 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
         records["tag_motion"] = tag_motion if tag_motion is not None else [TAG_MOTION[mesh.kinds[name]] for name in names]
     spec = FmuSpec("cfd", records, dt, f"{model_name} Euler CFD",
                    f"Unsteady Euler (dual time stepping, {'moving mesh' if wall == 'moving' else 'transpiration wall'}) "
-                   f"on {len(mesh.points)} nodes, Mach {config.mach:g}", units, text, variable_step=False)
+                   f"on {len(mesh.points)} nodes, Mach {config.mach:g}", si_units, text, variable_step=False)
     return build_fmu(spec, out_dir)
 
 
@@ -198,7 +198,7 @@ AMPLITUDE_WARNING = 0.5
 
 
 def amplitude_limits(solver, phi, length_scale: float) -> np.ndarray:
-    """The moving mesh's amplitude limit of each coordinate, in its units.
+    """The moving mesh's amplitude limit of each coordinate (in the coordinate's own measure: m, rad).
 
     Parameters
     ----------
