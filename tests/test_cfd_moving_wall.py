@@ -118,30 +118,61 @@ def test_a_q_beyond_the_amplitude_limit_is_refused_with_the_limits_named(models,
     assert "amplitude limits are q[1]" in message
 
 
-def test_harmonic_pitch_against_linear_supersonic_theory_with_the_moving_mesh(tmp_path):
-    """The 1% biconvex pitching about its quarter chord at M 2, k = 0.1, 0.2 deg (as the transpiration
-    wall's test in test_cfd_unsteady.py): the first harmonic of lift within 2% of first-order linear
-    theory and of the moment within 10%."""
+@pytest.fixture(scope="module")
+def thin_section():
+    """The 1% biconvex at M 2 (3.4k nodes) converged to round-off, its limiter frozen."""
     case = load_steady_case("models/biconvex_m2")
     solver = EulerSolver(build_mesh(dict(case["geometry"], thickness=0.01)), SolverConfig(mach=2.0))
     assert run(solver, 1500, CflRamp(2, 200, 1.15), orders=14, floor=1e-13).stopped == "converged"
     solver.freeze_limiter(True)
+    return solver
+
+
+def section_unit(solver, dt, folder, tolerance=1e-3):
+    """The section's moving-mesh cfd.fmu in the solver's units (rho 1, a 1, chord 1), pitch about c/4."""
     phi, dnormal = section_shapes(solver, (0.25, 0.0))
+    return cfd_fmu(solver, phi, dnormal, rho=1.0, speed_of_sound=1.0, length_scale=1.0, dt=dt,
+                   inner=InnerControls(tolerance=tolerance, max_iterations=200), coordinates=COORDINATES,
+                   out_dir=folder, model_name="check", wall="moving")
+
+
+def test_harmonic_pitch_against_linear_supersonic_theory_with_the_moving_mesh(thin_section, tmp_path):
+    """The 1% biconvex pitching about its quarter chord at M 2, k = 0.1, 0.2 deg (as the transpiration
+    wall's test in test_cfd_unsteady.py): the first harmonic of lift within 2% of first-order linear
+    theory and of the moment within 10% (0.8% and 4.4% measured, bench/moving_wall_check.py)."""
     omega, steps = 0.4, 64
     dt = 2 * math.pi / omega / steps
-    fmu = cfd_fmu(solver, phi, dnormal, rho=1.0, speed_of_sound=1.0, length_scale=1.0, dt=dt,
-                  inner=InnerControls(tolerance=1e-3), coordinates=COORDINATES, out_dir=tmp_path, model_name="check",
-                  wall="moving")
     amplitude = math.radians(0.2)
     t = dt * np.arange(2 * steps + 1)
     q = np.c_[np.zeros_like(t), amplitude * np.sin(omega * t)]
-    with CoSimUnit(fmu) as unit:
+    with CoSimUnit(section_unit(thin_section, dt, tmp_path)) as unit:
         unit.initialize(rho=1.0)
         fa = run_driven(unit, q, np.gradient(q, dt, axis=0), dt)
     harmonic = first_harmonic(fa[steps + 1:] - fa[0], omega * t[steps + 1:])
     theory = section_forces_first_order(2.0, 1.0, 0.25, omega, 0.0, -1j * amplitude)
     error = np.abs(harmonic - theory) / np.abs(theory)
     assert error[0] < 0.02 and error[1] < 0.10, f"lift error {error[0]:.2%}, moment error {error[1]:.2%}"
+
+
+def test_the_moving_mesh_keeps_second_order_in_the_time_step(thin_section, tmp_path):
+    """A pitch from rest over half a period, alpha = A (1 - cos wt) / 2 at k = 0.1, with 32 to 256
+    steps (inner tolerance 1e-6): the final forces' differences fall at order 2 (the mesh's velocity,
+    from BDF2's face speeds, is second order too). The moving mesh's time error is ten times the
+    transpiration wall's smaller at 8 steps, and its order reaches 2 only from about 64 steps
+    (measured: 1.63 and 0.73 from 16 to 64 steps, 1.93 and 1.85 from 64 to 256)."""
+    omega, amplitude = 0.4, math.radians(0.2)
+    duration = math.pi / omega
+    final = {}
+    for steps in (32, 64, 128, 256):
+        dt = duration / steps
+        t = dt * np.arange(steps + 1)
+        q = np.c_[np.zeros_like(t), amplitude * (1 - np.cos(omega * t)) / 2]
+        with CoSimUnit(section_unit(thin_section, dt, tmp_path / str(steps), tolerance=1e-6)) as unit:
+            unit.initialize(rho=1.0)
+            final[steps] = run_driven(unit, q, np.zeros_like(q), dt)[-1]
+    differences = [np.abs(final[a] - final[2 * a]) for a in (32, 64, 128)]
+    order = np.log2(differences[-2] / differences[-1])
+    assert np.all((order > 1.75) & (order < 2.5)), f"observed order {order} (differences {differences})"
 
 
 def test_training_amplitudes_are_checked_against_the_limits():
