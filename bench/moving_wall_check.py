@@ -16,6 +16,11 @@ What runs (each section a table, in docs/cfd_verification.md):
   walls         plunge (0.002 chords) and pitch (0.2 deg) at k = 0.1 on NACA 0012 at Mach 2 and 0.5:
                 the first harmonic of each generalized force with the moving mesh over the
                 transpiration wall's (amplitude ratio, phase difference)
+  steady        a pitch of 0.5 deg held by each wall until the flow is steady (120 steps of half a
+                chord's travel) against the free stream at 0.5 deg on the same mesh (the geometry,
+                exactly): the ratios of the lift and quarter-chord moment changes, NACA 0012 and the
+                12% biconvex at Mach 2 (the moving mesh is the deformed mesh's discretization of the
+                same geometry; transpiration's row is bench/cfd_transpiration_check.py's)
   cost          seconds per step of each wall on the same mesh and inner solver (the same run's
                 steps 6-40 of the pitch rows), as a ratio
 
@@ -154,6 +159,39 @@ def free_stream(folder: Path) -> list[dict]:
                                    folder)
 
 
+def steady_rows(folder: Path) -> list[dict]:
+    from aeroarma.cfd.steady import wall_forces
+    rows, angle = [], math.radians(0.5)
+    for name, case_dir, geometry in (("NACA 0012", "models/naca0012_m2", {}),
+                                     ("biconvex 12%", "models/biconvex_m2", {"thickness": 0.12})):
+        solver = converged(case_dir, 2.0, **geometry)
+        base = wall_forces(solver)
+        pitched = EulerSolver(solver.mesh, SolverConfig(mach=2.0, alpha_deg=0.5))
+        if run(pitched, 4000, CflRamp(2, 200, 1.15), orders=12, floor=1e-13).stopped != "converged":
+            raise RuntimeError(f"{name} at 0.5 deg did not converge")
+        geometric = wall_forces(pitched)
+        dynamic = 0.5 * 2.0**2  # rho U^2 / 2, chord 1
+        for wall in ("transpiration", "moving"):
+            dt, steps = 0.25, 120
+            q = np.tile([0.0, angle], (steps, 1))
+            with CoSimUnit(unit_of(solver, wall, dt, folder / f"steady_{wall}_{name[:4]}")) as unit:
+                unit.initialize(rho=1.0)
+                fa = run_driven(unit, q, np.zeros_like(q), dt)
+            with CoSimUnit(unit_of(solver, wall, dt, folder / f"rest_{wall}_{name[:4]}")) as unit:
+                unit.initialize(rho=1.0)
+                rest = run_driven(unit, np.zeros((2, 2)), np.zeros((2, 2)), dt)[-1]
+            drift = float(np.abs(fa[-1] - fa[-11]).max() / np.abs(fa[-1] - rest).max())
+            d_lift, d_moment = -(fa[-1, 0] - rest[0]) / dynamic, (fa[-1, 1] - rest[1]) / dynamic
+            ratio_lift = d_lift / (geometric.CL - base.CL)
+            ratio_moment = d_moment / (geometric.CM - base.CM)
+            rows.append(dict(section=name, wall=wall, dCL=d_lift, dCM=d_moment, dCL_geometry=geometric.CL - base.CL,
+                             dCM_geometry=geometric.CM - base.CM, lift_ratio=ratio_lift, moment_ratio=ratio_moment,
+                             last_change=drift))
+            print(f"| {name} | {wall} | {geometric.CL - base.CL:.5f} | {d_lift:.5f} | {ratio_lift:.4f} | "
+                  f"{geometric.CM - base.CM:.6f} | {d_moment:.6f} | {ratio_moment:.4f} | {drift:.1e} |", flush=True)
+    return rows
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="1%% and 12%% biconvex, Mach 2 only")
@@ -165,6 +203,10 @@ def main() -> int:
         print("| section | mode | nodes | amplitude limit | max gauge pressure over 200 steps [rho a^2] |")
         print("|---|---|---|---|---|")
         results["free_stream"] = free_stream(folder)
+
+        print("\n| section | wall | dCL geometry | dCL wall | ratio | dCM geometry | dCM wall | ratio | last 10 steps' change |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        results["steady"] = steady_rows(folder)
 
         print("\n| section | Mach | wall | lift error | moment error | seconds per step |")
         print("|---|---|---|---|---|---|")
