@@ -79,6 +79,18 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++) t.element_edges.push_back(edge_of(mesh, v[a], v[b]));
     }
+    const long n_local = (long)nv * dim / 2;
+    auto csr = [](long rows, const std::vector<long>& row_of, std::vector<long>& start, std::vector<long>& slots) {
+        start.assign(rows + 1, 0);
+        for (long r : row_of) start[r + 1]++;
+        for (long r = 0; r < rows; r++) start[r + 1] += start[r];
+        slots.resize(row_of.size());
+        std::vector<long> fill(start.begin(), start.end() - 1);
+        for (long k = 0; k < (long)row_of.size(); k++) slots[fill[row_of[k]]++] = k;  // k in element order
+    };
+    csr(mesh.n_edges(), t.element_edges, t.edge_start, t.edge_slots);
+    csr(mesh.n_nodes, t.elements, t.node_start, t.node_slots);
+    (void)n_local;
     std::map<std::pair<long, int>, long> entry;
     for (size_t k = 0; k < mesh.boundary.size(); k++) entry[{mesh.boundary[k].node, mesh.boundary[k].tag}] = (long)k;
     std::vector<Point> closure(mesh.n_nodes, Point{0.0, 0.0, 0.0});
@@ -103,34 +115,52 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
 }
 
 void update_dual_geometry(const DualTopology& t, const double* x, DualMesh& mesh) {
-    const int dim = t.dim, nv = dim + 1;
+    const int dim = t.dim, nv = dim + 1, nl = nv * dim / 2;
+    const long ne = t.n_elements();
     std::copy(x, x + dim * mesh.n_nodes, mesh.x.begin());
-    std::fill(mesh.volume.begin(), mesh.volume.end(), 0.0);
-    std::fill(mesh.edge_normal.begin(), mesh.edge_normal.end(), 0.0);
-    for (BoundaryNode& b : mesh.boundary) b.normal = {0.0, 0.0, 0.0};
-    Point p[4];
-    for (long e = 0; e < t.n_elements(); e++) {
+    std::vector<double> part_normal((size_t)ne * nl * 3), part_volume(ne);
+    long inverted = ne;
+#pragma omp parallel for schedule(static) reduction(min : inverted)
+    for (long e = 0; e < ne; e++) {
         const long* v = &t.elements[nv * e];
+        Point p[4];
         for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
         const double measure = signed_measure(dim, p);
-        if (!(measure * t.reference_sign > 0.0)) {
-            char text[200];
-            std::snprintf(text, sizeof text, "element %ld is inverted (signed measure %g against the mesh's orientation)", e,
-                          measure);
-            throw MeshError(text);
-        }
-        const double size = std::fabs(measure);
-        for (int a = 0; a < nv; a++) mesh.volume[v[a]] += size / nv;
+        if (!(measure * t.reference_sign > 0.0)) inverted = std::min(inverted, e);
+        part_volume[e] = std::fabs(measure) / nv;
         const Point c = centroid(dim, p);
-        const long* edges = &t.element_edges[(long)nv * dim / 2 * e];
         int local = 0;
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++, local++) {
                 const Point n = dual_face(dim, p, c, a, b);
                 const bool flip = v[a] > v[b];
-                for (int k = 0; k < dim; k++) mesh.edge_normal[dim * edges[local] + k] += flip ? -n[k] : n[k];
+                for (int k = 0; k < 3; k++) part_normal[((size_t)nl * e + local) * 3 + k] = flip ? -n[k] : n[k];
             }
     }
+    if (inverted < ne) {
+        const long* v = &t.elements[nv * inverted];
+        Point p[4];
+        for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
+        char text[200];
+        std::snprintf(text, sizeof text, "element %ld is inverted (signed measure %g against the mesh's orientation)",
+                      inverted, signed_measure(dim, p));
+        throw MeshError(text);
+    }
+    const long n_edges = mesh.n_edges(), n_nodes = mesh.n_nodes;
+#pragma omp parallel for schedule(static)
+    for (long edge = 0; edge < n_edges; edge++) {
+        double n[3] = {0.0, 0.0, 0.0};
+        for (long s = t.edge_start[edge]; s < t.edge_start[edge + 1]; s++)
+            for (int k = 0; k < dim; k++) n[k] += part_normal[(size_t)t.edge_slots[s] * 3 + k];
+        for (int k = 0; k < dim; k++) mesh.edge_normal[dim * edge + k] = n[k];
+    }
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n_nodes; i++) {
+        double volume = 0.0;
+        for (long s = t.node_start[i]; s < t.node_start[i + 1]; s++) volume += part_volume[t.node_slots[s] / nv];
+        mesh.volume[i] = volume;
+    }
+    for (BoundaryNode& b : mesh.boundary) b.normal = {0.0, 0.0, 0.0};
     for (long f = 0; f < t.n_faces(); f++) {
         const Point n = face_normal(dim, x, &t.faces[dim * f]);
         for (int a = 0; a < dim; a++) {
@@ -143,15 +173,18 @@ void update_dual_geometry(const DualTopology& t, const double* x, DualMesh& mesh
 void swept_volumes(const DualTopology& t, const double* x_from, const double* x_to, std::vector<double>& edge,
                    std::vector<double>& boundary, long n_edges, long n_entries) {
     const int dim = t.dim, nv = dim + 1;
+    const int nl = nv * dim / 2;
+    const long ne = t.n_elements();
+    std::vector<double> part((size_t)ne * nl);
     edge.assign(n_edges, 0.0);
     boundary.assign(n_entries, 0.0);
-    for (long e = 0; e < t.n_elements(); e++) {
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < ne; e++) {
         const long* v = &t.elements[nv * e];
         const Positions p = positions(dim, x_from, x_to, v, nv);
         Point c[3];
         for (int s = 0; s < 3; s++) c[s] = centroid(dim, p.at[s]);
         const Point dc = centroid(dim, p.delta);
-        const long* edges = &t.element_edges[(long)nv * dim / 2 * e];
         int local = 0;
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++, local++) {
@@ -173,8 +206,14 @@ void swept_volumes(const DualTopology& t, const double* x_from, const double* x_
                     const double side = (dotp(mid, along) < 0 ? -1.0 : 1.0) * (dim == 2 ? 1.0 : 0.5);
                     swept += side * dotp(n, moved);
                 }
-                edge[edges[local]] += v[a] > v[b] ? -swept : swept;
+                part[(size_t)nl * e + local] = v[a] > v[b] ? -swept : swept;
             }
+    }
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < n_edges; k++) {
+        double sum = 0.0;
+        for (long s = t.edge_start[k]; s < t.edge_start[k + 1]; s++) sum += part[t.edge_slots[s]];
+        edge[k] = sum;
     }
     for (long f = 0; f < t.n_faces(); f++) {
         const long* v = &t.faces[dim * f];

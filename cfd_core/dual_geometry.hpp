@@ -20,6 +20,10 @@ struct DualTopology {
     std::vector<long> faces;          // n_faces x dim
     std::vector<long> face_entries;   // per face and node: its boundary entry
     std::vector<signed char> face_sign;  // +1 if the face's node order gives its outward normal at rest
+    // the gathers of the elements' parts, in element order (so that a sum over them in parallel is
+    // the serial sum's bits): per edge its (element x local edge) slots, per node its (element x
+    // local node) slots, as CSR
+    std::vector<long> edge_start, edge_slots, node_start, node_slots;
     double reference_sign = 1.0;      // the orientation of the elements at rest
     long n_elements() const { return (long)elements.size() / (dim + 1); }
     long n_faces() const { return (long)faces.size() / dim; }
@@ -32,6 +36,9 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
 // mesh's x, edge normals, volumes and boundary normals for the node positions x (n_nodes x dim).
 // Throws MeshError naming the first element whose measure is not of the mesh's orientation.
 void update_dual_geometry(const DualTopology& topology, const double* x, DualMesh& mesh);
+
+// Each element's parts are computed in parallel and gathered per edge and node in element order, so
+// the results are the same bits on any number of threads.
 
 // The volumes the dual faces sweep while the nodes move on straight lines from x_from to x_to: per
 // edge, positive when its face moves towards the edge's second node; per boundary entry, positive

@@ -1,5 +1,5 @@
 // dual_geometry.hpp: the geometry of the mesh at rest is build_dual_mesh's, bit for bit; moved, every
-// cell still closes; the volumes the faces sweep add up to each cell's volume change (the identity the
+// cell still closes (the same bits on any number of threads); the volumes the faces sweep add up to each cell's volume change (the identity the
 // geometric conservation law is built on), in 2D and 3D; an inverted element is named.
 #include <cmath>
 
@@ -42,6 +42,16 @@ static void check_geometry(const TestMesh& m, const std::string& what) {
 
     std::vector<double> edge, boundary;
     swept_volumes(topology, m.x.data(), x1.data(), edge, boundary, rest.n_edges(), (long)rest.boundary.size());
+    {  // the parts are gathered in element order: the same bits on one thread and two
+        set_threads(1);
+        DualMesh one = rest;
+        update_dual_geometry(topology, x1.data(), one);
+        std::vector<double> edge_one, boundary_one;
+        swept_volumes(topology, m.x.data(), x1.data(), edge_one, boundary_one, rest.n_edges(), (long)rest.boundary.size());
+        set_threads(2);
+        check(one.edge_normal == next.edge_normal && one.volume == next.volume && edge_one == edge,
+              what + ": the same bits on 1 and 2 threads");
+    }
     std::vector<double> change(m.nodes, 0.0);
     for (long e = 0; e < rest.n_edges(); e++) change[rest.edges[2 * e]] += edge[e], change[rest.edges[2 * e + 1]] -= edge[e];
     for (size_t k = 0; k < rest.boundary.size(); k++) change[rest.boundary[k].node] += boundary[k];
