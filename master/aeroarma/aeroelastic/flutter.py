@@ -13,14 +13,14 @@ import numpy as np
 
 from .. import defaults
 from ..case import Case
-from . import coupled
+from . import coupled, uncertainty
 from .export import export_system
 from .model import build_model
 from .sweep import damping_crossing, delete_point_checkpoints, model_sweep
 from .training import identify
 
 __all__ = ["FlutterStudy", "flutter_study", "SWEEP_HEADER", "ResponseSweep", "response_sweep", "SurrogateMatrices", "surrogate_matrices",
-           "matrix_modes", "attempt"]
+           "matrix_modes", "attempt", "arma_intervals"]
 
 log = logging.getLogger(__name__)
 
@@ -281,6 +281,43 @@ def matrix_modes(G_sa, densities, dt: float, free: int) -> tuple[list, list]:
     return [f.tolist() for f, _ in rows], [d.tolist() for _, d in rows]
 
 
+def arma_intervals(structure, ident: dict, out_dir: Path, density: float | None) -> dict:
+    """flutter.json's `flutter_density_interval`, `flutter_frequency_interval` and `uncertainty`
+    (aeroelastic.uncertainty.flutter_uncertainty; docs/flutter_uncertainty.md) of the ARMA G_sa's
+    flutter density; the intervals null, and `uncertainty` {"note": why}, where there is none or it
+    cannot be linearized (flutter.json's notes are left as they were).
+
+    Parameters
+    ----------
+    structure : DiscreteStructure
+        The discrete structure of G_sa.
+    ident : dict
+        training.identify's report.
+    out_dir : Path
+        The run's folder (training.csv).
+    density : float or None
+        The ARMA G_sa's flutter density [kg/m^3].
+
+    Returns
+    -------
+    dict
+    """
+    def empty(why):
+        log.warning("flutter_density_interval: %s", why)
+        return {"flutter_density_interval": None, "flutter_frequency_interval": None, "uncertainty": {"note": why}}
+
+    if density is None:
+        return empty("no ARMA flutter density to put an interval on")
+    try:
+        intervals = uncertainty.flutter_uncertainty(structure, ident, out_dir, density)
+    except (ValueError, np.linalg.LinAlgError) as reason:
+        return empty(str(reason))
+    entry = intervals["flutter_density_interval"]
+    log.info("ARMA flutter density %.6g kg/m^3, 95%% interval (delta) [%.6g, %.6g], Monte Carlo [%s] (%d samples)",
+             density, *entry["delta"], ", ".join(f"{v:.6g}" for v in entry["monte_carlo"] or []), entry["samples"])
+    return intervals
+
+
 def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str | None = None,
                   tm: bool | None = None, on_row: Callable[[list], None] | None = None,
                   executor=None) -> FlutterStudy:
@@ -349,6 +386,7 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
                                                               piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
     matrices = surrogate_matrices(model, structure, ident["model"], densities, sweep_config["locus_points"], notes)
     arma_roots = matrices.flutter
+    intervals = arma_intervals(structure, ident, out_dir, arma_roots[0])
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 
@@ -401,5 +439,6 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
         "timing_s": timing,
         "steps": steps,
         "cost": cost,
+        **intervals,
     }
     return FlutterStudy(result, matrices.locus_densities, matrices.locus, histories, ident["evaluation"], model.coordinates, model.dt)
