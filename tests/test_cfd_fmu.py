@@ -17,6 +17,7 @@ from aeroarma.case import load_case
 from aeroarma.cfd.unsteady import ModalWall, TimeMarching, section_shapes
 from aeroarma.fmi.cosim import Checkpoint, CoSimUnit, FmuError, run_driven
 from aeroarma.aeroelastic.model import build_model
+from fmu_replay import replayed_outputs
 
 CASE = "models/typical_section_cfd"
 COARSE = dict(surface_points=121, wall_size=0.02, leading_edge_size=0.004, trailing_edge_size=0.008,
@@ -103,20 +104,7 @@ def test_the_output_after_initialization_is_the_clamped_run_s_first_force(model)
 def test_rollback_of_ten_steps_and_a_serialized_state_reproduce_the_outputs_bitwise(model_by_solver):
     model = model_by_solver
     q, qdot = pitch_signal(20, model.dt)
-    with CoSimUnit(model.fmus["cfd"], "first") as unit, CoSimUnit(model.fmus["cfd"], "second") as fresh:
-        unit.initialize(rho=0.915)
-        run_driven(unit, q[:10], qdot[:10], model.dt)
-        state = unit.slave.getFMUstate()
-        serialized = unit.slave.serializeFMUstate(state)
-        ahead = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
-        unit.slave.setFMUstate(state)
-        unit.slave.freeFMUstate(state)
-        again = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
-        fresh.initialize(rho=0.915)
-        restored = fresh.slave.deSerializeFMUstate(serialized)
-        fresh.slave.setFMUstate(restored)
-        fresh.slave.freeFMUstate(restored)
-        elsewhere = run_driven(fresh, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
+    ahead, again, elsewhere = replayed_outputs(model.fmus["cfd"], q, qdot, model.dt, 10, 0.915)
     assert np.array_equal(ahead, again) and np.array_equal(ahead, elsewhere)
 
 

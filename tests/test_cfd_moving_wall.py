@@ -22,6 +22,7 @@ from aeroarma.cfd.unsteady import InnerControls, section_shapes
 from aeroarma.case import load_steady_case
 from aeroarma.errors import CaseError
 from aeroarma.fmi.cosim import CoSimUnit, FmuError, run_driven
+from fmu_replay import replayed_outputs
 
 CASE = "models/typical_section_cfd"
 COARSE = dict(surface_points=121, wall_size=0.02, leading_edge_size=0.004, trailing_edge_size=0.008,
@@ -68,20 +69,7 @@ def test_at_rest_the_moving_mesh_is_the_transpiration_wall(models):
 def test_rollback_and_a_serialized_state_reproduce_the_moving_mesh_bitwise(models):
     model = models["moving"]
     q, qdot = pitch_signal(20, model.dt)
-    with CoSimUnit(model.fmus["cfd"], "first") as unit, CoSimUnit(model.fmus["cfd"], "second") as fresh:
-        unit.initialize(rho=0.915)
-        run_driven(unit, q[:10], qdot[:10], model.dt)
-        state = unit.slave.getFMUstate()
-        serialized = unit.slave.serializeFMUstate(state)
-        ahead = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
-        unit.slave.setFMUstate(state)
-        unit.slave.freeFMUstate(state)
-        again = run_driven(unit, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
-        fresh.initialize(rho=0.915)
-        restored = fresh.slave.deSerializeFMUstate(serialized)
-        fresh.slave.setFMUstate(restored)
-        fresh.slave.freeFMUstate(restored)
-        elsewhere = run_driven(fresh, q[10:], qdot[10:], model.dt, start_time=10 * model.dt)
+    ahead, again, elsewhere = replayed_outputs(model.fmus["cfd"], q, qdot, model.dt, 10, 0.915)
     assert np.array_equal(ahead, again) and np.array_equal(ahead, elsewhere)
     assert np.abs(np.diff(ahead, axis=0)).max() > 0  # it moved
 
