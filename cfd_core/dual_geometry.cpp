@@ -79,7 +79,6 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++) t.element_edges.push_back(edge_of(mesh, v[a], v[b]));
     }
-    const long n_local = (long)nv * dim / 2;
     auto csr = [](long rows, const std::vector<long>& row_of, std::vector<long>& start, std::vector<long>& slots) {
         start.assign(rows + 1, 0);
         for (long r : row_of) start[r + 1]++;
@@ -90,7 +89,6 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
     };
     csr(mesh.n_edges(), t.element_edges, t.edge_start, t.edge_slots);
     csr(mesh.n_nodes, t.elements, t.node_start, t.node_slots);
-    (void)n_local;
     std::map<std::pair<long, int>, long> entry;
     for (size_t k = 0; k < mesh.boundary.size(); k++) entry[{mesh.boundary[k].node, mesh.boundary[k].tag}] = (long)k;
     std::vector<Point> closure(mesh.n_nodes, Point{0.0, 0.0, 0.0});
