@@ -191,3 +191,9 @@ def test_check_prints_a_moving_case_s_amplitude_limits(tmp_path):
     lines = done.stdout.splitlines()
     assert any("moving mesh: amplitude limits h " in line and ", alpha " in line for line in lines), done.stdout
     assert lines[-1].endswith(": valid")
+
+
+def test_the_pressure_study_refuses_a_moving_wall_rather_than_march_transpiration():
+    from aeroarma.aeroelastic.pressure import pressure_study
+    with pytest.raises(CaseError, match=r"wall = 'moving': `aeroarma pressure` marches the transpiration wall only"):
+        pressure_study(coarse_case("moving"), 17.0)

@@ -125,10 +125,15 @@ def pressure_study(case: Case, frequency_hz: float, modes=None, amplitude: float
     Raises
     ------
     CaseError
-        If a mode is not the case's, or the case fails make_model's pre-flight checks.
+        If a mode is not the case's, the case fails make_model's pre-flight checks, or its
+        [aerodynamics] wall is "moving" (the harmonic march drives the transpiration wall).
     RuntimeError
         If the steady flow does not converge (aero.cfd.steady_flow).
     """
+    if case["aerodynamics"]["wall"] != "transpiration":
+        raise CaseError(f"{case.path}: [aerodynamics] wall = {case['aerodynamics']['wall']!r}: `aeroarma pressure` "
+                        f"marches the transpiration wall only (its surface pressure on a moving mesh is not built yet): "
+                        f"set wall = \"transpiration\" for it")
     from ..aero.cfd import inner_controls, steady_flow
     from ..aero.cfd_wall import cfd_wall
     from ..cfd.harmonic import harmonic_modes, harmonic_summary  # the solver's modules load its native library
