@@ -199,9 +199,40 @@ def test_flutter_json_carries_the_intervals(tmp_path):
     assert entry["value"] == result["flutter_density"]["arma"]
     assert frequency["value"] == pytest.approx(result["flutter_frequency_hz"]["arma"], rel=1e-9)
     for e in (entry, frequency):
-        assert e["delta"][0] <= e["value"] <= e["delta"][1] and e["samples"] > 0 and e["failures"] == 0
-        assert e["monte_carlo"][0] <= e["value"] <= e["monte_carlo"][1]
+        assert e["delta"][0] <= e["root"] <= e["delta"][1] and e["samples"] > 0 and e["failures"] == 0
+        assert e["monte_carlo"][0] <= e["root"] <= e["monte_carlo"][1] and e["root"] == pytest.approx(e["value"], rel=1e-10)
         assert e["delta"][1] - e["delta"][0] == pytest.approx(2 * Z95 * e["sd"])
     summary = result["uncertainty"]
     assert summary["parameters"]["n_rows"] == 310 and summary["parameters"]["rank"] == 8
     assert {"held_out_nrmse", "in_sample_nrmse", "held_out_ratio", "covers"} <= set(summary)
+
+
+def test_boundary_point_intervals_of_the_flutter_velocity(tmp_path):
+    """A boundary point (the section at Mach 2, tests/test_boundary's [boundary]) with noise in its
+    training.csv: the flutter density's and velocity's delta intervals agree with Monte Carlo to 20%,
+    the flutter speed index's and frequency ratio's are the velocity's and its frequency's scaled."""
+    import csv as csv_module
+    from test_boundary import BOUNDARY
+    from aeroarma.boundary.procedure import boundary_point, identify_point
+    folder = tmp_path / "case"
+    folder.mkdir()
+    (folder / "case.toml").write_text((CASE / "case.toml").read_text() + BOUNDARY)
+    case = load_case(folder)
+    point_dir = tmp_path / "mach_2"
+    identification = identify_point(case, 2.0, point_dir)
+    path = point_dir / "training.csv"
+    rows = list(csv_module.reader(path.open()))
+    table = np.array(rows[1:], dtype=float)
+    forces = table[:, 4:6]
+    table[:, 4:6] = forces + NOISE * forces.std(axis=0) * np.random.default_rng(5).standard_normal(forces.shape)
+    with path.open("w", newline="") as f:
+        csv_module.writer(f).writerows([rows[0]] + [[f"{v:.12g}" for v in row] for row in table])
+    point = boundary_point(case, 2.0, point_dir, identification, tm=False)
+    for key in ("flutter_density_interval", "flutter_velocity_interval", "flutter_frequency_interval"):
+        entry = point[key]
+        width, mc = np.diff(entry["delta"])[0], np.diff(entry["monte_carlo"])[0]
+        assert entry["delta"][0] < entry["root"] < entry["delta"][1] and abs(mc / width - 1) < 0.2, (key, entry)
+    velocity, index = point["flutter_velocity_interval"], point["flutter_speed_index_interval"]
+    assert velocity["value"] == point["flutter_velocity"] and 1e-4 < np.diff(velocity["delta"])[0] / velocity["value"] < 0.1
+    assert np.allclose(np.array(index["delta"]) / np.array(velocity["delta"]), index["value"] / velocity["value"], rtol=1e-12)
+    assert point["uncertainty"]["parameters"]["dof"] > 0

@@ -35,7 +35,8 @@ from . import coupled
 
 __all__ = ["Z95", "MONTE_CARLO_SAMPLES", "MONTE_CARLO_SEED", "critical_root", "PointUncertainty",
            "point_uncertainty", "arma_density_matrix", "interval_entries", "in_sample_nrmse", "training_covariance",
-           "held_out_part", "COVERS", "uncertainty_summary", "flutter_uncertainty"]
+           "held_out_part", "COVERS", "uncertainty_summary", "flutter_uncertainty",
+           "scaled_matrices", "boundary_uncertainty"]
 
 #: The standard normal's 97.5% quantile: the 95% interval's half-width in standard deviations.
 Z95 = 1.959963984540054
@@ -83,7 +84,11 @@ class PointUncertainty:
     Parameters
     ----------
     value, frequency_hz : float
-        The point (density [kg/m^3] or velocity [m/s]) and its frequency [Hz].
+        The point (density [kg/m^3] or velocity [m/s]) as the search gave it, and its frequency [Hz].
+    root, root_frequency_hz : float
+        The point refined by a Newton step on the growth (a search's tolerance, 1e-10 kg/m^3 or 1e-9
+        of the velocities, can exceed a small standard deviation), and its frequency: the intervals'
+        centre.
     sd, frequency_sd : float
         Their standard deviations by the delta method.
     gradient, frequency_gradient : numpy.ndarray
@@ -96,6 +101,8 @@ class PointUncertainty:
 
     value: float
     frequency_hz: float
+    root: float
+    root_frequency_hz: float
     sd: float
     frequency_sd: float
     gradient: np.ndarray
@@ -116,7 +123,7 @@ class PointUncertainty:
         -------
         list of float
         """
-        centre, sd = (self.frequency_hz, self.frequency_sd) if frequency else (self.value, self.sd)
+        centre, sd = (self.root_frequency_hz, self.frequency_sd) if frequency else (self.root, self.sd)
         return [centre - Z95 * sd, centre + Z95 * sd]
 
     def monte_carlo(self, frequency: bool = False) -> list[float] | None:
@@ -190,8 +197,12 @@ def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: C
     Jf = (dz_total / z).imag / (2 * math.pi * dt) - frequency * ddt / dt * J
     cov = covariance.covariance
     sd, frequency_sd = (math.sqrt(max(float(g @ cov @ g), 0.0)) for g in (J, Jf))
-    values, frequencies, failures = _monte_carlo(matrix, step, point, sd, covariance, samples, seed)
-    return PointUncertainty(point, frequency, sd, frequency_sd, J, Jf, values, frequencies, failures)
+    root = point - (abs(z) - 1.0) / dg_p
+    z_root = critical_root(matrix(root, theta))[0]
+    root_frequency = math.atan2(z_root.imag, z_root.real) / (2 * math.pi * step(root))
+    values, frequencies, failures = _monte_carlo(matrix, step, root, sd, covariance, samples, seed)
+    return PointUncertainty(point, frequency, root, root_frequency, sd, frequency_sd, J, Jf, values, frequencies,
+                            failures)
 
 
 def _monte_carlo(matrix, step, point, sd, covariance, count, seed):
@@ -208,7 +219,7 @@ def _monte_carlo(matrix, step, point, sd, covariance, count, seed):
             lo, hi = max(point - width, 1e-12 * abs(point)), point + width
             g_lo, g_hi = growth(lo), growth(hi)
             if g_lo < 0 < g_hi:
-                p = brentq(growth, lo, hi, xtol=1e-12 * abs(point), rtol=1e-14)
+                p = brentq(growth, lo, hi, xtol=max(1e-3 * sd, 1e-15 * abs(point)), rtol=4 * np.finfo(float).eps)
                 z = critical_root(matrix(p, theta))[0]
                 values[s], frequencies[s] = p, math.atan2(z.imag, z.real) / (2 * math.pi * step(p))
                 break
@@ -254,17 +265,20 @@ def interval_entries(uncertainty: PointUncertainty, frequency: bool, held_out_ra
     Returns
     -------
     dict
-        value, sd, delta, monte_carlo, samples, failures (and held_out_scaled).
+        value (the search's), root (refined: the centre), sd, delta, monte_carlo, samples, failures (and
+        held_out_scaled).
     """
     value = uncertainty.frequency_hz if frequency else uncertainty.value
     sd = uncertainty.frequency_sd if frequency else uncertainty.sd
-    entry = {"value": value, "sd": sd, "delta": uncertainty.delta(frequency),
+    entry = {"value": value, "root": uncertainty.root_frequency_hz if frequency else uncertainty.root, "sd": sd,
+             "delta": uncertainty.delta(frequency),
              "monte_carlo": uncertainty.monte_carlo(frequency),
              "samples": int(np.isfinite(uncertainty.frequency_samples if frequency else uncertainty.samples).sum()),
              "failures": uncertainty.failures}
     if held_out_ratio is not None:
         widen = max(1.0, held_out_ratio)
-        entry["held_out_scaled"] = [value - Z95 * sd * widen, value + Z95 * sd * widen]
+        centre = entry["root"]
+        entry["held_out_scaled"] = [centre - Z95 * sd * widen, centre + Z95 * sd * widen]
     return entry
 
 
@@ -402,3 +416,88 @@ def flutter_uncertainty(structure: coupled.DiscreteStructure, ident: dict, folde
     return {"flutter_density_interval": interval_entries(point, False, held_out["held_out_ratio"]),
             "flutter_frequency_interval": interval_entries(point, True, held_out["held_out_ratio"]),
             "uncertainty": uncertainty_summary(covariance, held_out, samples, seed)}
+
+
+def scaled_matrices(surrogate, covariance: ArxCovariance):
+    """G_sa of the surrogate scaled in velocity (aeroelastic.velocity) with the ARX model of theta.
+
+    The structure is discretized once per velocity (kept for the last few), the surrogate scaled by
+    (U / U_identified)^2 as `VelocityScaledSurrogate.matrix_at` does.
+
+    Parameters
+    ----------
+    surrogate : VelocityScaledSurrogate
+        The structure and the identification's velocity and step (its own ARX model is not used).
+    covariance : ArxCovariance
+        Gives the order and channels of theta.
+
+    Returns
+    -------
+    callable
+        (density, velocity, theta) -> G_sa.
+    """
+    from .velocity import scaled_arx
+    cache: dict = {}
+
+    def structure_at(velocity):
+        if velocity not in cache:
+            if len(cache) > 8:
+                cache.clear()
+            cache[velocity] = coupled.discretize_structure(surrogate.M, surrogate.C, surrogate.K,
+                                                           surrogate.step(velocity), surrogate.hold,
+                                                           surrogate.force_input)
+        return cache[velocity]
+
+    def matrix(density, velocity, theta):
+        arx = scaled_arx(covariance.model(theta), velocity / surrogate.velocity)
+        return coupled.coupled_matrix(structure_at(velocity), coupled.AeroStateSpace.from_arx(*arx.state_space()),
+                                      density)
+    return matrix
+
+
+def boundary_uncertainty(surrogate, covariance: ArxCovariance, held_out: dict, velocity: float,
+                         flutter_density: float | None, search_density: float, flutter_velocity: float | None,
+                         samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED) -> dict:
+    """A boundary point's intervals (docs/results.md): the flutter density at M a and its frequency, the
+    flutter velocity at the search density and its frequency, and the `uncertainty` summary.
+
+    Parameters
+    ----------
+    surrogate : VelocityScaledSurrogate
+        The point's surrogate.
+    covariance : ArxCovariance
+        Its parameters' covariance (centred on the surrogate's model).
+    held_out : dict
+        `held_out_part`'s.
+    velocity : float
+        M a [m/s], the flutter density's velocity.
+    flutter_density : float or None
+        The flutter density at M a [kg/m^3] (None: no interval).
+    search_density : float
+        The flutter velocity's density [kg/m^3].
+    flutter_velocity : float or None
+        The flutter velocity [m/s] (None: no interval).
+    samples, seed : int, optional
+        The Monte Carlo's.
+
+    Returns
+    -------
+    dict
+        flutter_density_interval, flutter_density_frequency_interval, flutter_velocity_interval,
+        flutter_frequency_interval (each None without its point), uncertainty.
+    """
+    matrix = scaled_matrices(surrogate, covariance)
+    ratio = held_out["held_out_ratio"]
+    entries = {"flutter_density_interval": None, "flutter_density_frequency_interval": None,
+               "flutter_velocity_interval": None, "flutter_frequency_interval": None}
+    if flutter_density is not None:
+        point = point_uncertainty(lambda r, t: matrix(r, velocity, t), lambda r: surrogate.step(velocity),
+                                  flutter_density, covariance, samples, seed)
+        entries["flutter_density_interval"] = interval_entries(point, False, ratio)
+        entries["flutter_density_frequency_interval"] = interval_entries(point, True, ratio)
+    if flutter_velocity is not None:
+        point = point_uncertainty(lambda u, t: matrix(search_density, u, t), surrogate.step, flutter_velocity,
+                                  covariance, samples, seed)
+        entries["flutter_velocity_interval"] = interval_entries(point, False, ratio)
+        entries["flutter_frequency_interval"] = interval_entries(point, True, ratio)
+    return {**entries, "uncertainty": uncertainty_summary(covariance, held_out, samples, seed)}

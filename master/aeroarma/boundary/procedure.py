@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import defaults
-from ..aeroelastic import coupled
+from ..aeroelastic import coupled, uncertainty
 from ..aeroelastic.flutter import attempt, response_sweep
 from ..aeroelastic.sweep import delete_point_checkpoints
 from ..aeroelastic.model import build_model, make_model
@@ -392,6 +392,8 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
         "seconds": {"identification": identification["seconds"], "evaluation": time.perf_counter() - start},
         "notes": notes,
     }
+    point.update(_intervals(surrogate, folder, arx, f0, rho_hat, identification, velocity, rho_f, density, u_f,
+                            index, point["frequency_ratio"]))
     # an earlier check is this one if it bracketed the same flutter density (the same surrogate and
     # structure) with the same impulse, duration and bracket
     kept = (kept_tm is not None and rho_f is not None and kept_tm.get("arma_flutter_density") == rho_f
@@ -409,6 +411,32 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
              "(the test's mass ratio %.5g), V_f %s", mach, _text(rho_f), velocity, _text(u_f), density,
              point["mass_ratio"], _text(index))
     return point
+
+
+def _intervals(surrogate, folder: Path, arx, f0, rho_hat: float, identification: dict, velocity: float,
+               rho_f, density: float, u_f, index, frequency_ratio) -> dict:
+    """The point's 95% intervals from the ARX parameters' covariance (aeroelastic.uncertainty; the
+    training's residuals refitted from folder/training.csv): the flutter density at M a, the flutter
+    velocity, their frequencies, the flutter speed index and frequency ratio (scaled from the velocity's
+    and its frequency's), and `uncertainty`; null with {"note": why} where they cannot be had."""
+    keys = ("flutter_density_interval", "flutter_density_frequency_interval", "flutter_velocity_interval",
+            "flutter_frequency_interval", "flutter_speed_index_interval", "frequency_ratio_interval")
+    try:
+        covariance, runs = uncertainty.training_covariance(folder, arx, identification["na"], identification["nb"],
+                                                           f0, rho_hat)
+        held_out = uncertainty.held_out_part(arx, runs, identification["held_out_nrmse"])
+        entries = uncertainty.boundary_uncertainty(surrogate, covariance, held_out, velocity, rho_f, density, u_f)
+    except (OSError, ValueError, np.linalg.LinAlgError) as reason:
+        log.warning("boundary: no interval: %s", reason)
+        return {**dict.fromkeys(keys), "uncertainty": {"note": str(reason)}}
+    for key, value, source in (("flutter_speed_index_interval", index, "flutter_velocity_interval"),
+                               ("frequency_ratio_interval", frequency_ratio, "flutter_frequency_interval")):
+        entry = entries[source]
+        factor = None if entry is None or value is None else value / entry["value"]  # both linear in it
+        entries[key] = None if factor is None else {
+            "value": value, "delta": [v * factor for v in entry["delta"]],
+            "monte_carlo": None if entry["monte_carlo"] is None else [v * factor for v in entry["monte_carlo"]]}
+    return entries
 
 
 def _text(value) -> str:

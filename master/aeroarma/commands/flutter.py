@@ -12,12 +12,12 @@ from pathlib import Path
 
 from ..aeroelastic.flutter import flutter_study
 from ..aeroelastic.sweep_files import sweep_csv_writer, write_sweep_results
-from ..atomic import write_json
+from ..atomic import write_csv, write_json
 from ..case import load_case
 from ..plots import flutter as plots
 from .run_context import executor_of, print_closing, run_folder
 
-__all__ = ["HELP", "write_flutter", "main"]
+__all__ = ["HELP", "INTERVAL_HEADER", "write_flutter", "write_intervals", "main"]
 
 log = logging.getLogger(__name__)
 
@@ -31,7 +31,7 @@ is cfd.fmu, the unsteady Euler solver on the case's [geometry] (steady flow firs
 every CFD run, training checkpoints in OUT/checkpoints/ that a rerun into the same OUT resumes
 from). A CFD case does not time-march unless --tm asks: the surrogate's answer takes minutes, the
 TM reference through cfd.fmu about an hour on models/typical_section_cfd. Writes to OUT:
-flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, PNG plots, fmus/ (with
+flutter.json, sweep.csv, identification.json, training.csv, root_locus.csv, flutter_interval.csv, PNG plots, fmus/ (with
 aeroelastic.fmu), aeroelastic.ssp, run.json, run.log (and cfd_steady.json)."""
 
 
@@ -44,9 +44,28 @@ def write_flutter(study, out_dir: Path, start: float) -> dict:
     plots.time_histories(study.histories, out_dir / "time_histories.png",
                          [f"{c[0]} [{c[1]}]" for c in study.coordinates])
     plots.identification(*study.evaluation, study.dt, out_dir / "identification.png")
+    write_intervals(out_dir / "flutter_interval.csv", result)
     result["timing_s"]["total"] = time.perf_counter() - start
     write_json(out_dir / "flutter.json", result)
     return result
+
+
+INTERVAL_HEADER = ["quantity", "value", "root", "sd", "delta_lo", "delta_hi", "monte_carlo_lo", "monte_carlo_hi",
+                   "samples", "held_out_scaled_lo", "held_out_scaled_hi"]
+
+
+def write_intervals(path: Path, result: dict) -> None:
+    """flutter_interval.csv: the ARMA flutter density's and frequency's 95% intervals (docs/flutter_uncertainty.md),
+    one row each; no rows without them."""
+    rows = []
+    for quantity in ("flutter_density", "flutter_frequency"):
+        entry = result.get(f"{quantity}_interval")
+        if entry is None:
+            continue
+        pairs = [entry[k] or [None, None] for k in ("delta", "monte_carlo")]
+        rows.append([quantity, entry["value"], entry["root"], entry["sd"], *pairs[0], *pairs[1], entry["samples"],
+                     *(entry.get("held_out_scaled") or [None, None])])
+    write_csv(path, INTERVAL_HEADER, rows)
 
 
 def main(args) -> int:

@@ -22,6 +22,14 @@ def boundary(result: dict, path: Path) -> None:
     mach = [p["mach"] for p in points]
     top.plot(mach, [p["flutter_speed_index"] for p in points], "o-", label="ARMA (surrogate scaled in velocity)")
     bottom.plot(mach, [p["frequency_ratio"] for p in points], "o-")
+    for axis, key in ((top, "flutter_speed_index_interval"), (bottom, "frequency_ratio_interval")):
+        banded = [p for p in points if p.get(key) is not None]  # issue 32: the 95% intervals (delta)
+        if banded:
+            axis.fill_between([p["mach"] for p in banded], [p[key]["delta"][0] for p in banded],
+                              [p[key]["delta"][1] for p in banded], color="C0", alpha=0.25, lw=0,
+                              label="95% interval (ARX parameters' variance, delta)" if axis is top else None)
+            axis.vlines([p["mach"] for p in banded], [p[key]["delta"][0] for p in banded],
+                        [p[key]["delta"][1] for p in banded], color="C0", lw=2)
     experiment = result.get("experiment")
     if experiment:
         label = f"experiment ({experiment['source']})" if experiment.get("source") else "experiment"

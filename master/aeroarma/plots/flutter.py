@@ -36,6 +36,16 @@ def damping_and_frequency(result: dict, path: Path) -> None:
             continue
         top.axvline(result["flutter_density"][name], color="k", ls=ls, lw=0.8,
                     label=f"flutter, {name}: {result['flutter_density'][name]:.4g} kg/m$^3$")
+    interval = result.get("flutter_density_interval")  # issue 32: the ARMA density's 95% interval
+    if interval is not None:
+        lo, hi = interval["delta"]
+        for axis in (top, bottom):
+            axis.axvspan(lo, hi, color="C3", alpha=0.25, lw=0,
+                         label=f"ARMA 95% interval (delta): [{lo:.5g}, {hi:.5g}]" if axis is top else None)
+        if interval.get("monte_carlo") is not None:
+            for end in interval["monte_carlo"]:
+                top.axvline(end, color="C3", ls=(0, (1, 2)), lw=0.8,
+                            label="Monte Carlo 2.5/97.5%" if end == interval["monte_carlo"][0] else None)
     top.axhline(0.0, color="0.5", lw=0.5)
     top.set_ylabel("damping ratio")
     top.legend(fontsize=7)
