@@ -60,6 +60,61 @@ Point integrated_normal(int dim, Normal normal) {
     return n;
 }
 
+// A triangle facet (P1, P2, P3) whose vertices move on straight lines by d1, d2, d3: the time
+// integral over the motion of its area-weighted normal, with A = P2 - P1 and B = P3 - P1 linear in
+// time, is A0 x B0 + (A0 x dB + dA x B0) / 2 + dA x dB / 3 (exact), halved; times the facet's
+// points' mean displacement it is the volume the facet sweeps. side: the facet turned towards
+// `along` at the start.
+double swept_facet(const Point& p1, const Point& p2, const Point& p3, const Point& d1, const Point& d2,
+                   const Point& d3, const Point& along) {
+    const Point A = sub(p2, p1), B = sub(p3, p1), dA = sub(d2, d1), dB = sub(d3, d1);
+    const Point n0 = cross(A, B), n1 = sum(cross(A, dB), cross(dA, B)), n2 = cross(dA, dB);
+    Point n;
+    for (int k = 0; k < 3; k++) n[k] = 0.5 * (n0[k] + 0.5 * n1[k] + n2[k] / 3.0);
+    const double side = dotp(n0, along) < 0 ? -1.0 : 1.0;
+    return side * dotp(n, mean({d1, d2, d3}));
+}
+
+// A tetrahedron's six edges' swept volumes (its dual faces' parts, oriented from the edge's first
+// local node to its second, then to the edges' own orientation)
+void part_3d(const double* x_from, const double* x_to, const long* v, double* out) {
+    Point p[4], d[4];
+    for (int a = 0; a < 4; a++) p[a] = point(x_from, 3, v[a]), d[a] = sub(point(x_to, 3, v[a]), p[a]);
+    const Point c = mean({p[0], p[1], p[2], p[3]}), dc = mean({d[0], d[1], d[2], d[3]});
+    Point g[4], dg[4];  // the centroid of the face opposite each node
+    for (int r = 0; r < 4; r++) {
+        const int i = (r + 1) % 4, j = (r + 2) % 4, k = (r + 3) % 4;
+        g[r] = mean({p[i], p[j], p[k]}), dg[r] = mean({d[i], d[j], d[k]});
+    }
+    int local = 0;
+    for (int a = 0; a < 4; a++)
+        for (int b = a + 1; b < 4; b++, local++) {
+            const Point m = mean({p[a], p[b]}), dm = mean({d[a], d[b]}), along = sub(p[b], p[a]);
+            double swept = 0.0;
+            for (int r = 0; r < 4; r++)  // the two faces holding (a, b): those opposite the other nodes
+                if (r != a && r != b) swept += swept_facet(m, g[r], c, dm, dg[r], dc, along);
+            out[local] = v[a] > v[b] ? -swept : swept;
+        }
+}
+
+// A triangle's three edges' swept areas: the segment from the edge's midpoint to the centroid, its
+// normal linear in time (the midpoint rule exact)
+void part_2d(const double* x_from, const double* x_to, const long* v, double* out) {
+    const Positions p = positions(2, x_from, x_to, v, 3);
+    Point c[3];
+    for (int s = 0; s < 3; s++) c[s] = centroid(2, p.at[s]);
+    const Point dc = centroid(2, p.delta);
+    int local = 0;
+    for (int a = 0; a < 3; a++)
+        for (int b = a + 1; b < 3; b++, local++) {
+            const Point along = sub(p.at[1][b], p.at[1][a]);
+            const Point n = dual_facet(2, p.at[1], c[1], a, b, 0);
+            const double side = dotp(n, along) < 0 ? -1.0 : 1.0;
+            const double swept = side * dotp(n, mean({mean({p.delta[a], p.delta[b]}), dc}));
+            out[local] = v[a] > v[b] ? -swept : swept;
+        }
+}
+
 }  // namespace
 
 DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* elements, long n_faces, const long* faces,
@@ -116,7 +171,12 @@ void update_dual_geometry(const DualTopology& t, const double* x, DualMesh& mesh
     const int dim = t.dim, nv = dim + 1, nl = nv * dim / 2;
     const long ne = t.n_elements();
     std::copy(x, x + dim * mesh.n_nodes, mesh.x.begin());
-    std::vector<double> part_normal((size_t)ne * nl * 3), part_volume(ne);
+    // kept between calls: a moving mesh calls this every step, and fresh pages cost more than the work
+    // (per calling thread: the loops below use the calling thread's through these pointers)
+    static thread_local std::vector<double> normal_buffer, volume_buffer;
+    normal_buffer.resize((size_t)ne * nl * 3), volume_buffer.resize(ne);
+    double* const part_normal = normal_buffer.data();
+    double* const part_volume = volume_buffer.data();
     long inverted = ne;
 #pragma omp parallel for schedule(static) reduction(min : inverted)
     for (long e = 0; e < ne; e++) {
@@ -173,39 +233,19 @@ void swept_volumes(const DualTopology& t, const double* x_from, const double* x_
     const int dim = t.dim, nv = dim + 1;
     const int nl = nv * dim / 2;
     const long ne = t.n_elements();
-    std::vector<double> part((size_t)ne * nl);
+    static thread_local std::vector<double> buffer;  // kept between calls, as update_dual_geometry's
+    buffer.resize((size_t)ne * nl);
+    double* const part = buffer.data();
     edge.assign(n_edges, 0.0);
     boundary.assign(n_entries, 0.0);
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < ne; e++) {
         const long* v = &t.elements[nv * e];
-        const Positions p = positions(dim, x_from, x_to, v, nv);
-        Point c[3];
-        for (int s = 0; s < 3; s++) c[s] = centroid(dim, p.at[s]);
-        const Point dc = centroid(dim, p.delta);
-        int local = 0;
-        for (int a = 0; a < nv; a++)
-            for (int b = a + 1; b < nv; b++, local++) {
-                const Point along = sub(p.at[1][b], p.at[1][a]);  // the facets turned towards b at mid-motion
-                double swept = 0.0;
-                for (int f = 0; f < dim - 1; f++) {
-                    const Point n = integrated_normal(dim, [&](int s) { return dual_facet(dim, p.at[s], c[s], a, b, f); });
-                    const Point mid = dual_facet(dim, p.at[1], c[1], a, b, f);
-                    // the facet's points' mean displacement: m and c in 2D, m, g and c in 3D
-                    Point moved = mean({p.delta[a], p.delta[b]});
-                    if (dim == 2) {
-                        moved = mean({moved, dc});
-                    } else {
-                        int o = 0;
-                        for (int seen = -1; o < nv; o++)
-                            if (o != a && o != b && ++seen == f) break;
-                        moved = mean({moved, mean({p.delta[a], p.delta[b], p.delta[o]}), dc});
-                    }
-                    const double side = (dotp(mid, along) < 0 ? -1.0 : 1.0) * (dim == 2 ? 1.0 : 0.5);
-                    swept += side * dotp(n, moved);
-                }
-                part[(size_t)nl * e + local] = v[a] > v[b] ? -swept : swept;
-            }
+        if (dim == 2) {
+            part_2d(x_from, x_to, v, part + (size_t)nl * e);
+        } else {
+            part_3d(x_from, x_to, v, part + (size_t)nl * e);
+        }
     }
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < n_edges; k++) {
