@@ -17,7 +17,7 @@ import pytest
 from fmpy import extract
 
 from aeroarma.aero.arma import read_arma
-from aeroarma.commands.boundary import _finished
+from aeroarma.boundary.study import _finished
 from aeroarma.errors import FmuError
 from aeroarma.fmi.cosim import CoSimUnit
 from aeroarma.fmi.integrity import check_fmu, elf_defect
