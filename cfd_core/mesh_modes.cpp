@@ -58,10 +58,17 @@ MeshModes interpolate_mesh_modes(const DualMesh& mesh, const std::vector<TagMoti
             if (role[i] != wall_node) role[i] = fixed_node;
         } else {
             const double area = std::sqrt(dual::dotp(b.normal, b.normal));
+            if (!(area > 0.0))
+                throw std::invalid_argument("mesh motion: the sliding boundary entry " + std::to_string(k) + " (node " +
+                                            std::to_string(i) + ") has no normal to slide along");
             for (int a = 0; a < 3; a++) plane[i][a] = b.normal[a] / area;
             on_plane[i] = 1;
         }
     }
+    for (size_t v = 0; v < out.d.size(); v++)
+        if (!std::isfinite(out.d[v]))
+            throw std::invalid_argument("mesh motion: the wall displacement of node " + std::to_string(v / (modes * dim)) +
+                                        ", mode " + std::to_string(v / dim % modes) + " is not finite");
     // the sources: every wall and far-field node, with its share of the boundary's area
     std::vector<long> sources;
     std::vector<double> area(n, 0.0);

@@ -197,3 +197,9 @@ def test_the_pressure_study_refuses_a_moving_wall_rather_than_march_transpiratio
     from aeroarma.aeroelastic.pressure import pressure_study
     with pytest.raises(CaseError, match=r"wall = 'moving': `aeroarma pressure` marches the transpiration wall only"):
         pressure_study(coarse_case("moving"), 17.0)
+
+
+def test_cfd_fmu_refuses_a_wall_it_does_not_know():
+    with pytest.raises(ValueError, match=r"wall = 'Moving': must be 'transpiration' or 'moving'"):
+        cfd_fmu(None, np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), rho=1.0, speed_of_sound=1.0, length_scale=1.0,
+                dt=1.0, inner=InnerControls(), coordinates=COORDINATES, out_dir=".", model_name="x", wall="Moving")

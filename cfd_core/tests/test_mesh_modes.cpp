@@ -87,6 +87,14 @@ int main() {
     const double limit3 = amplitude_limits(topology3, modes3)[0], h3 = 1e-4 * limit3;
     const double scanned3 = scanned_limit(topology3, modes3, 0, h3);
     check(std::fabs(scanned3 - limit3) <= h3, "3D: the amplitude limit against the scan", std::fabs(scanned3 - limit3), h3);
+    {
+        std::vector<double> broken = wall;
+        broken[1] = std::nan("");
+        for (long k = 0; k < nb; k++)
+            if (mesh.boundary[k].tag == 0) broken[2 * k + 1] = std::nan("");
+        check_throws("a wall displacement that is not finite", "is not finite",
+                     [&] { interpolate_mesh_modes(mesh, {TagMotion::moves, TagMotion::fixed}, 1, broken.data()); });
+    }
     check_throws("no moving tag", "no boundary tag moves",
                  [&] { interpolate_mesh_modes(mesh, {TagMotion::fixed, TagMotion::fixed}, 1, wall.data()); });
     return summary();

@@ -311,8 +311,10 @@ bool move_mesh(Cfd* self, UnitState* s, double dt, const Logger* log) {
         log_error(log, "cfd: t = %g s: the mesh cannot take q = (%s): %s; the amplitude limits are %s", s->time, q.c_str(),
                   e.what(), amplitude_limits(*self, length).c_str());
         return false;
+    } catch (const std::exception& e) {  // nothing may cross into the C layer
+        log_error(log, "cfd: t = %g s: moving the mesh: %s", s->time, e.what());
+        return false;
     }
-    std::copy(v + self->aero.q, v + self->aero.q + self->n, self->mesh_q(s, 2));
     return true;
 }
 
@@ -345,6 +347,8 @@ int compute_outputs(void* p, UnitState* s, const Logger* log) {
         return -1;
     }
     std::memcpy(self->pending(s), self->solver->state().data(), self->flow_size() * sizeof(double));
+    if (self->motion)  // the pending mesh level goes with the pending flow: only a finished step sets either
+        std::copy(v + self->aero.q, v + self->aero.q + self->n, self->mesh_q(s, 2));
     v[self->vr_inner] = r.iterations;
     v[self->vr_evaluations] = (double)r.residual_evaluations;
     v[self->vr_drop] = r.first_residual > 0.0 ? r.last_residual / r.first_residual : 0.0;

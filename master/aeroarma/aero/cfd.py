@@ -154,7 +154,14 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
     -------
     Path
         The FMU.
+
+    Raises
+    ------
+    ValueError
+        If wall is neither "transpiration" nor "moving".
     """
+    if wall not in ("transpiration", "moving"):
+        raise ValueError(f"cfd_fmu: wall = {wall!r}: must be 'transpiration' or 'moving'")
     mesh, config = solver.mesh, solver.config
     n = phi.shape[1]
     names = sorted(mesh.tags, key=mesh.tags.get)
