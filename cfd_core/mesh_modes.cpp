@@ -27,13 +27,6 @@ constexpr double kAlpha = 0.2;  // the near-wall term's reach, as a fraction of 
 
 }  // namespace
 
-TagMotion tag_motion(const std::string& condition) {
-    if (condition == "wall") return TagMotion::moves;
-    if (condition == "farfield") return TagMotion::fixed;
-    if (condition == "symmetry") return TagMotion::slides;
-    throw std::invalid_argument("mesh motion: boundary condition '" + condition + "' has no rule for the mesh's motion");
-}
-
 MeshModes interpolate_mesh_modes(const DualMesh& mesh, const std::vector<TagMotion>& tag_motion, int modes,
                                  const double* wall_displacement) {
     const int dim = mesh.dim;
@@ -77,7 +70,7 @@ MeshModes interpolate_mesh_modes(const DualMesh& mesh, const std::vector<TagMoti
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
     for (long i = 0; i < n; i++) {
         if (role[i] == free_node || area[i] == 0.0) continue;
-        if (std::find(sources.begin(), sources.end(), i) == sources.end()) sources.push_back(i);
+        sources.push_back(i);  // each node once: the loop visits it once
         if (role[i] == wall_node)
             for (int a = 0; a < dim; a++) lo[a] = std::min(lo[a], mesh.x[dim * i + a]), hi[a] = std::max(hi[a], mesh.x[dim * i + a]);
     }
@@ -122,25 +115,27 @@ namespace {
 // interval whose end is not positive holds the root, found by bisection.
 double first_root(const double c[4], double cap) {
     auto f = [&](double s) { return ((c[3] * s + c[2]) * s + c[1]) * s + c[0]; };
-    std::vector<double> ends;
+    double ends[3];  // the derivative's roots in (0, cap), then cap (in a parallel loop: no allocation)
+    int count = 0;
     const double A = 3.0 * c[3], B = 2.0 * c[2], C = c[1];  // f' = A s^2 + B s + C
     if (A != 0.0) {
         const double disc = B * B - 4.0 * A * C;
         if (disc >= 0.0) {
             const double root = std::sqrt(disc), q = -0.5 * (B + (B >= 0 ? root : -root));
             for (double s : {q / A, q != 0.0 ? C / q : 0.0})
-                if (s > 0.0 && s < cap) ends.push_back(s);
+                if (s > 0.0 && s < cap) ends[count++] = s;
         }
     } else if (B != 0.0 && -C / B > 0.0 && -C / B < cap) {
-        ends.push_back(-C / B);
+        ends[count++] = -C / B;
     }
-    std::sort(ends.begin(), ends.end());
-    ends.push_back(cap);
+    std::sort(ends, ends + count);
+    ends[count++] = cap;
     double lo = 0.0;
-    for (double hi : ends) {
+    for (int k = 0; k < count; k++) {
+        const double hi = ends[k];
         if (f(hi) <= 0.0) {
             double a = lo, b = hi;
-            for (int k = 0; k < 200 && b - a > 1e-15 * b; k++) {
+            for (int step = 0; step < 200 && b - a > 1e-15 * b; step++) {
                 const double mid = 0.5 * (a + b);
                 (f(mid) > 0.0 ? a : b) = mid;
             }

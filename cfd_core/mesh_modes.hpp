@@ -33,10 +33,6 @@ struct MeshModes {
 // plane (a symmetry plane).
 enum class TagMotion { moves, fixed, slides };
 
-// The motion a tag's condition implies: "wall" moves, "farfield" is fixed, "symmetry" slides;
-// throws std::invalid_argument for a condition without a rule.
-TagMotion tag_motion(const std::string& condition);
-
 // wall_displacement: per boundary entry, mode and axis (the entries of moving tags are read).
 // Throws std::invalid_argument if no tag moves.
 MeshModes interpolate_mesh_modes(const DualMesh& mesh, const std::vector<TagMotion>& tag_motion, int modes,

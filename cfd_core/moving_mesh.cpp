@@ -68,15 +68,16 @@ void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, 
     const auto next = level(q_np1);  // first: it names the element the new level inverts
     const auto now = level(q_n), before = q_nm1 ? level(q_nm1) : now;
     const auto to_next = sweep(q_n, q_np1);
-    std::vector<double> edge(ne), boundary(nb);
-    if (q_nm1) {
-        const auto to_now = sweep(q_nm1, q_n);
-        for (long e = 0; e < ne; e++) edge[e] = (1.5 * to_next->edge[e] - 0.5 * to_now->edge[e]) / dt;
-        for (long k = 0; k < nb; k++) boundary[k] = (1.5 * to_next->boundary[k] - 0.5 * to_now->boundary[k]) / dt;
-    } else {
-        for (long e = 0; e < ne; e++) edge[e] = to_next->edge[e] / dt;
-        for (long k = 0; k < nb; k++) boundary[k] = to_next->boundary[k] / dt;
-    }
+    const auto to_now = q_nm1 ? sweep(q_nm1, q_n) : nullptr;
+    // BDF2: (3/2 dV(n -> n+1) - 1/2 dV(n-1 -> n)) / dt; BDF1: dV(n -> n+1) / dt
+    auto speeds = [&](const std::vector<double>& swept, const std::vector<double>* swept_before, long count) {
+        std::vector<double> speed(count);
+        for (long k = 0; k < count; k++)
+            speed[k] = swept_before ? (1.5 * swept[k] - 0.5 * (*swept_before)[k]) / dt : swept[k] / dt;
+        return speed;
+    };
+    const std::vector<double> edge = speeds(to_next->edge, to_now ? &to_now->edge : nullptr, ne);
+    const std::vector<double> boundary = speeds(to_next->boundary, to_now ? &to_now->boundary : nullptr, nb);
     solver.set_mesh_motion(next->mesh, edge, boundary, now->mesh.volume, before->mesh.volume);
 }
 

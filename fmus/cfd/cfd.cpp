@@ -177,7 +177,6 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
         !aeroarma::read_record(data, "dnormal", entries * n * dim, dnormal, log))
         return false;
     self.n = (int)n;
-    self.wall = cfd::make_modal_wall(*self.solver, wall_tags, (int)n, phi.data(), dnormal.data());
     long moving = 0;  // a data file from before the moving mesh has no wall_motion: the transpiration wall
     if (data_file_has(data, "wall_motion") && data_file_integer(data, "wall_motion", 0, 1, &moving, log) != 0) return false;
     if (moving) {
@@ -199,12 +198,12 @@ bool build_solver(Cfd& self, const DataFile* data, const Logger* log) {
                                                         face_index.data(), tag_of_face.data(), tag_motion, (int)n,
                                                         phi.data());
         // the forces on the surface that moves (the walls; a verification's moving far field too)
-        std::vector<int> moving_tags;
+        wall_tags.clear();
         for (long t = 0; t < tags; t++)
-            if (tag_motion[t] == cfd::TagMotion::moves) moving_tags.push_back((int)t);
-        self.wall = cfd::make_modal_wall(*self.solver, moving_tags, (int)n, phi.data(), dnormal.data());
-        self.wall.moving_mesh = true;
+            if (tag_motion[t] == cfd::TagMotion::moves) wall_tags.push_back((int)t);
     }
+    self.wall = cfd::make_modal_wall(*self.solver, wall_tags, (int)n, phi.data(), dnormal.data());
+    self.wall.moving_mesh = self.motion != nullptr;
     return true;
 }
 
