@@ -8,8 +8,8 @@ nodes; its steady flow takes a minute or two). For each, both units are built fr
 steady solver; then blocks of 5 steps alternate between the two (so that the machine's drifts fall on
 both alike), N steps each in all (default 40) of a sum of sines at 1e-4 of each mode's amplitude
 scale, after 5 steps of warm-up. Printed per case: the median seconds per step of each wall, their
-ratio, the inner iterations and residual evaluations per step (the same work, or not), and the
-moving unit's seconds at initialization (the volume modes' interpolation and the limits).
+ratio, the residual evaluations of the last step of each block, summed (the same work, or not), and
+the moving unit's seconds at initialization (the volume modes' interpolation and the limits).
 """
 
 from __future__ import annotations
