@@ -7,8 +7,9 @@ Default cases: models/typical_section_cfd (2D, 12k nodes) and models/agard445_fl
 nodes; its steady flow takes a minute or two). For each, both units are built from one converged
 steady solver; then blocks of 5 steps alternate between the two (so that the machine's drifts fall on
 both alike), N steps each in all (default 40) of a sum of sines at 1e-4 of each mode's amplitude
-scale, after 5 steps of warm-up. Printed per case: the median seconds per step of each wall, their
-ratio, the residual evaluations of the last step of each block, summed (the same work, or not), and
+scale, after 5 steps of warm-up. Printed per case: the median seconds per step of each wall; the
+ratio, the median (and quartiles) over the blocks of a moving block's time over the transpiration
+block's just before it (adjacent blocks share the machine's state: its drifts cancel); the residual evaluations of the last step of each block, summed (the same work, or not), and
 the moving unit's seconds at initialization (the volume modes' interpolation and the limits).
 """
 
@@ -79,13 +80,19 @@ def measure(case_dir: str, steps: int, folder: Path) -> dict:
         for unit in units.values():
             unit.free()
     median = {wall: statistics.median(s) for wall, s in seconds.items()}
+    # each moving block against the transpiration block just before it: the pairs share the machine's
+    # state, so their ratios' median and quartiles say what the noise leaves of the ratio
+    pairs = np.array(seconds["moving"]) / np.array(seconds["transpiration"])
+    quartiles = np.percentile(pairs, [25, 50, 75])
     row = dict(case=case.name, nodes=len(solver.mesh.points), inner_solver=solver.config.inner_solver,
                transpiration=median["transpiration"], moving=median["moving"],
-               ratio=median["moving"] / median["transpiration"], init_moving=init["moving"],
+               ratio=float(quartiles[1]), ratio_quartiles=[float(quartiles[0]), float(quartiles[2])],
+               init_moving=init["moving"],
                init_transpiration=init["transpiration"],
                inner_last={w: v[0] for w, v in work.items()}, evaluations_last={w: v[1] for w, v in work.items()})
     print(f"| {case.name} | {row['nodes']} | {row['inner_solver']} | {median['transpiration']:.3f} | "
-          f"{median['moving']:.3f} | {row['ratio']:.2f} | {work['transpiration'][1]} / {work['moving'][1]} | "
+          f"{median['moving']:.3f} | {row['ratio']:.2f} ({quartiles[0]:.2f}-{quartiles[2]:.2f}) | "
+          f"{work['transpiration'][1]} / {work['moving'][1]} | "
           f"{init['transpiration']:.1f} / {init['moving']:.1f} |", flush=True)
     return row
 
@@ -95,7 +102,7 @@ def main() -> int:
     parser.add_argument("cases", nargs="*", default=["models/typical_section_cfd", "models/agard445_flutter"])
     parser.add_argument("--steps", type=int, default=40, help="steps of each wall (default 40)")
     args = parser.parse_args()
-    print("| case | nodes | inner solver | transpiration [s/step] | moving [s/step] | ratio | "
+    print("| case | nodes | inner solver | transpiration [s/step] | moving [s/step] | ratio (quartiles) | "
           "residual evaluations, last steps of the blocks (transpiration / moving) | initialization [s] |")
     print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as scratch:

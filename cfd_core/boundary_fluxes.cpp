@@ -24,7 +24,7 @@ template <int D, int V>
 State<D> BoundaryFluxes<D, V>::flux(long k, const State<D>& w) const {
     const BoundaryNode& b = mesh_.boundary[k];
     const Vec<D> n = boundary_normal<D>(b);
-    if (face_speed_) {
+    if (face_speed_ && (*face_speed_)[k] != 0.0) {  // a fixed face (the far field's) needs no frame change
         const Vec<D> velocity = face_velocity<D>(n, (*face_speed_)[k]);
         const State<D> free_stream = seen_from_face<D>(free_stream_, velocity);
         const BoundaryData<D> moving{gas_, free_stream, riemann_, entropy_fix_};

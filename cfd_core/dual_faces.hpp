@@ -35,11 +35,18 @@ inline double signed_measure(int dim, const Point* p) {
     return dotp(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0;
 }
 
+// Each point's coordinates divided by 3, as mean() divides them: a face's centroid summed from these
+// is mean()'s bits, with one division per vertex of the element instead of one per facet.
+inline void thirds(int count, const Point* p, Point* third) {
+    for (int a = 0; a < count; a++)
+        for (int k = 0; k < 3; k++) third[a][k] = p[a][k] / 3.0;
+}
+
 // The facet f (0 in 2D; 0 or 1 in 3D) of the dual face of edge (a, b) inside the element of points p
-// with centroid c, area-weighted, before it is turned towards b: in 2D the segment from the edge's
-// midpoint m to c, in 3D the triangle (m, g, c) with g the centroid of the face (a, b, o), o the
-// element's f-th other node.
-inline Point dual_facet(int dim, const Point* p, const Point& c, int a, int b, int f) {
+// (and their thirds, 3D only) with centroid c, area-weighted, before it is turned towards b: in 2D the
+// segment from the edge's midpoint m to c, in 3D the triangle (m, g, c) with g the centroid of the
+// face (a, b, o), o the element's f-th other node.
+inline Point dual_facet(int dim, const Point* p, const Point* third, const Point& c, int a, int b, int f) {
     const Point m = mean({p[a], p[b]});
     if (dim == 2) {
         const Point t = sub(c, m);
@@ -48,19 +55,20 @@ inline Point dual_facet(int dim, const Point* p, const Point& c, int a, int b, i
     int o = 0;
     for (int seen = -1; o < dim + 1; o++)
         if (o != a && o != b && ++seen == f) break;
-    const Point g = mean({p[a], p[b], p[o]});
+    Point g{0.0, 0.0, 0.0};  // mean({p[a], p[b], p[o]})
+    for (int k = 0; k < 3; k++) g[k] = ((g[k] + third[a][k]) + third[b][k]) + third[o][k];
     return cross(sub(g, m), sub(c, m));
 }
 
 // the dual face of edge (a, b) inside the element, area-weighted, turned towards b
-inline Point dual_face(int dim, const Point* p, const Point& c, int a, int b) {
+inline Point dual_face(int dim, const Point* p, const Point* third, const Point& c, int a, int b) {
     const Point along = sub(p[b], p[a]);
     Point n{0.0, 0.0, 0.0};
     if (dim == 2) {
-        n = dual_facet(dim, p, c, a, b, 0);
+        n = dual_facet(dim, p, third, c, a, b, 0);
     } else {  // the two triangles, each turned towards b before they are added (their vertex orders differ)
         for (int f = 0; f < 2; f++) {
-            const Point t = dual_facet(dim, p, c, a, b, f);
+            const Point t = dual_facet(dim, p, third, c, a, b, f);
             const double side = dotp(t, along) < 0 ? -0.5 : 0.5;
             for (int k = 0; k < 3; k++) n[k] += side * t[k];
         }

@@ -24,6 +24,8 @@ struct DualTopology {
     // the serial sum's bits): per edge its (element x local edge) slots, per node its (element x
     // local node) slots, as CSR
     std::vector<long> edge_start, edge_slots, node_start, node_slots;
+    // per boundary entry its (face x face node) slots, in face order
+    std::vector<long> entry_start, entry_slots;
     double reference_sign = 1.0;      // the orientation of the elements at rest
     long n_elements() const { return (long)elements.size() / (dim + 1); }
     long n_faces() const { return (long)faces.size() / dim; }
@@ -37,13 +39,20 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
 // Throws MeshError naming the first element whose measure is not of the mesh's orientation.
 void update_dual_geometry(const DualTopology& topology, const double* x, DualMesh& mesh);
 
-// Each element's parts are computed in parallel and gathered per edge and node in element order, so
-// the results are the same bits on any number of threads.
-
 // The volumes the dual faces sweep while the nodes move on straight lines from x_from to x_to: per
 // edge, positive when its face moves towards the edge's second node; per boundary entry, positive
-// outward. For every node, sum of sign * edge + its entries = V(x_to) - V(x_from) to round-off.
+// outward. For every node, sum of sign * edge + its entries = V(x_to) - V(x_from) to round-off. The
+// elements at x_from must be of the mesh's orientation (the levels a step sweeps between are
+// checked first).
 void swept_volumes(const DualTopology& topology, const double* x_from, const double* x_to, std::vector<double>& edge,
-                   std::vector<double>& boundary, long n_edges, long n_entries);
+                   std::vector<double>& boundary);
+
+// Both in one pass over the elements and one over the faces (a step's new level and its sweep to it:
+// the nodes gathered once): mesh's geometry at x_to, and edge and boundary swept from x_from to x_to
+// (mesh, or x_from, may be nullptr to skip that part). Each element's and face's parts are computed in
+// parallel and gathered per edge, node and entry in element (face) order, so the results are the same
+// bits on any number of threads.
+void move_dual_geometry(const DualTopology& topology, const double* x_from, const double* x_to, DualMesh* mesh,
+                        std::vector<double>* edge, std::vector<double>* boundary);
 
 }  // namespace cfd

@@ -85,9 +85,11 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         const double size = std::fabs(measure);
         for (int a = 0; a < nv; a++) mesh.volume[v[a]] += size / nv;
         const Point c = centroid(dim, p.data());
+        Point third[4];
+        thirds(nv, p.data(), third);
         for (int a = 0; a < nv; a++)
             for (int b = a + 1; b < nv; b++) {
-                const Point n = dual_face(dim, p.data(), c, a, b);
+                const Point n = dual_face(dim, p.data(), third, c, a, b);
                 add(v[a], v[b], n);
             }
     }

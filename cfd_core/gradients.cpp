@@ -6,12 +6,15 @@ template <int D, int V>
 LeastSquaresGradients<D, V>::LeastSquaresGradients(const DualMesh& mesh, const EdgeGraph& graph)
     : mesh_(mesh), graph_(graph) {
     const long n = mesh.n_nodes, ne = mesh.n_edges();
+    // a moving mesh builds these every step: in parallel (each entry its own, the same bits)
     edge_weight_.resize(ne);
+#pragma omp parallel for schedule(static)
     for (long e = 0; e < ne; e++) {
         const Vec<D> d = node_delta<D>(mesh, mesh.edges[2 * e], mesh.edges[2 * e + 1]);
         edge_weight_[e] = 1.0 / dot<D>(d, d);
     }
     inverse_.resize(n);
+#pragma omp parallel for schedule(static)
     for (long i = 0; i < n; i++) {
         Eigen::Matrix<double, D, D> M = Eigen::Matrix<double, D, D>::Zero();
         for (long k = graph.start[i]; k < graph.start[i + 1]; k++) {

@@ -38,7 +38,7 @@ bool InviscidFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, doubl
         double un = 0.0;
         for (int k = 0; k < D; k++) un += 0.5 * (flow.w[V * i + 1 + k] + flow.w[V * j + 1 + k]) * n[k];
         State<D> f;
-        if (face_speed_) {
+        if (face_speed_ && (*face_speed_)[e] != 0.0) {  // a face at rest needs no frame change
             const double speed = (*face_speed_)[e];
             const Vec<D> velocity = face_velocity<D>(n, speed);
             f = to_mesh_frame<D>(riemann_(seen_from_face<D>(wL, velocity), seen_from_face<D>(wR, velocity), n, flow.gas,

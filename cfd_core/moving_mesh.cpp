@@ -1,6 +1,7 @@
 #include "moving_mesh.hpp"
 
 #include <algorithm>
+#include <initializer_list>
 #include <utility>
 
 namespace cfd {
@@ -33,42 +34,65 @@ DualMesh MovingMesh::at(const double* q) const {
 
 namespace {
 
-constexpr size_t kKept = 3;  // levels (and sweeps) kept: a BDF2 step's
-
 bool same(const std::vector<double>& a, const double* b) { return std::equal(a.begin(), a.end(), b); }
+
+template <class Entry, class Same>
+std::shared_ptr<const Entry> find(const std::vector<std::shared_ptr<const Entry>>& kept, Same same_as) {
+    for (const auto& entry : kept)
+        if (same_as(*entry)) return entry;
+    return nullptr;
+}
+
+template <class Entry>
+std::shared_ptr<const Entry> keep(std::vector<std::shared_ptr<const Entry>>& kept, std::shared_ptr<const Entry> entry) {
+    kept.push_back(entry);
+    return entry;
+}
+
+// only the entries `used` stay: after a step, its levels and sweeps (the next step's are among them)
+template <class Entry>
+void keep_only(std::vector<std::shared_ptr<const Entry>>& kept, std::initializer_list<std::shared_ptr<const Entry>> used) {
+    std::vector<std::shared_ptr<const Entry>> left;
+    for (const auto& entry : kept)
+        if (std::find(used.begin(), used.end(), entry) != used.end() &&
+            std::find(left.begin(), left.end(), entry) == left.end())
+            left.push_back(entry);
+    kept.swap(left);
+}
 
 }  // namespace
 
 std::shared_ptr<const MovingMesh::Level> MovingMesh::level(const double* q) const {
-    for (const auto& l : levels_)
-        if (same(l->q, q)) return l;
-    if (levels_.size() == kKept) levels_.erase(levels_.begin());
-    levels_.push_back(std::make_shared<const Level>(Level{std::vector<double>(q, q + modes_.modes), at(q)}));
-    return levels_.back();
+    if (auto found = find(levels_, [&](const Level& l) { return same(l.q, q); })) return found;
+    return keep(levels_, std::make_shared<const Level>(Level{std::vector<double>(q, q + modes_.modes), at(q)}));
 }
 
-std::shared_ptr<const MovingMesh::Sweep> MovingMesh::sweep(const double* q_from, const double* q_to) const {
-    for (const auto& s : sweeps_)
-        if (same(s->from, q_from) && same(s->to, q_to)) return s;
-    if (sweeps_.size() == kKept) sweeps_.erase(sweeps_.begin());
-    auto s = std::make_shared<Sweep>();
-    s->from.assign(q_from, q_from + modes_.modes);
-    s->to.assign(q_to, q_to + modes_.modes);
+std::pair<std::shared_ptr<const MovingMesh::Level>, std::shared_ptr<const MovingMesh::Sweep>> MovingMesh::advance(
+    const double* q_from, const double* q_to) const {
+    auto to = find(levels_, [&](const Level& l) { return same(l.q, q_to); });
+    auto swept = find(sweeps_, [&](const Sweep& s) { return same(s.from, q_from) && same(s.to, q_to); });
+    if (to && swept) return {to, swept};
+    const auto from = find(levels_, [&](const Level& l) { return same(l.q, q_from); });
     std::vector<double> x_from, x_to;
-    modes_.positions(q_from, x_from);
+    if (!swept && !from) modes_.positions(q_from, x_from);
+    auto level = std::make_shared<Level>(Level{std::vector<double>(q_to, q_to + modes_.modes), DualMesh()});
+    auto sweep = std::make_shared<Sweep>(Sweep{std::vector<double>(q_from, q_from + modes_.modes), level->q, {}, {}});
+    if (!to) level->mesh = rest_;
     modes_.positions(q_to, x_to);
-    swept_volumes(topology_, x_from.data(), x_to.data(), s->edge, s->boundary, rest_.n_edges(), (long)rest_.boundary.size());
-    sweeps_.push_back(s);
-    return s;
+    // one pass for what is missing: the step's new level and the volumes swept to it
+    move_dual_geometry(topology_, swept ? nullptr : (from ? from->mesh.x.data() : x_from.data()), x_to.data(),
+                       to ? nullptr : &level->mesh, &sweep->edge, &sweep->boundary);
+    if (!to) to = keep(levels_, std::shared_ptr<const Level>(level));
+    if (!swept) swept = keep(sweeps_, std::shared_ptr<const Sweep>(sweep));
+    return {to, swept};
 }
 
 void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, const double* q_n,
                           const double* q_np1) const {
     const long ne = rest_.n_edges(), nb = (long)rest_.boundary.size();
-    const auto next = level(q_np1);  // first: it names the element the new level inverts
+    const auto [next, to_next] = advance(q_n, q_np1);  // first: it names the element the new level inverts
     const auto now = level(q_n), before = q_nm1 ? level(q_nm1) : now;
-    const auto to_next = sweep(q_n, q_np1);
-    const auto to_now = q_nm1 ? sweep(q_nm1, q_n) : nullptr;
+    const auto to_now = q_nm1 ? advance(q_nm1, q_n).second : nullptr;
     // BDF2: (3/2 dV(n -> n+1) - 1/2 dV(n-1 -> n)) / dt; BDF1: dV(n -> n+1) / dt
     auto speeds = [&](const std::vector<double>& swept, const std::vector<double>* swept_before, long count) {
         std::vector<double> speed(count);
@@ -79,6 +103,10 @@ void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, 
     const std::vector<double> edge = speeds(to_next->edge, to_now ? &to_now->edge : nullptr, ne);
     const std::vector<double> boundary = speeds(to_next->boundary, to_now ? &to_now->boundary : nullptr, nb);
     solver.set_mesh_motion(next->mesh, edge, boundary, now->mesh.volume, before->mesh.volume);
+    // this step's levels n and n+1 and its sweep to n+1 are the next step's n-1, n and sweep to n: kept,
+    // and only they (evicting by age dropped each just before its reuse: a step asks newest first)
+    keep_only(levels_, {next, now, before});
+    keep_only(sweeps_, {to_next, to_now});
 }
 
 }  // namespace cfd

@@ -17,6 +17,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mesh_modes.hpp"
@@ -51,8 +52,8 @@ class MovingMesh {
     DualTopology topology_;
     MeshModes modes_;
     mutable std::vector<double> limits_;
-    // the last levels' meshes and swept volumes by their q: a step's three levels are mostly the last
-    // step's (a cache of pure functions, so the results do not depend on it)
+    // the last step's levels' meshes and swept volumes by their q: a step's three levels are mostly the
+    // last step's (a cache of pure functions, so the results do not depend on it)
     struct Level {
         std::vector<double> q;
         DualMesh mesh;
@@ -63,7 +64,9 @@ class MovingMesh {
     mutable std::vector<std::shared_ptr<const Level>> levels_;
     mutable std::vector<std::shared_ptr<const Sweep>> sweeps_;
     std::shared_ptr<const Level> level(const double* q) const;
-    std::shared_ptr<const Sweep> sweep(const double* q_from, const double* q_to) const;
+    // the level at q_to and the volumes swept to it from q_from, what is not kept computed in one pass
+    std::pair<std::shared_ptr<const Level>, std::shared_ptr<const Sweep>> advance(const double* q_from,
+                                                                                  const double* q_to) const;
 };
 
 }  // namespace cfd

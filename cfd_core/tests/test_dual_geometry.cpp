@@ -41,13 +41,13 @@ static void check_geometry(const TestMesh& m, const std::string& what) {
                 max_difference(next.edge_normal, rebuilt.edge_normal, rebuilt.edge_normal.size()), 1e-15);
 
     std::vector<double> edge, boundary;
-    swept_volumes(topology, m.x.data(), x1.data(), edge, boundary, rest.n_edges(), (long)rest.boundary.size());
+    swept_volumes(topology, m.x.data(), x1.data(), edge, boundary);
     {  // the parts are gathered in element order: the same bits on one thread and two
         set_threads(1);
         DualMesh one = rest;
         update_dual_geometry(topology, x1.data(), one);
         std::vector<double> edge_one, boundary_one;
-        swept_volumes(topology, m.x.data(), x1.data(), edge_one, boundary_one, rest.n_edges(), (long)rest.boundary.size());
+        swept_volumes(topology, m.x.data(), x1.data(), edge_one, boundary_one);
         set_threads(2);
         check(one.edge_normal == next.edge_normal && one.volume == next.volume && edge_one == edge,
               what + ": the same bits on 1 and 2 threads");
