@@ -21,6 +21,10 @@ function(add_unit identifier)
   set_target_properties(${identifier} PROPERTIES PREFIX "")
   target_include_directories(${identifier} PRIVATE common "${FMI_HEADERS}")
   target_link_libraries(${identifier} PRIVATE Eigen3::Eigen -static-libstdc++ -static-libgcc)
+  # only the FMI entry points exported (common/exports.map): tests/test_unit_exports.py checks it
+  set_target_properties(${identifier} PROPERTIES C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden
+                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/exports.map)
+  target_link_options(${identifier} PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/common/exports.map)
   install(TARGETS ${identifier} LIBRARY DESTINATION aeroarma/binaries/${AEROARMA_PLATFORM})
 endfunction()
 
