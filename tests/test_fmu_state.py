@@ -2,6 +2,7 @@
 
 import ctypes
 import re
+import uuid
 
 import numpy as np
 import pytest
@@ -240,6 +241,10 @@ def test_guid_hashes_the_model_description(build, tmp_path):
                                                         name))).guid
 
     first = guid("case", "a")
+    from aeroarma import __version__
+    assert read_model_description(str(tmp_path / "a" / "structure.fmu")).version == __version__  # the model's version
+    parsed = uuid.UUID(first)  # RFC 4122's form: a name-based (SHA-1) UUID of the content hash
+    assert parsed.variant == uuid.RFC_4122 and parsed.version == 5 and first == "{" + str(parsed) + "}"
     assert guid("case", "b") == first                       # same inputs: same GUID (the date is not hashed)
     assert guid("copy of case", "c") != first               # renamed copy
     other = tuple((label + "'", *rest) for label, *rest in modal_coordinates(2))

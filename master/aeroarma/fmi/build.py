@@ -338,10 +338,15 @@ def _variability(v: Variable) -> str:
     return v.variability
 
 
+# The GUIDs' namespace: a GUID is the RFC 4122 name-based (version 5) UUID of the FMU's content hash in
+# it, so that it has the standard form and any change of the content gives another.
+GUID_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "aeroarma/fmu")
+
+
 def model_description(spec: FmuSpec, guid: str, variables: list[Variable]) -> ET.Element:
     """modelDescription.xml for one unit of one case (FMI 2.0 Co-Simulation)."""
     root = ET.Element("fmiModelDescription", fmiVersion="2.0", modelName=spec.model_name, guid=guid,
-                      description=spec.description, generationTool=f"aeroarma {__version__}",
+                      description=spec.description, version=__version__, generationTool=f"aeroarma {__version__}",
                       generationDateAndTime=datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
                       variableNamingConvention="structured", numberOfEventIndicators="0")
     ET.SubElement(root, "CoSimulation", modelIdentifier=spec.identifier,
@@ -444,7 +449,7 @@ def build_fmu(spec: FmuSpec, out_dir: Path) -> Path:
         for attribute in ("guid", "generationDateAndTime"):
             del unnamed.attrib[attribute]
         digest.update(ET.tostring(unnamed))
-        guid = "{" + str(uuid.UUID(digest.hexdigest()[:32])) + "}"
+        guid = "{" + str(uuid.uuid5(GUID_NAMESPACE, digest.hexdigest())) + "}"
         data_file.write_text(format_data_file(spec.identifier, guid, spec.records))
         xml = ET.tostring(model_description(spec, guid, variables), encoding="unicode")
         (root / "modelDescription.xml").write_text('<?xml version="1.0" encoding="UTF-8"?>\n' + xml + "\n")
