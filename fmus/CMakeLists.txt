@@ -49,6 +49,9 @@ add_unit(controller controller/controller.cpp)
 add_unit(null null/null.cpp)  # does no work: the floor of bench/master_overhead.py
 add_unit(cfd cfd/cfd.cpp)  # the Euler solver (cfd_core) as an aerodynamic unit
 target_link_libraries(cfd PRIVATE cfd_solver)
+# never unloaded: a master's dlclose would take libgomp with it while its worker threads wait (a
+# SIGSEGV in a worker), when no other library of the process holds libgomp
+target_link_options(cfd PRIVATE -Wl,-z,nodelete)
 
 # The FMI-version seam (common/fmi_version.h): every unit's sources (each add_unit above), the models
 # they share, the common code the units see and instance.c (the entry points' shared part, in the
