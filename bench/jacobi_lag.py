@@ -15,6 +15,11 @@ flutter`), then from the impulse [1, 1] at densities 0.3 to 0.8 kg/m^3 (the flut
 
 and prints max |q| over the last 0.2 s of a 2 s response (and its ratio to the max over 0.1-0.3 s:
 > 1 grows), and the largest difference of each libcosim run from the run_coupled order it matches.
+A 2 s window hides slow growth, so it then prints the growth rate of the pair in either order over
+60 s (the slope of log max |q| over 0.5 s windows from 10 s to 60 s, 1/s) at densities from 0.001
+to 0.8 kg/m^3 and the density from which the Jacobi order grows (bisection on that rate, to 1%; a
+20 s window put that onset near 0.02 kg/m^3: the slowest mode's growth shows only once the faster
+modes have decayed).
 
     .venv/bin/python bench/jacobi_lag.py
 """
@@ -42,11 +47,23 @@ from libcosimpy.CosimManipulator import CosimManipulator  # noqa: E402
 DT, IMPULSE = 1e-3, np.array([1.0, 1.0])
 
 
-def pair(structure_fmu, arma_fmu, rho, order) -> np.ndarray:
+LONG_STEPS = 60000  # 60 s: rates of a few thousandths per second need that long a window
+
+
+def pair(structure_fmu, arma_fmu, rho, order, steps=STEPS) -> np.ndarray:
     with CoSimUnit(structure_fmu) as s, CoSimUnit(arma_fmu) as a:
         s.initialize()
         a.initialize(rho=rho)
-        return run_coupled(s, a, STEPS, DT, IMPULSE[None, :] / DT, order=order).q
+        return run_coupled(s, a, steps, DT, IMPULSE[None, :] / DT, order=order).q
+
+
+def growth_rate(q) -> float:
+    """The slope of log max |q| over 0.5 s windows from 10 s on (1/s): the slowest mode's rate."""
+    window = round(0.5 / DT)
+    envelope = np.abs(q[: len(q) // window * window]).reshape(-1, window, q.shape[1]).max(axis=(1, 2))
+    t = (np.arange(len(envelope)) + 0.5) * window * DT
+    late = t >= 10.0
+    return float(np.polyfit(t[late], np.log(envelope[late]), 1)[0])
 
 
 def ssp_in_libcosim(ssp, rho) -> np.ndarray:
@@ -101,6 +118,24 @@ def main():
             fmu_error = np.abs(fmu - exact).max() / np.abs(exact).max()
             print(f"{rho:4.2f}  {growth(exact)}  {growth(jacobi)}  {growth(ssp)} [{ssp_error:7.2g}]  "
                   f"{growth(fmu)} [{fmu_error:7.2g}]")
+        print("\ngrowth rate over 60 s [1/s] (< 0 decays)")
+        print("rho      project's order   Jacobi order")
+        jacobi_rates = {}
+        for rho in (0.001, 0.003, 0.01, 0.02, 0.05, 0.1, 0.3, 0.5, 0.8):
+            rates = [growth_rate(pair(structure_fmu, arma_fmu, rho, order, LONG_STEPS)) for order in ("gauss-seidel", "jacobi")]
+            jacobi_rates[rho] = rates[1]
+            print(f"{rho:5.3f}  {rates[0]:+14.4f}  {rates[1]:+13.4f}")
+        decaying = [rho for rho, rate in jacobi_rates.items() if rate < 0]
+        growing = [rho for rho, rate in jacobi_rates.items() if rate > 0 and (not decaying or rho > max(decaying))]
+        if decaying and growing:  # the onset, by bisection on the rate between the scan's two densities
+            low, high = max(decaying), min(growing)
+            while high - low > 0.01 * low:
+                mid = 0.5 * (low + high)
+                if growth_rate(pair(structure_fmu, arma_fmu, mid, "jacobi", LONG_STEPS)) > 0:
+                    high = mid
+                else:
+                    low = mid
+            print(f"the Jacobi order grows from {0.5 * (low + high):.4f} kg/m^3 (between {low:.4f} and {high:.4f})")
 
 
 if __name__ == "__main__":
