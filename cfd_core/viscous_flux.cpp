@@ -1,0 +1,82 @@
+#include "viscous_flux.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cfd {
+
+namespace {
+
+// the gradient at the face of a field with node values a, b and node gradients ga, gb, along t = x_b - x_a
+template <int D>
+Vec<D> face_gradient(double a, double b, const Vec<D>& ga, const Vec<D>& gb, const Vec<D>& t, double t2) {
+    Vec<D> g;
+    double along = 0.0;
+    for (int k = 0; k < D; k++) g[k] = 0.5 * (ga[k] + gb[k]), along += g[k] * t[k];
+    const double correction = ((b - a) - along) / t2;
+    for (int k = 0; k < D; k++) g[k] += correction * t[k];
+    return g;
+}
+
+}  // namespace
+
+template <int D, int V>
+bool ViscousFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius, bool first) const {
+    const DualMesh& mesh = flow.mesh;
+    const double gamma = flow.gas.gamma;
+    const long ne = mesh.n_edges();
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < ne; e++) {
+        const long i = mesh.edges[2 * e], j = mesh.edges[2 * e + 1];
+        const Vec<D> n = edge_normal<D>(mesh, e), t = node_delta<D>(mesh, i, j);
+        const double t2 = dot<D>(t, t);
+        const double* wi = &flow.w[V * i];
+        const double* wj = &flow.w[V * j];
+        auto gradient = [&](long node, int v) {
+            Vec<D> g;
+            for (int a = 0; a < D; a++) g[a] = flow.gradient[(V * node + v) * D + a];
+            return g;
+        };
+        // the temperature T = gamma p / rho and its gradient (gamma grad p - T grad rho) / rho
+        auto temperature = [&](long node, const double* w, double& T) {
+            T = gamma * w[D + 1] / w[0];
+            const Vec<D> gp = gradient(node, D + 1), gr = gradient(node, 0);
+            Vec<D> g;
+            for (int a = 0; a < D; a++) g[a] = (gamma * gp[a] - T * gr[a]) / w[0];
+            return g;
+        };
+        double Ti, Tj;
+        const Vec<D> gTi = temperature(i, wi, Ti), gTj = temperature(j, wj, Tj);
+        const Vec<D> gT = face_gradient<D>(Ti, Tj, gTi, gTj, t, t2);
+        Vec<D> gu[D];  // gu[a][b] = d u_a / d x_b at the face
+        double divergence = 0.0;
+        for (int a = 0; a < D; a++) {
+            gu[a] = face_gradient<D>(wi[1 + a], wj[1 + a], gradient(i, 1 + a), gradient(j, 1 + a), t, t2);
+            divergence += gu[a][a];
+        }
+        const double mu = viscosity_(0.5 * (Ti + Tj));
+        const double k = conductivity(mu, prandtl_, gamma);
+        Vec<D> tau_n;
+        double work = 0.0, heat = 0.0;
+        for (int a = 0; a < D; a++) {
+            double s = 0.0;
+            for (int b = 0; b < D; b++) s += mu * (gu[a][b] + gu[b][a]) * n[b];
+            tau_n[a] = s - 2.0 / 3.0 * mu * divergence * n[a];
+            work += 0.5 * (wi[1 + a] + wj[1 + a]) * tau_n[a];
+            heat += k * gT[a] * n[a];
+        }
+        put(flux[V * e], 0.0, first);
+        for (int a = 0; a < D; a++) put(flux[V * e + 1 + a], -tau_n[a], first);
+        put(flux[V * e + D + 1], -(work + heat), first);
+        for (int v = D + 2; v < V; v++) put(flux[V * e + v], 0.0, first);
+        const double n2 = dot<D>(n, n), normal_length = std::max(std::fabs(dot<D>(n, t)), 1e-3 * std::sqrt(n2 * t2));
+        put(radius[e], std::max(4.0 / 3.0, gamma / prandtl_) * mu / (0.5 * (wi[0] + wj[0])) * n2 / normal_length, first);
+    }
+    return true;
+}
+
+template class ViscousFlux<2, 4>;
+template class ViscousFlux<3, 5>;
+template class ViscousFlux<2, 5>;  // one further equation (a turbulence model's): the tests build it
+
+}  // namespace cfd

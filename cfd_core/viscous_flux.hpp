@@ -1,0 +1,33 @@
+// viscous_flux.hpp: the laminar viscous term of the Navier-Stokes equations, edge by edge: on each
+// edge (i, j) the face's velocity and temperature gradients are the nodes' averaged gradients with
+// their component along the edge replaced by the edge's own difference (the directional-derivative
+// correction of node-centred codes such as FUN3D and SU2: it couples neighbours, so no odd-even
+// decoupling, and is exact for linear fields), the viscosity Sutherland's at the face's mean
+// temperature, and the flux out of node i is -(0, tau n, u . tau n + k grad T . n) with
+// tau = mu (grad u + grad u^T - 2/3 div u I). Its spectral radius, max(4/3, gamma / Pr) mu / rho
+// |n|^2 / |n . (x_j - x_i)|, joins the local time step. It reads the gradients of w (rho, u, p) the
+// solver computes for the reconstruction, unlimited.
+//
+// Boundary faces carry no viscous flux yet: that is an adiabatic wall's heat flux, and a wall at
+// rest's shear work; the no-slip condition itself is the wall nodes' velocity, set strongly (to come
+// with the wall).
+#pragma once
+
+#include "residual.hpp"
+#include "viscosity.hpp"
+
+namespace cfd {
+
+template <int D, int V>
+class ViscousFlux final : public Term<D, V> {
+  public:
+    ViscousFlux(Sutherland viscosity, double prandtl) : viscosity_(viscosity), prandtl_(prandtl) {}
+    bool edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius, bool first) const override;
+    const Sutherland& viscosity() const { return viscosity_; }
+
+  private:
+    Sutherland viscosity_;
+    double prandtl_;
+};
+
+}  // namespace cfd
