@@ -1,11 +1,13 @@
-"""The wall-distance search's cost against the brute force on the same points (cfd/wall_distance.py).
+"""The wall-distance search's cost against the brute force, on the cases' own meshes
+(cfd/wall_distance.py).
 
-    python bench/wall_distance.py [--points N]
+    python bench/wall_distance.py [CASE ...]
 
-2D: 200,000 points around an ellipse of 4,000 segments; 3D: 200,000 points around a sphere of
-about 20,000 triangles. Prints the search's seconds, the brute force's on 100 of the points scaled
-to all of them, their ratio, and the largest difference on those 100 (0: the same faces measured
-the same way).
+Default cases: models/typical_section_cfd (the NACA 0012 section, 2D) and models/agard445_flutter
+(the half wing, 3D), meshed by gmsh as their runs mesh them. Prints per case the nodes and wall faces,
+the search's seconds, the brute force's on 200 of the nodes scaled to all of them, their ratio, and
+the largest difference from the brute force on those
+200 (0: the same faces measured the same way).
 """
 
 from __future__ import annotations
@@ -21,30 +23,37 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "master"))
 sys.path.insert(0, str(ROOT / "tests"))
 
+from aeroarma.case import load_case  # noqa: E402
+from aeroarma.cfd.steady import build_mesh  # noqa: E402
 from aeroarma.cfd.wall_distance import wall_distance  # noqa: E402
-from test_wall_distance import brute_force, circle, sphere  # noqa: E402
+from test_wall_distance import brute_force  # noqa: E402
+
+
+def wall_faces(mesh) -> np.ndarray:
+    """The coordinates of the mesh's wall faces (every tag whose kind is "wall")."""
+    walls = [tag for name, tag in mesh.tags.items() if mesh.kinds[name] == "wall"]
+    return mesh.points[mesh.faces[np.isin(mesh.face_tags, walls)]]
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--points", type=int, default=200_000, help="points per case (default 200,000)")
+    parser.add_argument("cases", nargs="*", default=["models/typical_section_cfd", "models/agard445_flutter"])
     args = parser.parse_args()
-    rng = np.random.default_rng(1)
-    print("| case | wall faces | points | search [s] | brute force, scaled [s] | ratio | largest difference |")
+    print("| case | nodes | wall faces | search [s] | brute force, scaled [s] | ratio | largest difference |")
     print("|---|---|---|---|---|---|---|")
-    for name, faces, span in (("2D ellipse", circle(4000), 3.0), ("3D sphere", sphere(100), 2.5)):
-        dim = faces.shape[1]
-        points = rng.uniform(-span, span, (args.points, dim))
+    for case_dir in args.cases:
+        mesh = build_mesh(load_case(ROOT / case_dir)["geometry"])
+        faces = wall_faces(mesh)
         start = time.perf_counter()
-        distance = wall_distance(points, faces)
+        distance = wall_distance(mesh.points, faces)
         search = time.perf_counter() - start
-        sample = points[:100]
+        sample = np.random.default_rng(1).choice(len(mesh.points), 200, replace=False)
         start = time.perf_counter()
-        exact = brute_force(sample, faces)
-        brute = (time.perf_counter() - start) * len(points) / len(sample)
-        difference = float(np.abs(distance[:100] - exact).max())
-        print(f"| {name} | {len(faces):,} | {len(points):,} | {search:.2f} | {brute:.0f} | {brute / search:.0f} | "
-              f"{difference:.1e} |", flush=True)
+        exact = brute_force(mesh.points[sample], faces)
+        brute = (time.perf_counter() - start) * len(mesh.points) / len(sample)
+        difference = float(np.abs(distance[sample] - exact).max())
+        print(f"| {Path(case_dir).name} | {len(mesh.points):,} | {len(faces):,} | {search:.2f} | {brute:.1f} | "
+              f"{brute / search:.0f} | {difference:.1e} |", flush=True)
     return 0
 
 
