@@ -86,10 +86,10 @@ struct TetrahedronEdges {
 // A tetrahedron's six edges' swept volumes (its dual faces' parts, oriented from the edge's first
 // local node to its second, then to the edges' own orientation). The dual face of edge (a, b) is the
 // two triangles (m, g, c), g the centroids of the faces (a, b, o1) and (a, b, o2), c the element's.
-// With e1 = p_o1 - m and e2 = p_o2 - m, each triangle's area-weighted normal is (e1 x e2) / 12 turned
-// towards b; its vertices moving on straight lines (e changing by de over the motion), its time
-// integral is (e1 x e2 + de1 x de2 / 12) / 24 with e1, e2 halfway (exact: the normal is quadratic in
-// time). Times each triangle's vertices' mean displacement, summed over the two, it is the volume the
+// With e1 = p_o1 - m and e2 = p_o2 - m (g - m = e/3, c - m = (e1 + e2)/4), each triangle's
+// area-weighted normal is (e1 x e2) / 24 turned towards b (the face's, both, / 12); its vertices
+// moving on straight lines (e changing by de over the motion), its time integral is
+// (e1 x e2 + de1 x de2 / 12) / 24 with e1, e2 halfway (exact: the normal is quadratic in time). Times each triangle's vertices' mean displacement, summed over the two, it is the volume the
 // face sweeps: N . (13 (d_a + d_b) + 5 (d_o1 + d_o2)) / 18 / 24. orientation: the elements' (+1 or -1,
 // DualTopology::reference_sign).
 void part_3d(const double* x_from, const double* x_to, const long* v, double orientation, double* out) {
@@ -260,6 +260,10 @@ void move_dual_geometry(const DualTopology& t, const double* x_from, const doubl
     const int dim = t.dim, nv = dim + 1, nl = nv * dim / 2;
     const long ne = t.n_elements(), nf = t.n_faces();
     const bool geometry = mesh != nullptr, sweep = x_from != nullptr;
+    if (sweep && !(edge && boundary)) throw std::invalid_argument("move_dual_geometry: a sweep needs its outputs");
+    if (!geometry && !sweep) return;
+    // the slots' components this call writes (and gathers): the normal's 0-2, the swept volume's 3
+    const int first_part = geometry ? 0 : 3, end_part = sweep ? 4 : 3;
     // kept between calls: a moving mesh calls this every step, and fresh pages cost more than the work
     // (per calling thread: the loops below use the calling thread's through these pointers)
     static thread_local std::vector<double> part_buffer, volume_buffer, face_buffer;
@@ -292,7 +296,7 @@ void move_dual_geometry(const DualTopology& t, const double* x_from, const doubl
     for (long k = 0; k < n_edges; k++) {
         double n[4] = {0.0, 0.0, 0.0, 0.0};
         for (long s = t.edge_start[k]; s < t.edge_start[k + 1]; s++)
-            for (int c = 0; c < 4; c++) n[c] += part[(size_t)t.edge_slots[s] * 4 + c];
+            for (int c = first_part; c < end_part; c++) n[c] += part[(size_t)t.edge_slots[s] * 4 + c];
         if (geometry)
             for (int c = 0; c < dim; c++) mesh->edge_normal[dim * k + c] = n[c];
         if (sweep) (*edge)[k] = n[3];
@@ -309,7 +313,7 @@ void move_dual_geometry(const DualTopology& t, const double* x_from, const doubl
     for (long k = 0; k < n_entries; k++) {
         double n[4] = {0.0, 0.0, 0.0, 0.0};
         for (long s = t.entry_start[k]; s < t.entry_start[k + 1]; s++)
-            for (int c = 0; c < 4; c++) n[c] += face_part[(size_t)t.entry_slots[s] * 4 + c];
+            for (int c = first_part; c < end_part; c++) n[c] += face_part[(size_t)t.entry_slots[s] * 4 + c];
         if (geometry) mesh->boundary[k].normal = {n[0], n[1], n[2]};
         if (sweep) (*boundary)[k] = n[3];
     }

@@ -49,6 +49,12 @@ std::shared_ptr<const Entry> keep(std::vector<std::shared_ptr<const Entry>>& kep
     return entry;
 }
 
+// only the entries that `keep` accepts stay
+template <class Entry, class Keep>
+void drop_unless(std::vector<std::shared_ptr<const Entry>>& kept, Keep keep) {
+    kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const auto& entry) { return !keep(*entry); }), kept.end());
+}
+
 // only the entries `used` stay: after a step, its levels and sweeps (the next step's are among them)
 template <class Entry>
 void keep_only(std::vector<std::shared_ptr<const Entry>>& kept, std::initializer_list<std::shared_ptr<const Entry>> used) {
@@ -90,6 +96,13 @@ std::pair<std::shared_ptr<const MovingMesh::Level>, std::shared_ptr<const Moving
 void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, const double* q_n,
                           const double* q_np1) const {
     const long ne = rest_.n_edges(), nb = (long)rest_.boundary.size();
+    {  // what a step that threw left behind, and anything this step cannot use, goes first
+        const auto is = [&](const std::vector<double>& q, const double* other) { return other && same(q, other); };
+        drop_unless(levels_, [&](const Level& l) { return is(l.q, q_nm1) || is(l.q, q_n) || is(l.q, q_np1); });
+        drop_unless(sweeps_, [&](const Sweep& s) {
+            return (is(s.from, q_n) && is(s.to, q_np1)) || (is(s.from, q_nm1) && is(s.to, q_n));
+        });
+    }
     const auto [next, to_next] = advance(q_n, q_np1);  // first: it names the element the new level inverts
     const auto now = level(q_n), before = q_nm1 ? level(q_nm1) : now;
     const auto to_now = q_nm1 ? advance(q_nm1, q_n).second : nullptr;
