@@ -205,3 +205,16 @@ def test_a_designed_held_out_run_is_refused(tmp_path):
                     'max_duration = 0.5\n')
     with pytest.raises(CaseError, match=r'\[evaluation\] pattern = "designed"'):
         load_case(folder)
+
+
+def test_given_folds_are_held_to_the_excitation_rule_as_the_run_grows():
+    """A designed run's [identification] folds are judged on the signal so far: while a fold would leave
+    a fit without one input's excitation the count is not usable (None), and it is once that input is
+    excited throughout."""
+    rng = np.random.default_rng(0)
+    q = rng.standard_normal((400, 2))
+    q[100:, 1] = 0.0  # the second input moves only in the first quarter: 4 folds leave one fit without it
+    assert designed.design_folds(q, {"folds": 4}) is None
+    q[100:, 1] = rng.standard_normal(300)
+    assert designed.design_folds(q, {"folds": 4}) == 4
+    assert designed.design_folds(q[:6], {"folds": 4}) is None  # more folds than half the samples

@@ -24,7 +24,8 @@ import numpy as np
 from .. import defaults
 from ..enums import MULTISTEP_PATTERNS
 from ..fmi.cosim import Checkpoint, CoSimUnit, run_driven
-from ..identification.arx import RankDeficientWarning, contiguous_folds, cross_validated_orders, fewest_folds, fit_arx
+from ..identification.arx import (RankDeficientWarning, contiguous_folds, cross_validated_orders, excitation_outside,
+                                  fewest_folds, fit_arx)
 from ..identification.covariance import arx_covariance, theta_of
 from ..identification.design import candidate_blocks, choose_block
 from ..identification.signals import bdf2_velocity
@@ -40,9 +41,10 @@ DESIGN_PREFIX = "training_designed_"  # the blocks' checkpoint files: PREFIX<blo
 
 
 def design_folds(q: np.ndarray, ident: dict) -> int | None:
-    """The k-fold count of a run's inputs: [identification] folds, or the fewest from defaults.MIN_FOLDS
+    """The k-fold count of a run's inputs: [identification] folds, or the fewest from defaults.MIN_FOLDS,
     that leave every fold's fit defaults.MIN_FOLD_EXCITATION of each input's excitation (the rule of
-    preflight.fold_count, on the signal itself).
+    preflight.fold_count, on the signal itself; the given folds are held to it too, as the run grows:
+    a count that fails it now may pass after more blocks).
 
     Parameters
     ----------
@@ -57,7 +59,11 @@ def design_folds(q: np.ndarray, ident: dict) -> int | None:
         None if no number of folds passes.
     """
     if ident["folds"] is not None:
-        return ident["folds"] if ident["folds"] <= len(q) // 2 else None
+        k = ident["folds"]
+        if k > len(q) // 2:
+            return None
+        left = excitation_outside([q], contiguous_folds([len(q)], k)).min()
+        return k if left >= defaults.MIN_FOLD_EXCITATION else None
     return fewest_folds([q], defaults.MIN_FOLD_EXCITATION, k_min=defaults.MIN_FOLDS)
 
 
