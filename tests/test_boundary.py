@@ -181,6 +181,27 @@ def test_the_identification_fingerprint(tmp_path):
     assert point_fingerprint(a, 2.0) == point_fingerprint(load_case(a.path), 2.0)
 
 
+def test_a_designed_signal_s_identification_depends_on_sweep(tmp_path):
+    """A designed run stops by the flutter density's interval, searched over [sweep]'s densities: there
+    [sweep] is part of the identification's fingerprint; with a multistep it is not."""
+    import copy
+    import dataclasses
+    from aeroarma.boundary.procedure import point_fingerprint
+    a = load_case(_case(tmp_path))
+
+    def variant(pattern, densities):
+        sections = copy.deepcopy(a.sections)
+        sections["training"]["pattern"] = pattern
+        sections["sweep"]["densities"] = densities
+        return dataclasses.replace(a, sections=sections)
+
+    wider = [0.1, 0.2, 0.3, 0.4, 0.5]
+    staggered = a["training"]["pattern"]
+    assert point_fingerprint(variant(staggered, wider), 2.0) == point_fingerprint(a, 2.0)
+    designed = variant("designed", list(a["sweep"]["densities"]))
+    assert point_fingerprint(variant("designed", wider), 2.0) != point_fingerprint(designed, 2.0)
+
+
 @pytest.mark.parametrize("change, message", [
     ("speed_of_sound = [340.29, 340.29, 330.0]", "[boundary] speed_of_sound has 2 values for 3 Mach numbers"),
     ("experiment_frequency_ratio = [0.85, 0.86]", "[boundary] the experiment's lists differ in length"),

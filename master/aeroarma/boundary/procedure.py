@@ -30,6 +30,7 @@ from ..aeroelastic.resweep import surrogate_of
 from ..aeroelastic.training import identify
 from ..aeroelastic.velocity import VelocityScaledSurrogate, flutter_branch, flutter_velocity
 from ..case import Case
+from ..enums import DESIGNED
 from ..errors import CaseError
 from ..preflight import check_time_step
 from ..structure.fmu import structure_fmu
@@ -79,7 +80,9 @@ def point_fingerprint(case: Case, mach: float) -> str:
     """What makes a Mach point's identification this one.
 
     The case at that Mach number, all its sections but [boundary] and [sweep] (which only the
-    surrogate's evaluation reads), with the Mach number.
+    surrogate's evaluation reads), with the Mach number. A designed training signal is the
+    exception: its run stops by the flutter density's interval, searched over [sweep]'s densities,
+    so there [sweep] makes the identification too.
 
     Parameters
     ----------
@@ -93,7 +96,9 @@ def point_fingerprint(case: Case, mach: float) -> str:
     str
         The SHA-256 hex digest of their JSON.
     """
-    sections = {k: v for k, v in case_at_mach(case, mach).sections.items() if k not in ("boundary", "sweep")}
+    designed = case["training"].get("pattern") == DESIGNED
+    left_out = ("boundary",) if designed else ("boundary", "sweep")
+    sections = {k: v for k, v in case_at_mach(case, mach).sections.items() if k not in left_out}
     text = json.dumps(sections, sort_keys=True, default=str) + f"|{mach!r}"
     return hashlib.sha256(text.encode()).hexdigest()
 
