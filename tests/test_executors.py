@@ -240,3 +240,10 @@ def test_a_boundary_on_workers_equals_the_serial_one(cluster, tmp_path):
     assert untimed(serial["points"]) == untimed(parallel["points"])
     assert all(p["tm"] is not None for p in parallel["points"])  # piston theory time-marches by default
     assert [p["mach"] for p in parallel["points"]] == [1.8, 2.2]
+
+
+def test_a_sweep_of_no_duration_is_refused_not_read_as_the_case_s(default_case):
+    model = default_case["zoh"]
+    with pytest.raises(ValueError, match="sweep duration 0.0 s: must be > 0"):
+        model_sweep(model, model.fmus["piston"], "tm", duration=0.0)
+    assert model_sweep(model, model.fmus["piston"], "tm").config.n_steps == round(model.case["sweep"]["duration"] / model.dt)

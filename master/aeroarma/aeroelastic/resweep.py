@@ -224,7 +224,7 @@ def resweep(run_dir: Path, out_dir: Path, densities, hold: str | None = None, du
     intervals = arma_intervals(structure, ident, run_dir, matrices.flutter[0])
     result = {
         "case": case.name, "run": str(run_dir), "aerodynamics": "arma", "dt": model.dt, "hold": model.hold,
-        "duration": duration or sweep_config["duration"], "refine": refine, "training_density": rho_hat,
+        "duration": sweep_config["duration"] if duration is None else duration, "refine": refine, "training_density": rho_hat,
         "flutter_density": {"arma": matrices.flutter[0], "arma_response": swept.crossing[0]},
         "flutter_frequency_hz": {"arma": matrices.flutter[1], "arma_response": swept.crossing[1]},
         "run_flutter_density": earlier["flutter_density"],

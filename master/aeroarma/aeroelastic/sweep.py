@@ -731,6 +731,11 @@ def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None =
     Returns
     -------
     ImpulseSweep
+
+    Raises
+    ------
+    ValueError
+        If the duration given is not positive.
     """
     sweep = model.case["sweep"]
     forces = np.zeros(model.n)  # on the free coordinates (a commanded flap takes no force)
@@ -742,7 +747,10 @@ def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None =
                                 tuple(float(r) for r in a.rate_limit))
     steady = None if steady_force is None or not np.any(steady_force) else tuple(np.asarray(steady_force, float))
     every = model.unit.checkpoint_every(model.case) if checkpoints is not None else 0
-    config = SweepConfig(label, model.dt, int(round((duration or sweep["duration"]) / model.dt)), tuple(forces),
+    duration = sweep["duration"] if duration is None else duration
+    if not duration > 0:  # a 0 given is refused, not read as "the case's"
+        raise ValueError(f"sweep duration {duration} s: must be > 0")
+    config = SweepConfig(label, model.dt, int(round(duration / model.dt)), tuple(forces),
                          model.free, mode_count or model.free, steady, measurements, limits, enable, switch_on_time,
                          every)
     return ImpulseSweep(SweepFmus(model.fmus["structure"], aero_fmu, controller_fmu), config,
