@@ -291,6 +291,13 @@ def test_divergence_stops_with_the_iteration_and_the_node():
     assert history.bad_node is not None and np.array_equal(solver.state, q)  # the last state is kept
 
 
+def test_a_refused_iteration_without_a_node_says_what_failed():
+    """cfd_core names no node (-1) when FGMRES found no direction: the report says that, not node -1."""
+    from aeroarma.cfd.solver import failed_update
+    assert failed_update(17) == "non-physical state at node 17"
+    assert failed_update(-1) == "no Newton-Krylov step (FGMRES found no direction)"
+
+
 def test_wall_forces_of_a_uniform_pressure_vanish():
     """A closed wall under a uniform pressure other than the free stream's feels no force and no
     moment: the wall's dual boundary normals close, and their moments cancel."""

@@ -19,7 +19,7 @@ from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS, INNER_SOLVERS, PRECONDITI
 from ..errors import CfdError
 from ..fmi.native import library, pointer as _pointer
 
-__all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "inner_solver_for", "primitive", "pressure_coefficient",
+__all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "failed_update", "inner_solver_for", "primitive", "pressure_coefficient",
            "sonic_pressure_coefficient", "CflRamp", "Convergence", "run"]
 
 @dataclass
@@ -690,6 +690,22 @@ class CflRamp:
         return min(self.end, self.start * self.growth**iteration)
 
 
+def failed_update(bad_node: int) -> str:
+    """What a refused iteration of cfd_core reports: the node whose update was not physical, or, with no
+    node (-1), Newton-Krylov's FGMRES finding no direction at all (no step was made to check).
+
+    Parameters
+    ----------
+    bad_node : int
+        The node cfd_core named, -1 for none.
+
+    Returns
+    -------
+    str
+    """
+    return f"non-physical state at node {bad_node}" if bad_node >= 0 else "no Newton-Krylov step (FGMRES found no direction)"
+
+
 @dataclass
 class Convergence:
     """What a steady run did: the residual history and why it stopped.
@@ -700,7 +716,8 @@ class Convergence:
         The density residual of each iteration, before its update (EulerSolver.iterate's).
     stopped : str, optional
         Why the run stopped: "converged", "iteration limit", "non-physical state at node N in
-        iteration K" or "non-finite residual in iteration K" ("" before it has).
+        iteration K", "no Newton-Krylov step (FGMRES found no direction) in iteration K" or
+        "non-finite residual in iteration K" ("" before it has).
     bad_node : int, optional
         With a non-physical state, the node iterate reported (-1 when the status came from FGMRES
         finding no direction); None otherwise.
@@ -804,7 +821,7 @@ def run(solver: EulerSolver, iterations: int, cfl: CflRamp, orders: float = 8.0,
         if progress is not None:
             progress(k, residual, step_cfl)
         if status:
-            history.stopped, history.bad_node = f"non-physical state at node {bad} in iteration {k}", bad
+            history.stopped, history.bad_node = f"{failed_update(bad)} in iteration {k}", bad
             return history
         if not np.isfinite(residual):
             history.stopped = f"non-finite residual in iteration {k}"

@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import CfdDivergence, CfdError
 from ..fmi.native import pointer as _pointer
 from ..geometry.rigid_motion import plunge_and_pitch
-from .solver import EulerSolver
+from .solver import EulerSolver, failed_update
 
 __all__ = ["InnerControls", "StepReport", "TimeMarching", "ModalWall", "section_shapes"]
 
@@ -177,7 +177,7 @@ class TimeMarching:
             raise CfdError(f"cfd_core: {solver._error.value.decode()}")
         if status.value:
             solver.state = self.current
-            raise CfdDivergence(f"physical step {self.steps + 1}: non-physical state at node {bad.value} in inner "
+            raise CfdDivergence(f"physical step {self.steps + 1}: {failed_update(bad.value)} in inner "
                                 f"iteration {iterations[0]} (residual {residuals[1]:.3e}); the state of step "
                                 f"{self.steps} is kept")
         self.previous, self.current = self.current, solver.state
