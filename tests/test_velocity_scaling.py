@@ -104,3 +104,16 @@ def test_velocity_search_errors_name_the_velocity_range(pair):
         flutter_velocity(surrogate, 0.9, np.linspace(700.0, 800.0, 6))
     with pytest.raises(ValueError, match="velocity ratio U'/U must be a finite number > 0, got -1"):
         scaled_arx(arx, -1.0)
+
+
+def test_the_flutter_branch_keeps_its_ranks_when_a_branch_loses_its_root():
+    """Three modes at 10, 20 and 30 rad/s; at the second velocity the first becomes real (no oscillatory
+    root), and at the end the third is unstable: its rank is 3, not that of its place among the
+    roots left (2)."""
+    from aeroarma.aeroelastic.velocity import flutter_branch
+    start = [-1 + 10j, -1 + 20j, -1 + 30j]
+    middle = [-3.0 + 0j, -0.8 + 20.5j, -0.5 + 29j]
+    end = [-4.0 + 0j, -0.6 + 21j, 0.2 + 28j]
+    conjugates = lambda roots: roots + [np.conj(r) for r in roots if r.imag]  # noqa: E731
+    assert flutter_branch([conjugates(start), conjugates(middle), conjugates(end)], 3) == 3
+    assert flutter_branch([conjugates(start), conjugates(start)], 3) == 1  # equal damping: the first

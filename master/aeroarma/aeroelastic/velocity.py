@@ -232,7 +232,8 @@ def flutter_branch(path_roots, count: int) -> int:
     followed, velocity by velocity, to the root nearest it in the s-plane (one assignment for all
     branches, so two branches never take the same root). At a coalescence the branches may swap, as
     the modes do; the rank is that of the least-aerodynamic end of the search, which is what a
-    reader of the damping curves compares with the natural frequencies.
+    reader of the damping curves compares with the natural frequencies. A branch whose root stops
+    being oscillatory (fewer roots than branches at a velocity) is lost and cannot be named.
 
     Parameters
     ----------
@@ -264,6 +265,11 @@ def flutter_branch(path_roots, count: int) -> int:
     branches = start[np.argsort(start.imag)]
     for s in path_roots[1:]:
         candidates = oscillatory(s)
-        _, columns = linear_sum_assignment(np.abs(branches[:, None] - candidates[None, :]))  # rows come sorted
-        branches = candidates[columns]
+        followed = np.isfinite(branches.real)
+        rows, columns = linear_sum_assignment(np.abs(branches[followed, None] - candidates[None, :]))
+        # a branch left without an oscillatory root (fewer roots than branches: it went real) stays
+        # lost, so it cannot be named, and the others keep their ranks
+        moved = np.full(len(branches), complex(-np.inf, 0.0))
+        moved[np.flatnonzero(followed)[rows]] = candidates[columns]
+        branches = moved
     return int(np.argmax(branches.real)) + 1
