@@ -321,3 +321,14 @@ def test_structure_refuses_a_bad_actuator_record(tmp_path):
     # the unit itself refuses it (the builder asks the unit for its variables, so at build time)
     with pytest.raises(ValueError, match="actuator 1 has stroke 0 and rate limit 5; both must be positive"):
         structure_fmu(M, C, K, 1e-3, "foh", COORDINATES + (FLAP,), tmp_path, "test", bad)
+
+
+def test_the_phase_limit_of_a_loop_unstable_without_any_phase_change_is_refused():
+    """A loop that is unstable at phi = 0 has no phase to lose: refused by name, not a bracket error."""
+    one = np.ones((1, 1))
+    plant = ase.Plant(A=1.1 * one, B=one, Cy=one, dt=0.01, density=0.9)
+    nothing = ase.ControlLaw(A=0 * one, B=0 * one, C=0 * one, D=0 * one, E=0 * one, dt=0.01, design_density=0.9)
+    with pytest.raises(ValueError, match="not stable at phi = 0 .spectral radius 1.1 at rho = 0.9"):
+        ase.phase_limit(plant, nothing)
+    damped = ase.Plant(A=0.5 * one, B=one, Cy=one, dt=0.01, density=0.9)
+    assert ase.phase_limit(damped, nothing) == float("inf")  # a law that does nothing cannot destabilize it

@@ -391,7 +391,7 @@ def phase_limit(plant: Plant, law: ControlLaw, points: int = 361) -> float:
     plant : Plant
         The plant.
     law : ControlLaw
-        The law; the closed loop is assumed stable at phi = 0.
+        The law; the closed loop must be stable at phi = 0.
     points : int, optional
         The points of the scan from 0 to 180 deg (361 by default).
 
@@ -399,11 +399,19 @@ def phase_limit(plant: Plant, law: ControlLaw, points: int = 361) -> float:
     -------
     float
         [deg]; inf if no phase change up to 180 deg destabilizes it.
+
+    Raises
+    ------
+    ValueError
+        If the closed loop is not stable at phi = 0.
     """
     def growth(phi_deg, sign):
         gain = np.exp(sign * 1j * np.radians(phi_deg))
         return spectral_radius(closed_loop_matrix(plant.A, plant.B, plant.Cy, law, gain=gain)) - 1.0
 
+    if growth(0.0, 1.0) >= 0:  # no phase to lose: the scan below would bracket nothing
+        raise ValueError(f"phase_limit: the closed loop is not stable at phi = 0 (spectral radius "
+                         f"{growth(0.0, 1.0) + 1.0:.6g} at rho = {plant.density:.6g} kg/m^3)")
     found = []
     phis = np.linspace(0.0, 180.0, points)
     for sign in (-1.0, 1.0):
