@@ -332,3 +332,10 @@ def test_the_phase_limit_of_a_loop_unstable_without_any_phase_change_is_refused(
         ase.phase_limit(plant, nothing)
     damped = ase.Plant(A=0.5 * one, B=one, Cy=one, dt=0.01, density=0.9)
     assert ase.phase_limit(damped, nothing) == float("inf")  # a law that does nothing cannot destabilize it
+
+
+def test_the_least_damping_of_a_system_without_oscillatory_roots_is_nan():
+    from aeroarma.ase.procedure import least_damping
+    assert math.isnan(least_damping(np.array([0.5, 0.9 + 0j]), 0.01))
+    z = np.exp(0.01 * np.array([-0.1 + 10j, -0.1 - 10j, -2.0 + 0j]))
+    assert least_damping(z, 0.01) == pytest.approx(0.1 / math.hypot(0.1, 10.0), rel=1e-9)

@@ -261,8 +261,10 @@ def least_damping(z: np.ndarray, dt: float) -> float:
     Returns
     -------
     float
+        NaN if the system has no oscillatory root (a gap in the damping curves, not an error).
     """
-    return float(coupled.structural_roots(z, dt, len(z))[1].min())
+    damping = coupled.structural_roots(z, dt, len(z))[1]
+    return float(damping.min()) if len(damping) else float("nan")
 
 
 @dataclass
