@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "edge_graph.hpp"
+
 namespace cfd {
 
 namespace {
@@ -71,6 +73,42 @@ bool ViscousFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, double
         for (int v = D + 2; v < V; v++) put(flux[V * e + v], 0.0, first);
         const double n2 = dot<D>(n, n), normal_length = std::max(std::fabs(dot<D>(n, t)), 1e-3 * std::sqrt(n2 * t2));
         put(radius[e], std::max(4.0 / 3.0, gamma / prandtl_) * mu / (0.5 * (wi[0] + wj[0])) * n2 / normal_length, first);
+    }
+    return true;
+}
+
+template <int D, int V>
+bool ViscousFlux<D, V>::boundary_fluxes(const Flow<D, V>& flow, double* flux, bool first) const {
+    if (boundaries_.empty()) return false;
+    const DualMesh& mesh = flow.mesh;
+    const double gamma = flow.gas.gamma;
+    const long nb = (long)mesh.boundary.size();
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < nb; k++) {
+        const BoundaryNode& b = mesh.boundary[k];
+        const ViscousBoundary kind = b.tag < (int)boundaries_.size() ? boundaries_[b.tag] : ViscousBoundary::symmetry;
+        double out[V + 1] = {};  // the fluxes and the spectral radius (the edges' carries the node's)
+        if (kind != ViscousBoundary::symmetry) {
+            const long i = b.node;
+            const double* w = &flow.w[V * i];
+            const Vec<D> n = boundary_normal<D>(b);
+            const double* g = &flow.gradient[(size_t)V * D * i];  // (v, a) -> g[v D + a]
+            const double T = gamma * w[D + 1] / w[0];
+            const double mu = viscosity_(T);
+            double divergence = 0.0;
+            for (int a = 0; a < D; a++) divergence += g[(1 + a) * D + a];
+            double work = 0.0, heat = 0.0;
+            for (int a = 0; a < D; a++) {
+                double tau_n = -2.0 / 3.0 * mu * divergence * n[a];
+                for (int c = 0; c < D; c++) tau_n += mu * (g[(1 + a) * D + c] + g[(1 + c) * D + a]) * n[c];
+                out[1 + a] = -tau_n;
+                work += w[1 + a] * tau_n;
+                // grad T = (gamma grad p - T grad rho) / rho
+                heat += conductivity(mu, prandtl_, gamma) * (gamma * g[(D + 1) * D + a] - T * g[a]) / w[0] * n[a];
+            }
+            out[D + 1] = -(work + (kind == ViscousBoundary::open ? heat : 0.0));  // a wall is adiabatic
+        }
+        for (int v = 0; v <= V; v++) put(flux[(V + 1) * k + v], out[v], first);
     }
     return true;
 }

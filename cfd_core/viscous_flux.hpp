@@ -8,26 +8,36 @@
 // |n|^2 / |n . (x_j - x_i)|, joins the local time step. It reads the gradients of w (rho, u, p) the
 // solver computes for the reconstruction, unlimited.
 //
-// Boundary faces carry no viscous flux yet: that is an adiabatic wall's heat flux, and a wall at
-// rest's shear work; the no-slip condition itself is the wall nodes' velocity, set strongly (to come
-// with the wall).
+// A boundary face's viscous flux is its node's, from the node's own gradients, by the kind of the
+// boundary (ViscousBoundary, per tag): through a wall the stress and its work (the skin friction the
+// forces will integrate) and no heat (adiabatic); through an open boundary (the far field) stress,
+// work and heat; through a symmetry plane none (no shear or heat through it). The no-slip condition
+// itself is the wall nodes' velocity, set strongly (to come with the wall).
 #pragma once
+
+#include <vector>
 
 #include "residual.hpp"
 #include "viscosity.hpp"
 
 namespace cfd {
 
+enum class ViscousBoundary { wall, open, symmetry };
+
 template <int D, int V>
 class ViscousFlux final : public Term<D, V> {
   public:
-    ViscousFlux(Sutherland viscosity, double prandtl) : viscosity_(viscosity), prandtl_(prandtl) {}
+    // boundaries: per boundary tag its kind (empty: no boundary flux)
+    ViscousFlux(Sutherland viscosity, double prandtl, std::vector<ViscousBoundary> boundaries = {})
+        : viscosity_(viscosity), prandtl_(prandtl), boundaries_(std::move(boundaries)) {}
     bool edge_fluxes(const Flow<D, V>& flow, double* flux, double* radius, bool first) const override;
+    bool boundary_fluxes(const Flow<D, V>& flow, double* flux, bool first) const override;
     const Sutherland& viscosity() const { return viscosity_; }
 
   private:
     Sutherland viscosity_;
     double prandtl_;
+    std::vector<ViscousBoundary> boundaries_;
 };
 
 }  // namespace cfd

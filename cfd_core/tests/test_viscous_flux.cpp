@@ -23,13 +23,15 @@ struct Balance {
     double momentum = 0.0, energy = 0.0;  // the largest interior |error| relative to the scale given
 };
 
-// the viscous residual of the flow u = (u(y), 0), rho = 1, p = 1 / gamma (T = 1) on `mesh`
+// the viscous residual of the flow u = (u(y), 0), rho = 1, p = 1 / gamma (T = 1) on `mesh`, with the
+// boundary tags' kinds (none: no boundary flux)
 template <class Velocity>
-std::vector<double> residual(const DualMesh& mesh, const Sutherland& viscosity, Velocity u) {
+std::vector<double> residual(const DualMesh& mesh, const Sutherland& viscosity, Velocity u,
+                             std::vector<ViscousBoundary> boundaries = {}) {
     Fields<2, 4> f(mesh);
     f.set([&](const double* x) { return std::vector<double>{1.0, u(x[1]), 0.0, 1.0 / kGamma}; });
     make_gradients<2, 4>("least_squares", mesh, f.graph)->compute(f.w.data(), f.gradient.data());
-    ViscousFlux<2, 4> term(viscosity, kPrandtl);
+    ViscousFlux<2, 4> term(viscosity, kPrandtl, boundaries);
     Residual<2, 4> r(mesh);
     r.add_term(&term);
     r.evaluate(f.view());
@@ -76,6 +78,31 @@ int main() {
         check(interior > 50, "Couette: interior nodes checked", (double)interior);
         check_below("Couette on a moved mesh: each interior cell's momentum balance is 0 (relative to the stress)", worst.momentum, 1e-12);
         check_below("Couette: each interior cell's energy balance is the viscous heating -V mu a^2 (relative)", worst.energy, 1e-11);
+    }
+    {  // Couette with the boundary faces' flux (the bottom a wall, the rest open): every cell closes,
+       // the boundary's too (momentum 0 at every node), and the domain's energy balance is the
+       // heating over its area, -mu a^2 (the boundary's work, node by node, exact for a linear u)
+        const double a = 0.7;
+        const DualMesh mesh = rectangle(12, 10, 1.0, 1.0, 0.25).dual();
+        const std::vector<double> r =
+            residual(mesh, viscosity, [&](double y) { return a * y; }, {ViscousBoundary::wall, ViscousBoundary::open});
+        double momentum = 0.0, energy = 0.0;
+        for (long i = 0; i < mesh.n_nodes; i++) {
+            momentum = std::fmax(momentum, std::fmax(std::fabs(r[4 * i + 1]), std::fabs(r[4 * i + 2])) /
+                                               (mu * a * std::sqrt(mesh.volume[i])));
+            energy += r[4 * i + 3];
+        }
+        check_below("Couette with the boundary flux: every node's momentum balance is 0, the boundary's too", momentum, 1e-12);
+        check_below("Couette with the boundary flux: the domain's energy balance is -mu a^2 (relative)",
+                    std::fabs(energy / (-mu * a * a) - 1.0), 1e-12);
+        const std::vector<double> bare = residual(mesh, viscosity, [&](double y) { return a * y; });
+        double through_boundary = 0.0;  // without the boundary flux the boundary cells do not close
+        for (long i = 0; i < mesh.n_nodes; i++) through_boundary = std::fmax(through_boundary, std::fabs(bare[4 * i + 1]));
+        check(through_boundary > 1e-3 * mu * a * 0.1, "without the boundary flux a boundary cell's momentum is not 0 (the check can fail)",
+              through_boundary);
+        const std::vector<double> symmetric = residual(mesh, viscosity, [&](double y) { return a * y; },
+                                                       {ViscousBoundary::symmetry, ViscousBoundary::symmetry});
+        check(symmetric == bare, "symmetry planes carry no viscous flux (the residual is the bare term's, bit for bit)");
     }
     {  // Poiseuille's profile on the regular mesh: away from the boundary every node's least-squares
        // gradient of a quadratic is exact (its stencil is point-symmetric), so the corrected face
