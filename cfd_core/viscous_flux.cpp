@@ -20,6 +20,37 @@ Vec<D> face_gradient(double a, double b, const Vec<D>& ga, const Vec<D>& gb, con
     return g;
 }
 
+// node i's gradient of w's variable v
+template <int D, int V>
+Vec<D> node_gradient(const Flow<D, V>& flow, long i, int v) {
+    Vec<D> g;
+    for (int a = 0; a < D; a++) g[a] = flow.gradient[(V * i + v) * D + a];
+    return g;
+}
+
+// node i's temperature T = gamma p / rho, and its gradient (gamma grad p - T grad rho) / rho
+template <int D, int V>
+double node_temperature(const Flow<D, V>& flow, long i, Vec<D>& gradient) {
+    const double gamma = flow.gas.gamma, rho = flow.w[V * i], T = gamma * flow.w[V * i + D + 1] / rho;
+    const Vec<D> gp = node_gradient<D, V>(flow, i, D + 1), gr = node_gradient<D, V>(flow, i, 0);
+    for (int a = 0; a < D; a++) gradient[a] = (gamma * gp[a] - T * gr[a]) / rho;
+    return T;
+}
+
+// tau n, tau = mu (grad u + grad u^T - 2/3 div u I), for the velocity gradient gu[a][b] = d u_a / d x_b
+template <int D>
+Vec<D> stress_on(double mu, const Vec<D>* gu, const Vec<D>& n) {
+    double divergence = 0.0;
+    for (int a = 0; a < D; a++) divergence += gu[a][a];
+    Vec<D> tau_n;
+    for (int a = 0; a < D; a++) {
+        double s = 0.0;
+        for (int b = 0; b < D; b++) s += mu * (gu[a][b] + gu[b][a]) * n[b];
+        tau_n[a] = s - 2.0 / 3.0 * mu * divergence * n[a];
+    }
+    return tau_n;
+}
+
 }  // namespace
 
 template <int D, int V>
@@ -34,36 +65,18 @@ bool ViscousFlux<D, V>::edge_fluxes(const Flow<D, V>& flow, double* flux, double
         const double t2 = dot<D>(t, t);
         const double* wi = &flow.w[V * i];
         const double* wj = &flow.w[V * j];
-        auto gradient = [&](long node, int v) {
-            Vec<D> g;
-            for (int a = 0; a < D; a++) g[a] = flow.gradient[(V * node + v) * D + a];
-            return g;
-        };
-        // the temperature T = gamma p / rho and its gradient (gamma grad p - T grad rho) / rho
-        auto temperature = [&](long node, const double* w, double& T) {
-            T = gamma * w[D + 1] / w[0];
-            const Vec<D> gp = gradient(node, D + 1), gr = gradient(node, 0);
-            Vec<D> g;
-            for (int a = 0; a < D; a++) g[a] = (gamma * gp[a] - T * gr[a]) / w[0];
-            return g;
-        };
-        double Ti, Tj;
-        const Vec<D> gTi = temperature(i, wi, Ti), gTj = temperature(j, wj, Tj);
+        Vec<D> gTi, gTj;
+        const double Ti = node_temperature<D, V>(flow, i, gTi), Tj = node_temperature<D, V>(flow, j, gTj);
         const Vec<D> gT = face_gradient<D>(Ti, Tj, gTi, gTj, t, t2);
         Vec<D> gu[D];  // gu[a][b] = d u_a / d x_b at the face
-        double divergence = 0.0;
-        for (int a = 0; a < D; a++) {
-            gu[a] = face_gradient<D>(wi[1 + a], wj[1 + a], gradient(i, 1 + a), gradient(j, 1 + a), t, t2);
-            divergence += gu[a][a];
-        }
+        for (int a = 0; a < D; a++)
+            gu[a] = face_gradient<D>(wi[1 + a], wj[1 + a], node_gradient<D, V>(flow, i, 1 + a),
+                                     node_gradient<D, V>(flow, j, 1 + a), t, t2);
         const double mu = viscosity_(0.5 * (Ti + Tj));
         const double k = conductivity(mu, prandtl_, gamma);
-        Vec<D> tau_n;
+        const Vec<D> tau_n = stress_on<D>(mu, gu, n);
         double work = 0.0, heat = 0.0;
         for (int a = 0; a < D; a++) {
-            double s = 0.0;
-            for (int b = 0; b < D; b++) s += mu * (gu[a][b] + gu[b][a]) * n[b];
-            tau_n[a] = s - 2.0 / 3.0 * mu * divergence * n[a];
             work += 0.5 * (wi[1 + a] + wj[1 + a]) * tau_n[a];
             heat += k * gT[a] * n[a];
         }
@@ -81,7 +94,6 @@ template <int D, int V>
 bool ViscousFlux<D, V>::boundary_fluxes(const Flow<D, V>& flow, double* flux, bool first) const {
     if (boundaries_.empty()) return false;
     const DualMesh& mesh = flow.mesh;
-    const double gamma = flow.gas.gamma;
     const long nb = (long)mesh.boundary.size();
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < nb; k++) {
@@ -92,19 +104,15 @@ bool ViscousFlux<D, V>::boundary_fluxes(const Flow<D, V>& flow, double* flux, bo
             const long i = b.node;
             const double* w = &flow.w[V * i];
             const Vec<D> n = boundary_normal<D>(b);
-            const double* g = &flow.gradient[(size_t)V * D * i];  // (v, a) -> g[v D + a]
-            const double T = gamma * w[D + 1] / w[0];
-            const double mu = viscosity_(T);
-            double divergence = 0.0;
-            for (int a = 0; a < D; a++) divergence += g[(1 + a) * D + a];
+            Vec<D> gT, gu[D];
+            const double mu = viscosity_(node_temperature<D, V>(flow, i, gT));
+            for (int a = 0; a < D; a++) gu[a] = node_gradient<D, V>(flow, i, 1 + a);
+            const Vec<D> tau_n = stress_on<D>(mu, gu, n);
             double work = 0.0, heat = 0.0;
             for (int a = 0; a < D; a++) {
-                double tau_n = -2.0 / 3.0 * mu * divergence * n[a];
-                for (int c = 0; c < D; c++) tau_n += mu * (g[(1 + a) * D + c] + g[(1 + c) * D + a]) * n[c];
-                out[1 + a] = -tau_n;
-                work += w[1 + a] * tau_n;
-                // grad T = (gamma grad p - T grad rho) / rho
-                heat += conductivity(mu, prandtl_, gamma) * (gamma * g[(D + 1) * D + a] - T * g[a]) / w[0] * n[a];
+                out[1 + a] = -tau_n[a];
+                work += w[1 + a] * tau_n[a];
+                heat += conductivity(mu, prandtl_, flow.gas.gamma) * gT[a] * n[a];
             }
             out[D + 1] = -(work + (kind == ViscousBoundary::open ? heat : 0.0));  // a wall is adiabatic
         }
