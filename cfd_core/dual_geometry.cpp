@@ -291,7 +291,7 @@ void move_dual_geometry(const DualTopology& t, const double* x_from, const doubl
     if (geometry) std::copy(x_to, x_to + dim * mesh->n_nodes, mesh->x.begin());
     const long n_edges = (long)t.edge_start.size() - 1, n_nodes = (long)t.node_start.size() - 1;
     const long n_entries = (long)t.entry_start.size() - 1;
-    if (sweep) edge->assign(n_edges, 0.0), boundary->assign(n_entries, 0.0);
+    if (sweep) edge->resize(n_edges), boundary->resize(n_entries);  // every entry written below
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < n_edges; k++) {
         double n[4] = {0.0, 0.0, 0.0, 0.0};

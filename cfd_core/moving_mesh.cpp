@@ -1,7 +1,6 @@
 #include "moving_mesh.hpp"
 
 #include <algorithm>
-#include <initializer_list>
 #include <utility>
 
 namespace cfd {
@@ -55,16 +54,6 @@ void drop_unless(std::vector<std::shared_ptr<const Entry>>& kept, Keep keep) {
     kept.erase(std::remove_if(kept.begin(), kept.end(), [&](const auto& entry) { return !keep(*entry); }), kept.end());
 }
 
-// only the entries `used` stay: after a step, its levels and sweeps (the next step's are among them)
-template <class Entry>
-void keep_only(std::vector<std::shared_ptr<const Entry>>& kept, std::initializer_list<std::shared_ptr<const Entry>> used) {
-    std::vector<std::shared_ptr<const Entry>> left;
-    for (const auto& entry : kept)
-        if (std::find(used.begin(), used.end(), entry) != used.end() &&
-            std::find(left.begin(), left.end(), entry) == left.end())
-            left.push_back(entry);
-    kept.swap(left);
-}
 
 }  // namespace
 
@@ -96,7 +85,10 @@ std::pair<std::shared_ptr<const MovingMesh::Level>, std::shared_ptr<const Moving
 void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, const double* q_n,
                           const double* q_np1) const {
     const long ne = rest_.n_edges(), nb = (long)rest_.boundary.size();
-    {  // what a step that threw left behind, and anything this step cannot use, goes first
+    // Kept: only what this step can use (what a step that threw left behind goes too), so between steps
+    // the cache holds one step's three levels and two sweeps, of which the next reuses two and one.
+    // (Evicting by age dropped each just before its reuse: a step asks newest first.)
+    {
         const auto is = [&](const std::vector<double>& q, const double* other) { return other && same(q, other); };
         drop_unless(levels_, [&](const Level& l) { return is(l.q, q_nm1) || is(l.q, q_n) || is(l.q, q_np1); });
         drop_unless(sweeps_, [&](const Sweep& s) {
@@ -116,10 +108,6 @@ void MovingMesh::set_step(SteadySolver& solver, double dt, const double* q_nm1, 
     const std::vector<double> edge = speeds(to_next->edge, to_now ? &to_now->edge : nullptr, ne);
     const std::vector<double> boundary = speeds(to_next->boundary, to_now ? &to_now->boundary : nullptr, nb);
     solver.set_mesh_motion(next->mesh, edge, boundary, now->mesh.volume, before->mesh.volume);
-    // this step's levels n and n+1 and its sweep to n+1 are the next step's n-1, n and sweep to n: kept,
-    // and only they (evicting by age dropped each just before its reuse: a step asks newest first)
-    keep_only(levels_, {next, now, before});
-    keep_only(sweeps_, {to_next, to_now});
 }
 
 }  // namespace cfd
