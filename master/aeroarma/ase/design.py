@@ -409,9 +409,10 @@ def phase_limit(plant: Plant, law: ControlLaw, points: int = 361) -> float:
         gain = np.exp(sign * 1j * np.radians(phi_deg))
         return spectral_radius(closed_loop_matrix(plant.A, plant.B, plant.Cy, law, gain=gain)) - 1.0
 
-    if growth(0.0, 1.0) >= 0:  # no phase to lose: the scan below would bracket nothing
+    at_zero = growth(0.0, 1.0)
+    if at_zero >= 0:  # no phase to lose: the scan below would bracket nothing
         raise ValueError(f"phase_limit: the closed loop is not stable at phi = 0 (spectral radius "
-                         f"{growth(0.0, 1.0) + 1.0:.6g} at rho = {plant.density:.6g} kg/m^3)")
+                         f"{at_zero + 1.0:.6g} at rho = {plant.density:.6g} kg/m^3)")
     found = []
     phis = np.linspace(0.0, 180.0, points)
     for sign in (-1.0, 1.0):
