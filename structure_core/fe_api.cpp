@@ -93,7 +93,8 @@ AEROARMA_API int aeroarma_fe_add_scalar(void* handle, const char* card, long id,
 
 // G (g-set x n_free) as COO triplets; labels: the f-set DOFs' names, one per line. Fills at most
 // max_modes modes: omega_squared, generalized_mass and shapes (g-set x max_modes, column-major, in
-// each grid's CD components); found, and sizes = {analysis DOFs, condensed massless DOFs}.
+// each grid's CD components); found, and sizes = {analysis DOFs, condensed massless DOFs, null DOFs
+// held}.
 AEROARMA_API int aeroarma_fe_modes(void* handle, long nnz, const long* rows, const long* cols, const double* values,
                                    long n_free, const char* labels, double wtmass, long max_modes, double lower,
                                    double upper, int normalization, double* omega_squared, double* generalized_mass,
@@ -122,5 +123,6 @@ AEROARMA_API int aeroarma_fe_modes(void* handle, long nnz, const long* rows, con
         *found = n;
         sizes[0] = modes.analysis_dofs;
         sizes[1] = modes.condensed_dofs;
+        sizes[2] = modes.null_dofs;
     });
 }

@@ -84,8 +84,21 @@ RealModes FeModel::modes(const Sparse& G, const std::vector<std::string>& f_labe
     // the massless DOFs (o) and the rest (a)
     const Eigen::VectorXd mass_diagonal = Mf.diagonal();
     const double mass_scale = std::max(mass_diagonal.cwiseAbs().maxCoeff(), 1e-300);
+    // a DOF with neither stiffness nor mass is held at zero (NASTRAN's AUTOSPC): it moves in no mode
+    Eigen::VectorXd stiffness_column(nf);
+    stiffness_column.setZero();
+    for (long j = 0; j < Kf.outerSize(); j++)
+        for (Sparse::InnerIterator it(Kf, j); it; ++it) stiffness_column[j] = std::max(stiffness_column[j], std::fabs(it.value()));
     std::vector<long> a_dofs, o_dofs;
-    for (long i = 0; i < nf; i++) (mass_diagonal[i] > 1e-14 * mass_scale ? a_dofs : o_dofs).push_back(i);
+    long null_dofs = 0;
+    for (long i = 0; i < nf; i++) {
+        if (mass_diagonal[i] > 1e-14 * mass_scale)
+            a_dofs.push_back(i);
+        else if (stiffness_column[i] > 0.0)
+            o_dofs.push_back(i);
+        else
+            null_dofs++;
+    }
     if (a_dofs.empty()) throw std::invalid_argument("the model has no mass in its free DOFs");
     if ((long)a_dofs.size() > max_dense_dofs)
         throw std::invalid_argument(std::to_string(a_dofs.size()) + " DOFs with mass: more than the dense eigensolver's " + std::to_string(max_dense_dofs));
@@ -117,28 +130,47 @@ RealModes FeModel::modes(const Sparse& G, const std::vector<std::string>& f_labe
         Kaa -= Koa.transpose() * X;
     }
     Kaa = 0.5 * (Kaa + Kaa.transpose());
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> solver(Kaa, Maa, Eigen::ComputeEigenvectors | Eigen::Ax_lBx);
-    if (solver.info() != Eigen::Success)
-        throw std::invalid_argument("the mass matrix is not positive definite on the DOFs with mass (a mass coupled to a massless DOF?)");
+    // M may still be singular (a massless combination of DOFs that all carry mass: a bar's twist
+    // under an offset) and K is singular for a free body, so neither can be factored alone: with
+    // S = K + sigma M = L L^T, positive definite unless a motion has neither stiffness nor mass,
+    // L^-1 M L^-T y = mu y gives omega^2 = 1 / mu - sigma, the massless motions at mu = 0. sigma is
+    // 1e-6 of the mean diagonal ratio: the rigid-body modes' omega^2 then come out within round-off
+    // of zero and the highest modes' mu stay far above the massless ones'.
+    const double sigma = 1e-6 * std::max(Kaa.trace(), 1e-300) / Maa.trace();
+    const Eigen::LLT<Eigen::MatrixXd> shifted(Kaa + sigma * Maa);
+    if (shifted.info() != Eigen::Success)
+        throw std::invalid_argument("a mechanism: a motion with neither stiffness nor mass (a free DOF constrained by nothing)");
+    Eigen::MatrixXd C = shifted.matrixL().solve(Maa);
+    C = shifted.matrixL().solve(C.transpose().eval());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> solver(0.5 * (C + C.transpose()));
+    if (solver.info() != Eigen::Success) throw std::invalid_argument("the eigensolver did not converge");
+    const Eigen::VectorXd& mu = solver.eigenvalues();  // ascending: the lowest omega^2 last
+    const double massless = 1e-12 * std::max(mu.cwiseAbs().maxCoeff(), 1e-300);
 
     std::vector<long> chosen;
-    for (long k = 0; k < solver.eigenvalues().size() && (long)chosen.size() < max_modes; k++)
-        if (solver.eigenvalues()[k] >= lower && solver.eigenvalues()[k] <= upper) chosen.push_back(k);
+    std::vector<double> omega_squared;
+    for (long k = mu.size() - 1; k >= 0 && (long)chosen.size() < max_modes; k--) {
+        if (!(mu[k] > massless)) break;
+        const double value = 1.0 / mu[k] - sigma;
+        if (value >= lower && value <= upper) chosen.push_back(k), omega_squared.push_back(value);
+    }
     RealModes result;
     result.analysis_dofs = (long)a_dofs.size();
     result.condensed_dofs = (long)o_dofs.size();
+    result.null_dofs = null_dofs;
     result.omega_squared.resize((long)chosen.size());
     result.generalized_mass.resize((long)chosen.size());
     result.shapes.resize(ng, (long)chosen.size());
     for (size_t c = 0; c < chosen.size(); c++) {
-        const Eigen::VectorXd phi_a = solver.eigenvectors().col(chosen[c]);
+        const Eigen::VectorXd phi_a = shifted.matrixU().solve(solver.eigenvectors().col(chosen[c]));
         Eigen::VectorXd phi_f = Sa * phi_a;
         if (!o_dofs.empty()) phi_f -= So * (X * phi_a);
         Eigen::Index largest = 0;
         phi_f.cwiseAbs().maxCoeff(&largest);
         // the largest component positive, and 1 under MAX normalization (NASTRAN's, over the f-set)
         phi_f /= normalization == ModeNormalization::max ? phi_f[largest] : (phi_f[largest] < 0 ? -1.0 : 1.0);
-        result.omega_squared[(long)c] = solver.eigenvalues()[chosen[c]];
+        result.omega_squared[(long)c] = omega_squared[c];
+        if (normalization == ModeNormalization::mass) phi_f /= std::sqrt(phi_f.dot(Mf * phi_f));
         result.generalized_mass[(long)c] = phi_f.dot(Mf * phi_f);
         result.shapes.col((long)c) = G * phi_f;
     }

@@ -5,8 +5,9 @@
 // entered in the g-set directly. The constraints (single-point, multi-point, rigid elements) come as
 // one matrix G (u_g = G u_f): its columns are the free, independent DOFs (the f-set). The massless
 // DOFs of the f-set are condensed out exactly (they carry no inertia, so K_oo u_o + K_oa u_a = 0
-// holds in every mode), and the rest goes to a dense generalized symmetric eigensolver (Eigen's
-// GeneralizedSelfAdjointEigenSolver: every mode, the rigid-body ones included, without a shift).
+// holds in every mode), those with neither mass nor stiffness are held at zero (NASTRAN's AUTOSPC), and
+// the rest goes to a dense symmetric eigensolver (Eigen's) in the shifted form of fe_model.cpp, which
+// takes the rigid-body modes and a mass matrix still singular.
 #pragma once
 
 #include <Eigen/Dense>
@@ -24,6 +25,7 @@ struct RealModes {
     Eigen::VectorXd generalized_mass;  // phi^T M phi per mode
     long analysis_dofs = 0;            // the eigenproblem's size (after the condensation)
     long condensed_dofs = 0;           // the massless DOFs condensed out
+    long null_dofs = 0;                // the DOFs with neither stiffness nor mass, held (AUTOSPC)
 };
 
 class FeModel {

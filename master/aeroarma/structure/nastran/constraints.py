@@ -27,7 +27,17 @@ RIGID_ELEMENTS = ("RBE2", "RBAR")
 
 
 def components(value) -> list[int]:
-    """NASTRAN's component digits ("123456", 345, 0 or blank) as a sorted list of 1-6."""
+    """NASTRAN's component digits as a sorted list of 1-6.
+
+    Parameters
+    ----------
+    value : str, int or None
+        A components field ("123456", 345; 0 or blank: none).
+
+    Returns
+    -------
+    list of int
+    """
     text = "" if value is None else str(value).strip()
     digits = sorted({int(c) for c in text if c in "123456"})
     return [] if text in ("", "0") else digits

@@ -8,7 +8,7 @@ cards become:
 - GRID (CP and CD: rectangular, cylindrical, spherical systems), its permanent PS constraints;
 - CBAR (PBAR, PBARL) and CBEAM (PBEAM of one section along the beam): the prismatic beam of
   structure_core/elements/bar.hpp, with the orientation vector (X or G0), offsets WA/WB (in the
-  grids' CD systems or basic: OFFT's G and B) and pin flags PA/PB; PBEAM's K1/K2 shear factors
+  grids' CD systems: OFFT's G) and pin flags PA/PB; PBEAM's K1/K2 shear factors
   (default 1) make it a Timoshenko beam, PBAR's blank ones leave it rigid in shear;
 - CROD (PROD) and CONROD; CELAS1/2 (PELAS), CMASS1/2 (PMASS); CONM2 (CID -1, 0 or a system);
 - RBE2, RBAR; SPC, SPC1 (through SPCADD) of the subcase's SPC set; SUPORT (read: its DOFs are the
@@ -65,7 +65,20 @@ ERROR_SIZE = 1024
 
 
 def card_location(model, name: str) -> str:
-    """"file:line" of the first card `name` in the deck's files (its INCLUDEs too), or the deck."""
+    """Where a card first appears in the deck's files (its INCLUDEs too).
+
+    Parameters
+    ----------
+    model : pyNastran BDF
+        The deck read (its active_filenames are searched).
+    name : str
+        The card's name (CQUAD4).
+
+    Returns
+    -------
+    str
+        "file:line", or the deck's name if the card is not found as a line's first field.
+    """
     pattern = re.compile(rf"^\s*{re.escape(name)}\*?\s*(,|\s|$)", re.IGNORECASE)
     for filename in getattr(model, "active_filenames", []):
         try:
@@ -116,8 +129,9 @@ class DeckSolution:
     ----------
     modes : ResultModes
         The modes as a result file would give them (CD components, deck units).
-    free_dofs, analysis_dofs, condensed_dofs : int
-        The f-set's size, the eigenproblem's (DOFs with mass) and the massless DOFs condensed out.
+    free_dofs, analysis_dofs, condensed_dofs, null_dofs : int
+        The f-set's size, the eigenproblem's (DOFs with mass), the massless DOFs condensed out and
+        the DOFs with neither mass nor stiffness, held at zero (AUTOSPC).
     skipped : dict of str to int
         Cards without structural effect on real modes, with their counts.
     suport : list of (int, int)
@@ -128,13 +142,14 @@ class DeckSolution:
     free_dofs: int
     analysis_dofs: int
     condensed_dofs: int
+    null_dofs: int
     skipped: dict
     suport: list
 
     def __repr__(self) -> str:
         hz = np.sqrt(np.clip(self.modes.omega_squared, 0, None)) / (2 * np.pi)
         return (f"DeckSolution({len(self.modes.grids)} grids, {self.free_dofs} free DOFs, {self.analysis_dofs} with "
-                f"mass, {len(hz)} modes {np.round(hz, 4).tolist()} Hz)")
+                f"mass, {self.null_dofs} held (AUTOSPC), {len(hz)} modes {np.round(hz, 4).tolist()} Hz)")
 
 
 class _Deck:
@@ -176,14 +191,19 @@ class _Deck:
             self.refuse(card, f"{card} {eid}: component {component} at GRID {grid} (must be 1-6)")
         return 6 * self.grid_row(card, eid, grid) + c - 1
 
-    def in_frame(self, card: str, eid: int, flag: str, grid_row: int, vector) -> np.ndarray:
-        """A vector given in a grid's CD system (flag G) or the basic one (B), in basic components."""
+    def in_frame(self, card: str, eid: int, offt: str, position: int, grid_row: int, vector) -> np.ndarray:
+        """A vector of a bar (OFFT character `position`: 0 the orientation vector, 1 and 2 the end
+        offsets) in basic components: given in its grid's CD system (G) or the basic one (B)."""
         vector = np.asarray(vector if vector is not None else [0.0, 0.0, 0.0], float)
+        flag = offt[position] if len(offt) == 3 else "?"
         if flag == "G":
             return self.axes[grid_row] @ vector
-        if flag == "B":
+        if flag == "B" and position == 0:
             return vector
-        self.refuse(card, f"{card} {eid}: OFFT {flag!r} (offsets in the element system) is not supported: G or B")
+        if not vector.any():
+            return vector
+        self.refuse(card, f"{card} {eid}: OFFT {offt!r}: only G and B orientation vectors (first letter) and G "
+                          "offsets (in the grids' CD systems) are supported; element-system offsets (O) are not")
 
 
 def _material(deck: _Deck, card: str, eid: int, prop):
@@ -253,9 +273,9 @@ def _add_elements(lib, handle, deck: _Deck, coupled: bool) -> None:
             if elem.g0:
                 v = deck.positions[deck.grid_row(card, eid, elem.g0)] - deck.positions[a]
             else:
-                v = deck.in_frame(card, eid, offt[0], a, elem.x)
-            wa = deck.in_frame(card, eid, offt[1], a, elem.wa)
-            wb = deck.in_frame(card, eid, offt[2], b, elem.wb)
+                v = deck.in_frame(card, eid, offt, 0, a, elem.x)
+            wa = deck.in_frame(card, eid, offt, 1, a, elem.wa)
+            wb = deck.in_frame(card, eid, offt, 2, b, elem.wb)
             section = _bar_section(deck, card, eid, elem.pid_ref)
             status = lib.aeroarma_fe_add_bar(handle, (where + card).encode(), eid, a, b, pointer(_vector(v)),
                                              pointer(_vector(wa)), pointer(_vector(wb)), pointer(section),
@@ -482,7 +502,7 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
         labels = "\n".join(deck.labels[int(d)] for d in free).encode()
         n_g = 6 * len(deck.grid_ids)
         omega2, mass, shapes = np.zeros(wanted), np.zeros(wanted), np.zeros((wanted, n_g))
-        found, sizes = ctypes.c_long(0), np.zeros(2, np.int64)
+        found, sizes = ctypes.c_long(0), np.zeros(3, np.int64)
         status = lib.aeroarma_fe_modes(handle, len(rows), pointer(rows),
                                        pointer(cols),
                                        pointer(_vector(coo.data)), n_free, labels, _param(model, "WTMASS", 1.0),
@@ -500,7 +520,7 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
     suport = [(int(g), c) for card in getattr(model, "suport", []) for g, cs in zip(card.node_ids, card.Cs)
               for c in components(cs)]
     result = ResultModes(case, deck.grid_ids.copy(), data, omega2[:n].copy(), np.arange(1, n + 1), mass[:n].copy())
-    solution = DeckSolution(result, n_free, int(sizes[0]), int(sizes[1]), skipped, suport)
+    solution = DeckSolution(result, n_free, int(sizes[0]), int(sizes[1]), int(sizes[2]), skipped, suport)
     log.info("%s: %r; skipped (no structural effect on real modes): %s", path.name, solution,
              ", ".join(f"{k} x{v}" for k, v in skipped.items()) or "nothing")
     return solution

@@ -13,7 +13,9 @@ What is read:
   normalization of the deck's EIGRL/EIGR (MASS: 1 each; MAX and POINT leave them unknown, an
   error);
 - or, as the fallback, an F06 with the same printed (structure.nastran.f06): its eigenvector blocks,
-  their eigenvalues, and the generalized masses of its eigenvalue table (else the normalization's).
+  their eigenvalues, and the generalized masses of its eigenvalue table (else the normalization's);
+- or no result at all: the deck's structure solved here (structure.nastran.deck_model), its modes
+  as an OP2 would give them (CD components, the deck's units and normalization).
 
 NASTRAN decks carry no units: `UNIT_SYSTEMS` gives the length and force of each system the case may
 declare (time is always the second, so frequencies need no conversion; mass is force s^2 / length).
@@ -32,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import CaseError
+from .deck_model import solve_deck_modes
 from .f06 import ResultModes, read_f06_modes
 from .frames import to_basic
 
@@ -75,8 +78,8 @@ class NastranModes:
         The CAERO1 boxes: ``centre`` (B, 3) [m], ``area`` (B,) [m^2], ``normal`` (B, 3).
     bdf : Path
         The deck read.
-    results : Path
-        The result file read (OP2 or F06).
+    results : Path or None
+        The result file read (OP2 or F06); None: the modes were solved here from the deck.
     """
 
     grids: np.ndarray
@@ -89,7 +92,7 @@ class NastranModes:
     sets: dict
     panels: dict
     bdf: Path
-    results: Path
+    results: Path | None
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -276,16 +279,18 @@ def _op2_modes(path: Path, subcase: int | None) -> ResultModes:
                        np.array(table.eigns, float), modes, mass)
 
 
-def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subcase: int | None = None) -> NastranModes:
+def read_modes(bdf_path: str | Path, results_path: str | Path | None, units: str,
+               subcase: int | None = None) -> NastranModes:
     """Read a BDF and an OP2 (or an F06) with pyNastran and convert the real modes to SI in the basic system.
 
     Parameters
     ----------
     bdf_path : str or Path
         The deck (GRIDs, coordinate systems, INCLUDEs, SET1, CAERO1, EIGRL).
-    results_path : str or Path
+    results_path : str or Path or None
         The OP2 of a SOL 103 or 145 run with real eigenvectors, or its F06 with printed real
-        eigenvectors (structure.nastran.f06), told apart by the suffix (.op2, .f06).
+        eigenvectors (structure.nastran.f06), told apart by the suffix (.op2, .f06); None: the
+        deck's structure is solved here (structure.nastran.deck_model.solve_deck_modes).
     units : str
         A key of `UNIT_SYSTEMS`, the deck's units.
     subcase : int, optional
@@ -304,13 +309,17 @@ def read_modes(bdf_path: str | Path, results_path: str | Path, units: str, subca
     if units not in UNIT_SYSTEMS:
         raise CaseError(f"[nastran] units = {units!r} must be one of {', '.join(map(repr, UNIT_SYSTEMS))}")
     length, force = UNIT_SYSTEMS[units]
-    bdf_path, results_path = Path(bdf_path), Path(results_path)
-    suffix = results_path.suffix.lower()
-    if suffix not in (".op2", ".f06"):
+    bdf_path = Path(bdf_path)
+    results_path = None if results_path is None else Path(results_path)
+    suffix = None if results_path is None else results_path.suffix.lower()
+    if suffix not in (None, ".op2", ".f06"):
         raise CaseError(f"[nastran] results = {str(results_path)!r}: only OP2 and F06 results are read (the suffix "
                         "tells them apart: .op2, .f06)")
     bdf = _read(bdf_path, "bdf", "deck")
-    result = _op2_modes(results_path, subcase) if suffix == ".op2" else read_f06_modes(results_path, subcase)
+    if suffix is None:
+        result = solve_deck_modes(bdf, bdf_path, subcase).modes
+    else:
+        result = _op2_modes(results_path, subcase) if suffix == ".op2" else read_f06_modes(results_path, subcase)
     grids = result.grids
     absent = [int(g) for g in grids if int(g) not in bdf.nodes]
     if absent:

@@ -38,7 +38,8 @@ log = logging.getLogger(__name__)
 SECTIONS = {
     "nastran": {
         "bdf": (str, REQUIRED, None),            # the deck, relative to the case folder
-        "results": (str, REQUIRED, None),        # its SOL 103/145 OP2 (or F06)
+        "modes": (str, "results", one_of("results", "solve")),  # read from `results`, or solved here from the deck
+        "results": (str, None, None),            # its SOL 103/145 OP2 (or F06): modes = "results"
         "units": (str, REQUIRED, one_of(*UNIT_SYSTEMS)),
         "subcase": (int, None, positive_int),
         "spline_set": (int, None, positive_int),  # a SET1 of the deck: the spline's grids
@@ -62,15 +63,16 @@ def _path(source: str, name: str) -> str:
 
 
 @functools.lru_cache(maxsize=8)
-def _cached(bdf: str, results: str, units: str, subcase, stamp) -> NastranModes:
+def _cached(bdf: str, results: str | None, units: str, subcase, stamp) -> NastranModes:
     return read_modes(bdf, results, units, subcase)
 
 
 def load_modes(sections: dict, source: str = "") -> NastranModes:
     """The case's NASTRAN modes, read once per file version.
 
-    The files are those of [nastran] bdf and results, resolved by `NastranKind.validate_sections`;
-    the reading is cached by their paths, units, subcase and modification times.
+    The files are those of [nastran] bdf and results (none with modes = "solve": the deck is solved
+    by structure.nastran.deck_model), resolved by `NastranKind.validate_sections`; the reading is
+    cached by their paths, units, subcase and modification times.
 
     Parameters
     ----------
@@ -89,7 +91,8 @@ def load_modes(sections: dict, source: str = "") -> NastranModes:
         If the files cannot be read or hold no real modes (structure.nastran.files.read_modes).
     """
     config = sections["nastran"]
-    stamp = tuple(Path(p).stat().st_mtime_ns if Path(p).is_file() else None for p in (config["bdf"], config["results"]))
+    stamp = tuple(Path(p).stat().st_mtime_ns if p and Path(p).is_file() else None
+                  for p in (config["bdf"], config["results"]))
     try:
         return _cached(config["bdf"], config["results"], config["units"], config["subcase"], stamp)
     except CaseError as error:
@@ -256,8 +259,16 @@ class NastranKind:
             If a key is missing, unknown or out of range.
         """
         sections = {name: validate_section(name, keys, raw.get(name, {}), source) for name, keys in SECTIONS.items()}
+        config = sections["nastran"]
+        if config["modes"] == "results" and config["results"] is None:
+            raise CaseError(f"{source}: [nastran] results is required (the OP2 or F06 with the modes), unless "
+                            "modes = \"solve\" (the modes solved here from the deck)")
+        if config["modes"] == "solve" and config["results"] is not None:
+            raise CaseError(f"{source}: [nastran] modes = \"solve\" with results = {config['results']!r}: the modes "
+                            "are either solved here or read from the results; give one")
         for key in ("bdf", "results"):
-            sections["nastran"][key] = _path(source, sections["nastran"][key])
+            if config[key] is not None:
+                config[key] = _path(source, config[key])
         return sections
 
     def coordinate_count(self, sections: dict) -> int:

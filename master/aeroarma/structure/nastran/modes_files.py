@@ -36,7 +36,7 @@ def nastran_modes_report(structure) -> dict:
         "selection": m.mode_numbers[structure.selection].tolist(),
         "generalized_mass": m.generalized_mass.tolist(),
         "generalized_stiffness": (m.omega_squared * m.generalized_mass).tolist(),
-        "files": {"bdf": str(m.bdf), "results": str(m.results)},
+        "files": {"bdf": str(m.bdf), "results": str(m.results) if m.results else "solved from the deck"},
         "grids": {"id": m.grids.tolist(), "position": m.positions.tolist(),
                   "spline": m.grids[structure.spline].tolist(),
                   "translation": np.moveaxis(m.shapes[:, :, :3], 1, 0).tolist(),

@@ -1,0 +1,240 @@
+"""NASTRAN decks solved here (structure.nastran.deck_model, structure_core's elements): against
+NASTRAN's own eigenvalues (pt145, the BAH wing) and exact beam, rod and rigid-body solutions; and
+the refusals (unsupported cards with their line, mechanisms, bad references)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyNastran")
+
+from pyNastran.bdf.bdf import BDF  # noqa: E402
+
+from aeroarma.errors import CaseError  # noqa: E402
+from aeroarma.structure.nastran.deck_model import solve_deck_modes  # noqa: E402
+from aeroarma.structure.nastran.files import LBF, read_modes  # noqa: E402
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
+
+
+def read(path: Path):
+    model = BDF(debug=None)
+    model.read_bdf(str(path), xref=True, punch=False)
+    return model
+
+
+def solve(path: Path):
+    return solve_deck_modes(read(path), path)
+
+
+def f06_eigenvalues(path: Path) -> np.ndarray:
+    """The first REAL EIGENVALUES table of an F06: mode, eigenvalue, cycles, generalized mass."""
+    text = path.read_text()
+    block = text[text.index("R E A L   E I G E N V A L U E S"):][:4000]
+    rows = re.findall(r"^\s+(\d+)\s+\d+\s+(\S+)\s+\S+\s+(\S+)\s+(\S+)\s+\S+\s*$", block, re.M)
+    table = [[float(v) for v in row] for row in rows]
+    end = next((k for k in range(1, len(table)) if table[k][0] <= table[k - 1][0]), len(table))  # a second table
+    return np.array(table[:end])
+
+
+def deck(tmp_path: Path, bulk: str, case: str = "SPC = 1\nMETHOD = 1", name: str = "deck.bdf") -> Path:
+    path = tmp_path / name
+    path.write_text(f"SOL 103\nCEND\n{case}\nBEGIN BULK\n{bulk}\nENDDATA\n")
+    return path
+
+
+def hz(solution) -> np.ndarray:
+    return np.sqrt(np.clip(solution.modes.omega_squared, 0, None)) / (2 * np.pi)
+
+
+# aluminium-like beam in SI: E, G, rho; a 0.02 x 0.05 section
+E, G, RHO, A, I1, I2, J = 70e9, 26e9, 2700.0, 1e-3, 2.0833e-7, 3.3333e-8, 1.0e-7
+
+
+def beam_cards(n: int, length: float, card: str = "CBAR", prop: str | None = None, ps: str = "",
+               offset: float = 0.0, cd: int = 0) -> str:
+    """n elements along x from 0 to length, the orientation vector basic z (OFFT B..), the grids
+    raised by `offset` in z with the offsets bringing the axis back, in CD system `cd`."""
+    lines = [f"GRID,{k + 1},,{length * k / n},0.,{offset},{cd},{ps}" for k in range(n + 1)]
+    ends = f"\n,,,0.,0.,{-offset},0.,0.,{-offset}" if offset else ""
+    lines += [f"{card},{k + 1},1,{k + 1},{k + 2},0.,0.,1.,BGG{ends}" for k in range(n)]
+    lines.append(prop or f"PBAR,1,1,{A},{I1},{I2},{J}")
+    lines.append(f"MAT1,1,{E},{G},,{RHO}")
+    lines.append("PARAM,COUPMASS,1")
+    return "\n".join(lines)
+
+
+# --- NASTRAN's own answers ------------------------------------------------------------------------
+
+def test_pt145_matches_its_f06():
+    """MSC's PT145 (CBAR stick in a swept CD system, CMASS2 torsional inertias, COUPMASS, EIGR GIV
+    with MAX normalization): the F06's six eigenvalues and generalized masses."""
+    solution = solve(MODELS / "pt145" / "pt145.bdf")
+    table = f06_eigenvalues(MODELS / "pt145" / "pt145.f06")[:6]
+    assert len(solution.modes.omega_squared) == 6 and solution.free_dofs == 30
+    np.testing.assert_allclose(solution.modes.omega_squared, table[:, 1], rtol=1e-6)
+    np.testing.assert_allclose(hz(solution), table[:, 2], rtol=1e-6)
+    np.testing.assert_allclose(solution.modes.generalized_mass, table[:, 3], rtol=1e-6)  # MAX: the largest is 1
+    assert np.abs(solution.modes.data).max(axis=(1, 2)) == pytest.approx(np.ones(6), abs=1e-12)
+    assert {"CAERO1", "SPLINE2", "FLUTTER"} <= set(solution.skipped)
+
+
+def test_bah_wing_matches_its_f06():
+    """The BAH wing (CBAR, CONM2 with offsets and inertias, RBE2, RBAR; free in plunge and pitch):
+    the F06's six elastic eigenvalues, and its two rigid-body modes at zero."""
+    solution = solve(MODELS / "bah_plane" / "bah_plane.bdf")
+    table = f06_eigenvalues(MODELS / "bah_plane" / "bah_plane.f06")
+    assert len(table) == 8 and len(solution.modes.omega_squared) == 8
+    np.testing.assert_allclose(solution.modes.omega_squared[2:], table[2:, 1], rtol=1e-6)
+    np.testing.assert_allclose(solution.modes.generalized_mass, 1.0, rtol=1e-12)  # EIGR's default MASS
+    assert hz(solution)[:2].max() < 1e-3 * hz(solution)[2]
+
+
+def test_solved_modes_in_si():
+    """Through read_modes: pt145's in-lbf-s modes in SI, frequencies unchanged."""
+    modes = read_modes(MODELS / "pt145" / "pt145.bdf", None, "in-lbf-s")
+    table = f06_eigenvalues(MODELS / "pt145" / "pt145.f06")[:6]
+    assert modes.results is None
+    np.testing.assert_allclose(modes.frequencies_hz, table[:, 2], rtol=1e-6)
+    np.testing.assert_allclose(modes.generalized_mass, table[:, 3] * LBF * 0.0254, rtol=1e-6)
+    assert modes.positions[-1] == pytest.approx(np.array([0.25882, 0.96593, 0.0]) * 5.72 * 0.0254, rel=1e-5)
+
+
+# --- exact solutions -----------------------------------------------------------------------------
+
+def test_cantilever_bar_is_euler_bernoulli(tmp_path):
+    """20 CBARs with coupled mass: f_n = (beta_n L)^2 / (2 pi L^2) sqrt(E I / (rho A)) in both planes."""
+    L = 2.0
+    path = deck(tmp_path, beam_cards(20, L) + "\nSPC1,1,123456,1\nEIGRL,1,,,6")
+    f = hz(solve(path))
+    beta = np.array([1.875104069, 4.694091133, 7.854757438, 10.99554073])
+    exact = np.sort(np.concatenate([beta**2 / (2 * np.pi * L**2) * np.sqrt(E * I / (RHO * A)) for I in (I1, I2)]))
+    np.testing.assert_allclose(f, exact[:6], rtol=1e-4)  # 20 cubics: 6e-5 on the fourth mode of plane 2
+
+
+def test_offsets_and_frames_change_nothing(tmp_path):
+    """The same beam with its grids raised and offsets bringing the axis back, and with its grids'
+    CD and CP in a rotated system: the same frequencies."""
+    L, bulk = 1.5, "\nSPC1,1,123456,1\nEIGRL,1,,,8"
+    plain = hz(solve(deck(tmp_path, beam_cards(10, L) + bulk, name="a.bdf")))
+    raised = hz(solve(deck(tmp_path, beam_cards(10, L, offset=0.3) + bulk, name="b.bdf")))
+    frame = "CORD2R,5,,0.,0.,0.,0.3,0.4,0.866,\n,0.7,-0.2,0.1"
+    turned = hz(solve(deck(tmp_path, beam_cards(10, L, cd=5) + "\n" + frame + bulk, name="c.bdf")))
+    np.testing.assert_allclose(raised, plain, rtol=1e-10)
+    np.testing.assert_allclose(turned, plain, rtol=1e-10)
+
+
+def test_pin_flags_make_a_simply_supported_beam(tmp_path):
+    """Both ends clamped, the end rotations released by PA/PB = 6: simply supported in the x-z
+    plane, f_n = n^2 pi / (2 L^2) sqrt(E I1 / (rho A)) (v = z: plane 1, the element's x-y, is the
+    basic x-z; its rotation is about the element's z)."""
+    n, L = 30, 1.0
+    cards = beam_cards(n, L, ps="1246").splitlines()
+    cards[n + 1] = "CBAR,1,1,1,2,0.,0.,1.,BGG\n,6"
+    cards[2 * n] = f"CBAR,{n},1,{n},{n + 1},0.,0.,1.,BGG\n,,6"
+    path = deck(tmp_path, "\n".join(cards) + f"\nSPC1,1,123456,1,{n + 1}\nEIGRL,1,,,3")
+    exact = np.arange(1, 4) ** 2 * np.pi / (2 * L**2) * np.sqrt(E * I1 / (RHO * A))
+    np.testing.assert_allclose(hz(solve(path)), exact, rtol=1e-3)
+
+
+def test_pbeam_shear_and_polar_inertia(tmp_path):
+    """PBEAM with K1 = K2 = 1 (shear flexible), simply supported in x-z: with no rotary inertia in
+    the bending mass, m w^2 = 1 / (1/(E I k^4) + 1/(kappa G A k^2)), k = pi / L; and the twist of a
+    clamped-free CBEAM: f = (2 i - 1) / (4 L) sqrt(G J / (rho (I1 + I2)))."""
+    n, L, I = 40, 0.2, 2.0833e-7  # stocky: shear lowers the first frequency by several percent
+    prop = f"PBEAM,1,1,{A},{I},{I},,{J}\n,,,,,,,,\n,1.0,1.0"
+    path = deck(tmp_path, beam_cards(n, L, card="CBEAM", prop=prop, ps="1246")
+                + f"\nSPC1,1,3,1,{n + 1}\nSPC1,1,1246,1\nEIGRL,1,,,1", name="shear.bdf")
+    k = np.pi / L
+    bending = E * I * k**4
+    exact = np.sqrt(1 / (1 / bending + 1 / (G * A * k**2)) / (RHO * A)) / (2 * np.pi)
+    euler = np.sqrt(bending / (RHO * A)) / (2 * np.pi)
+    f = hz(solve(path))[0]
+    assert f == pytest.approx(exact, rel=2e-3) and f < 0.95 * euler
+    twist = deck(tmp_path, beam_cards(20, 1.0, card="CBEAM", prop=prop, ps="12356") + "\nSPC1,1,123456,1\nEIGRL,1,,,3",
+                 name="twist.bdf")
+    np.testing.assert_allclose(hz(solve(twist)), chain_frequencies(20, 1.0, np.sqrt(G * J / (RHO * 2 * I)), True),
+                               rtol=1e-9)
+
+
+def chain_frequencies(n: int, L: float, c: float, coupled: bool, count: int = 3) -> np.ndarray:
+    """The first modes of n equal linear elements fixed-free (wave speed c), exactly: the discrete
+    modes are sin(k x) at the nodes with k = (2 i - 1) pi / (2 L), and omega^2 = (2 c / h)^2 s with
+    s = sin^2(k h / 2) lumped, 3 (1 - cos k h) / (2 (2 + cos k h)) coupled (h = L / n). Both tend to
+    (c k)^2, the continuous rod's."""
+    h, k = L / n, (2 * np.arange(1, count + 1) - 1) * np.pi / (2 * L)
+    s = 3 * (1 - np.cos(k * h)) / (2 * (2 + np.cos(k * h))) if coupled else np.sin(k * h / 2) ** 2
+    return 2 * c / h * np.sqrt(s) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("coupled", [True, False])
+def test_rod_in_extension(tmp_path, coupled):
+    """20 CRODs fixed-free along x, lumped and coupled mass: the chain's exact discrete modes
+    (within 0.7% of the continuous rod's (2 i - 1) / (4 L) sqrt(E / rho) at the third)."""
+    L = 3.0
+    cards = [f"GRID,{k + 1},,{L * k / 20},0.,0.,,23456" for k in range(21)]
+    cards += [f"CROD,{k + 1},1,{k + 1},{k + 2}" for k in range(20)]
+    cards += [f"PROD,1,1,{A},{J}", f"MAT1,1,{E},{G},,{RHO}", f"PARAM,COUPMASS,{1 if coupled else -1}", "SPC1,1,1,1",
+              "EIGRL,1,,,3"]
+    f = hz(solve(deck(tmp_path, "\n".join(cards))))
+    np.testing.assert_allclose(f, chain_frequencies(20, L, np.sqrt(E / RHO), coupled), rtol=1e-9)
+    np.testing.assert_allclose(f, (2 * np.arange(1, 4) - 1) / (4 * L) * np.sqrt(E / RHO), rtol=7e-3)
+
+
+@pytest.mark.parametrize("rigid", ["RBE2,9,1,123456,2,3", "RBAR,9,1,2,123456\nRBAR,10,1,3,123456"])
+def test_rigid_body_on_springs(tmp_path, rigid):
+    """Two CONM2s (mass m, pitch inertia I about their own centres, one offset) tied rigidly to a
+    centre grid on a plunge and a pitch spring: omega^2 = k / (2 m) and k_t / (2 m a^2 + 2 I)."""
+    m, a, I, k, kt = 3.0, 0.4, 0.05, 1e4, 2e3
+    cards = ["GRID,1,,0.,0.,0.,,1246", "GRID,2,,0.4,0.,0.", "GRID,3,,-0.3,0.,0.",
+             f"CONM2,11,2,,{m},,,,\n,0.,,{I}", f"CONM2,12,3,,{m},-0.1,0.,0.\n,0.,,{I}",
+             f"CELAS2,21,{k},1,3", f"CELAS2,22,{kt},1,5", rigid, "EIGRL,1,,,2"]
+    solution = solve(deck(tmp_path, "\n".join(cards), case="METHOD = 1"))
+    exact = sorted([k / (2 * m), kt / (2 * m * a**2 + 2 * I)])
+    np.testing.assert_allclose(solution.modes.omega_squared, exact, rtol=1e-10)
+
+
+def test_free_free_beam_has_six_rigid_modes(tmp_path):
+    """No constraint (CBEAMs, which carry a polar inertia, rigid in shear): six zero-frequency modes below 1e-3 of
+    the first elastic one, which is the free-free beam's (beta L = 4.730041)."""
+    L = 2.0
+    prop = f"PBEAM,1,1,{A},{I1},{I2},,{J}\n,,,,,,,,\n,0.0,0.0"  # K1 = K2 = 0: rigid in shear (PBEAM's default is 1)
+    f = hz(solve(deck(tmp_path, beam_cards(20, L, card="CBEAM", prop=prop) + "\nEIGRL,1,,,7", case="METHOD = 1")))
+    elastic = 4.730040745**2 / (2 * np.pi * L**2) * np.sqrt(E * I2 / (RHO * A))
+    assert f[:6].max() < 1e-3 * f[6] and f[6] == pytest.approx(elastic, rel=1e-4)
+
+
+# --- refusals ------------------------------------------------------------------------------------
+
+def test_unsupported_card_named_with_its_line():
+    with pytest.raises(CaseError, match=r"CQUAD4 \(.*geom\.inc:\d+\).*not supported"):
+        solve(MODELS / "nastran_plate_2mode" / "0012_flutter.bdf")
+
+
+def test_mechanism_named(tmp_path):
+    """A massless spring pair free to drift, and a free CBAR stick's roll (CBAR has no polar
+    inertia, nothing resists the roll): mechanisms named at a grid and component."""
+    cards = ["GRID,1,,0.,0.,0.,,23456", "GRID,2,,1.,0.,0.,,23456", "GRID,3,,2.,0.,0.,,23456",
+             "CELAS2,1,100.,1,1,2,1", "CONM2,2,3,,1.0", "CELAS2,3,50.,3,1", "EIGRL,1,,,1"]
+    with pytest.raises(CaseError, match=r"mechanism: GRID [12] component 1 has neither mass nor stiffness"):
+        solve(deck(tmp_path, "\n".join(cards), case="METHOD = 1", name="a.bdf"))
+    with pytest.raises(CaseError, match=r"mechanism: GRID \d+ component 4"):
+        solve(deck(tmp_path, beam_cards(4, 1.0) + "\nEIGRL,1,,,7", case="METHOD = 1", name="b.bdf"))
+
+
+def test_bad_references_refused(tmp_path):
+    base = beam_cards(2, 1.0)
+    with pytest.raises(CaseError, match=r"SPC = 7 names set 7"):
+        solve(deck(tmp_path, base + "\nSPC1,1,123456,1\nEIGRL,1,,,2", case="SPC = 7\nMETHOD = 1", name="a.bdf"))
+    with pytest.raises(CaseError, match=r"METHOD = 3 names no EIGRL"):
+        solve(deck(tmp_path, base + "\nSPC1,1,123456,1\nEIGRL,1,,,2", case="SPC = 1\nMETHOD = 3", name="b.bdf"))
+    with pytest.raises(CaseError, match=r"NORM 'POINT'"):
+        solve(deck(tmp_path, base + "\nSPC1,1,123456,1\nEIGR,1,LAN,,,,2\n,POINT,2,3", name="c.bdf"))
+    tapered = f"PBEAM,1,1,{A},{I1},{I2},,{J}\n,,,,,,,,\n,YES,1.0,{2 * A},{I1},{I2},,{J}"
+    with pytest.raises(CaseError, match=r"PBEAM 1 varies along the beam"):
+        solve(deck(tmp_path, beam_cards(2, 1.0, card="CBEAM", prop=tapered) + "\nSPC1,1,123456,1\nEIGRL,1,,,2",
+                   name="d.bdf"))
