@@ -94,6 +94,18 @@ def test_bah_wing_matches_its_f06():
     assert hz(solution)[:2].max() < 1e-3 * hz(solution)[2]
 
 
+def test_beam_modes_match_simcenter():
+    """pyNastran's beam_modes (PBARL and PBEAML ROD sections, CONM2 inertia, lumped mass; Simcenter
+    Nastran 2019): all ten eigenvalues; the generalized masses (MAX) of the two modes that are not
+    one of a degenerate pair (a pair's vectors are any rotation within it, and so is its MAX)."""
+    folder = MODELS / "nastran_decks" / "beam_modes"
+    solution = solve(folder / "beam_modes.dat")
+    table = f06_eigenvalues(folder / "beam_modes.f06")[:10]
+    np.testing.assert_allclose(solution.modes.omega_squared, table[:, 1], rtol=1e-6)
+    np.testing.assert_allclose(solution.modes.generalized_mass[4:6], table[4:6, 3], rtol=1e-6)
+    assert solution.null_dofs == 6  # grid 12 is attached to nothing: held, as AUTOSPC does
+
+
 def test_solved_modes_in_si():
     """Through read_modes: pt145's in-lbf-s modes in SI, frequencies unchanged."""
     modes = read_modes(MODELS / "pt145" / "pt145.bdf", None, "in-lbf-s")

@@ -47,7 +47,7 @@ log = logging.getLogger(__name__)
 
 SUPPORTED_CARDS = frozenset({
     "GRID", "CORD1R", "CORD2R", "CORD1C", "CORD2C", "CORD1S", "CORD2S", "CBAR", "PBAR", "PBARL", "CBEAM", "PBEAM",
-    "CROD", "PROD", "CONROD", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
+    "PBEAML", "CROD", "PROD", "CONROD", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
     "RBAR", "SPC", "SPC1", "SPCADD", "SUPORT", "EIGRL", "EIGR", "PARAM",
 })
 # cards that change K or M (or the sets) and are not (yet) formed here: refused rather than ignored
@@ -56,10 +56,8 @@ UNSUPPORTED_CARDS = frozenset({
     "CBUSH", "CBUSH1D", "CBUSH2D", "CGAP", "CBEND", "CELAS3", "CELAS4", "CMASS3", "CMASS4", "CONM1", "CTUBE",
     "CWELD", "CFAST", "CSEAM", "RBE1", "RBE3", "RROD", "RSPLINE", "RTRPLT", "MPC", "MPCADD", "ASET", "ASET1", "OMIT",
     "OMIT1", "QSET", "QSET1", "BSET", "BSET1", "CSET", "CSET1", "SPOINT", "EPOINT", "GENEL", "DMIG", "CORD3G",
-    "NSM", "NSM1", "NSML", "NSML1", "NSMADD", "PBEAML", "PBEAM3", "PBCOMP", "SUPORT1", "SPCAX", "GMSPC", "DEQATN",
+    "NSM", "NSM1", "NSML", "NSML1", "NSMADD", "PBEAM3", "PBCOMP", "SUPORT1", "SPCAX", "GMSPC", "DEQATN",
 })
-PARAMS_WITH_EFFECT = {"WTMASS", "COUPMASS"}
-PARAMS_REFUSED = {"K6ROT", "SNORM"}  # shell parameters: no shells are formed
 TRIDIAGONAL_METHODS = {"GIV", "MGIV", "HOU", "MHOU", "AGIV", "AHOU"}
 ERROR_SIZE = 1024
 
@@ -215,6 +213,22 @@ def _material(deck: _Deck, card: str, eid: int, prop):
     return float(mat.e), float(g or 0.0), float(mat.rho or 0.0)
 
 
+# NASTRAN computes PBARL/PBEAML shear factors from the section; measured here: a ROD's 0.9 reproduces
+# pyNastran's models/beam_modes F06 (Simcenter Nastran) to 5e-6 in all ten modes, 1.0 or rigid shear
+# miss by 0.1-2% and 1-29%. Other sections' factors are not known here: they are taken rigid in
+# shear, with a warning (the error is of order 12 E I / (k G A L^2) on an element of length L).
+SECTION_SHEAR_FACTORS = {"ROD": 0.9}
+
+
+def _section_shear_factor(prop) -> float:
+    factor = SECTION_SHEAR_FACTORS.get(prop.beam_type)
+    if factor is None:
+        log.warning("%s %d of type %s: NASTRAN's shear factors for this section are not known here; taken rigid in "
+                    "shear (docs/validation_nastran.md)", prop.type, prop.pid, prop.beam_type)
+        return 0.0
+    return factor
+
+
 def _shear_factor(value) -> float:
     # pyNastran fills a blank PBAR K1/K2 with 1e8: "infinite", rigid in shear
     return 0.0 if value is None or value >= 1e8 else float(value)
@@ -226,9 +240,16 @@ def _bar_section(deck: _Deck, card: str, eid: int, prop) -> np.ndarray:
     if prop.type == "PBAR":
         A, I1, I2, I12, J, nsm = prop.A, prop.i1, prop.i2, prop.i12, prop.j, prop.nsm
         k1, k2, polar = _shear_factor(prop.k1), _shear_factor(prop.k2), 0.0
-    elif prop.type == "PBARL":
-        A, I1, I2, I12, J, nsm = prop.Area(), prop.I11(), prop.I22(), prop.I12(), prop.J(), prop.nsm
-        k1 = k2 = polar = 0.0
+    elif prop.type == "PBARL" or (prop.type == "PBEAML" and np.ptp(np.asarray(prop.dim, float), axis=0).max() == 0.0):
+        A, I1, I2, I12, J = prop.Area(), prop.I11(), prop.I22(), prop.I12(), prop.J()
+        nsm = float(np.asarray(prop.nsm, float).ravel()[0])
+        if J is None and prop.beam_type in ("ROD", "TUBE"):
+            J = I1 + I2  # a circular section's torsion constant is its polar moment
+        if J is None:
+            deck.refuse(card, f"{card} {eid}: {prop.type} {prop.pid} of type {prop.beam_type}: its torsion constant is "
+                              "not known here (give the section as a PBAR/PBEAM)")
+        k1 = k2 = _section_shear_factor(prop)
+        polar = rho * (I1 + I2) if prop.type == "PBEAML" else 0.0
     elif prop.type == "PBEAM":
         stations = [np.asarray(getattr(prop, name), float) for name in ("A", "i1", "i2", "i12", "j", "nsm")]
         if any(np.ptp(s) > 1e-12 * max(1.0, np.abs(s).max()) for s in stations):
@@ -239,7 +260,8 @@ def _bar_section(deck: _Deck, card: str, eid: int, prop) -> np.ndarray:
         k1, k2 = float(prop.k1 or 0.0), float(prop.k2 or 0.0)
         polar = rho * (I1 + I2) + float(prop.nsia or 0.0)
     else:
-        deck.refuse(card, f"{card} {eid}: property {prop.type} {prop.pid} is not supported (PBAR, PBARL, PBEAM)")
+        deck.refuse(card, f"{card} {eid}: property {prop.type} {prop.pid} is not supported (PBAR, PBARL, PBEAM, or a "
+                          "PBEAML of one section)")
     if abs(I12 or 0.0) > 0.0:
         deck.refuse(card, f"{card} {eid}: property {prop.pid} has I12 = {I12}: a product of inertia is not supported")
     return _vector([E, G, A or 0.0, I1 or 0.0, I2 or 0.0, J or 0.0, k1, k2, rho * (A or 0.0) + (nsm or 0.0), polar])
@@ -451,9 +473,6 @@ def _skipped_and_refused(deck: _Deck) -> dict:
             deck.refuse(name, f"{name} has structural effect and is not supported here (see docs/validation_nastran.md)")
         if name not in SUPPORTED_CARDS and name != "ENDDATA":
             skipped[name] = count
-    for name in deck.model.params:
-        if name in PARAMS_REFUSED:
-            deck.refuse("PARAM", f"PARAM {name} has structural effect and is not supported here")
     return skipped
 
 
