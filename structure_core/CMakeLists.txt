@@ -1,5 +1,5 @@
 add_library(structure_core STATIC modal_discretization.cpp plate.cpp fe_model.cpp elements/line_element.cpp
-            elements/bar.cpp elements/rod.cpp elements/point_mass.cpp)
+            elements/bar.cpp elements/rod.cpp elements/point_mass.cpp elements/shell.cpp)
 target_include_directories(structure_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(structure_core PUBLIC Eigen3::Eigen)
 

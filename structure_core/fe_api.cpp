@@ -9,6 +9,7 @@
 #include "elements/bar.hpp"
 #include "elements/point_mass.hpp"
 #include "elements/rod.hpp"
+#include "elements/shell.hpp"
 #include "fe_model.hpp"
 
 #define AEROARMA_API extern "C" __attribute__((visibility("default")))
@@ -82,6 +83,31 @@ AEROARMA_API int aeroarma_fe_add_point_mass(void* handle, const char* card, long
         const Eigen::Matrix3d I = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(inertia);
         const aeroarma::Matrix6 M = aeroarma::point_mass_matrix(mass, Eigen::Vector3d(offset), I);
         model_of(handle).add_element({grid}, aeroarma::Matrix6::Zero(), M);
+    });
+}
+
+// section: the membrane A (9, row-major), bending D (9), transverse shear S (4), all in the material
+// axes, then mass per area and the drilling factor; material_x: the material x axis (basic; zeros:
+// theta from the G1-G2 side, radians)
+AEROARMA_API int aeroarma_fe_add_quad4(void* handle, const char* card, long id, const long* grids, const double* section,
+                                       const double* material_x, double theta, int coupled_mass, char* error,
+                                       size_t error_size) {
+    return guarded(card, id, error, error_size, [&] {
+        const aeroarma::FeModel& model = model_of(handle);
+        Eigen::Vector3d corners[4];
+        for (int i = 0; i < 4; i++) {
+            if (grids[i] < 0 || grids[i] >= model.grids()) throw std::invalid_argument("grid index out of range");
+            corners[i] = model.position(grids[i]);
+        }
+        aeroarma::ShellSection s;
+        s.membrane = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section);
+        s.bending = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section + 9);
+        s.shear = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(section + 18);
+        s.mass_per_area = section[22];
+        s.drilling = section[23];
+        aeroarma::Matrix24 K, M;
+        aeroarma::quad4_matrices(corners, s, Eigen::Vector3d(material_x), theta, coupled_mass != 0, K, M);
+        model_of(handle).add_element({grids[0], grids[1], grids[2], grids[3]}, K, M);
     });
 }
 

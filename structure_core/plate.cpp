@@ -86,48 +86,57 @@ Eigen::Matrix2d transverse_shear_stiffness(const PlateMaterial& m, double angle)
     return G;
 }
 
-void mitc4_element(const double xy[4][2], const double thickness[4], const PlateMaterial& material,
-                   double angle, Matrix12& K, Matrix12& M) {
-    const Eigen::Matrix3d Q = plane_stress_stiffness(material, angle);
-    const Eigen::Matrix2d G = transverse_shear_stiffness(material, angle);
+std::array<Mitc4Point, 4> mitc4_points(const double xy[4][2]) {
     // MITC4 tying points: g_r at (0, -1) and (0, 1), g_s at (-1, 0) and (1, 0)
     const Eigen::Matrix<double, 1, 12> gr_a = covariant_shear(xy, 0, -1, 1, 0), gr_c = covariant_shear(xy, 0, 1, 1, 0);
     const Eigen::Matrix<double, 1, 12> gs_d = covariant_shear(xy, -1, 0, 0, 1), gs_b = covariant_shear(xy, 1, 0, 0, 1);
     const double g = 1.0 / std::sqrt(3.0);
-    K.setZero();
-    M.setZero();
+    std::array<Mitc4Point, 4> points;
     for (int gp = 0; gp < 4; gp++) {
+        Mitc4Point& p = points[gp];
         const double r = node_r[gp] * g, s = node_s[gp] * g;
-        double N[4], dr[4], ds[4];
-        shape(r, s, N, dr, ds);
+        double dr[4], ds[4];
+        shape(r, s, p.N, dr, ds);
         const Eigen::Matrix2d J = jacobian(xy, dr, ds);
-        const double det = J.determinant();
-        if (!(det > 0.0))
-            throw std::invalid_argument("degenerate or clockwise element (Jacobian determinant " + std::to_string(det) +
+        p.det = J.determinant();
+        if (!(p.det > 0.0))
+            throw std::invalid_argument("degenerate or clockwise element (Jacobian determinant " + std::to_string(p.det) +
                                         ")");
-        double h = 0.0;
-        for (int i = 0; i < 4; i++) h += N[i] * thickness[i];
-        if (!(h > 0.0)) throw std::invalid_argument("non-positive thickness " + std::to_string(h) + " in an element");
         const Eigen::Matrix2d Jinv = J.inverse();
-        Eigen::Matrix<double, 3, 12> Bb = Eigen::Matrix<double, 3, 12>::Zero();
-        Eigen::Matrix<double, 3, 12> Nm = Eigen::Matrix<double, 3, 12>::Zero();
+        p.bending.setZero();
         for (int i = 0; i < 4; i++) {
-            const double dx = Jinv(0, 0) * dr[i] + Jinv(0, 1) * ds[i];
-            const double dy = Jinv(1, 0) * dr[i] + Jinv(1, 1) * ds[i];
-            Bb(0, 3 * i + 1) = dx;
-            Bb(1, 3 * i + 2) = dy;
-            Bb(2, 3 * i + 1) = dy;
-            Bb(2, 3 * i + 2) = dx;
-            for (int k = 0; k < 3; k++) Nm(k, 3 * i + k) = N[i];
+            p.dx[i] = Jinv(0, 0) * dr[i] + Jinv(0, 1) * ds[i];
+            p.dy[i] = Jinv(1, 0) * dr[i] + Jinv(1, 1) * ds[i];
+            p.bending(0, 3 * i + 1) = p.dx[i];
+            p.bending(1, 3 * i + 2) = p.dy[i];
+            p.bending(2, 3 * i + 1) = p.dy[i];
+            p.bending(2, 3 * i + 2) = p.dx[i];
         }
         // assumed covariant shear, then Cartesian: [g_r; g_s] = J [g_x; g_y]
         Eigen::Matrix<double, 2, 12> covariant;
         covariant.row(0) = 0.5 * (1 - s) * gr_a + 0.5 * (1 + s) * gr_c;
         covariant.row(1) = 0.5 * (1 - r) * gs_d + 0.5 * (1 + r) * gs_b;
-        const Eigen::Matrix<double, 2, 12> Bs = Jinv * covariant;
-        const double weight = det;  // Gauss weights are 1
-        K.noalias() += Bb.transpose() * (h * h * h / 12.0 * Q) * Bb * weight;
-        K.noalias() += Bs.transpose() * (shear_correction * h * G) * Bs * weight;
+        p.shear = Jinv * covariant;
+    }
+    return points;
+}
+
+void mitc4_element(const double xy[4][2], const double thickness[4], const PlateMaterial& material,
+                   double angle, Matrix12& K, Matrix12& M) {
+    const Eigen::Matrix3d Q = plane_stress_stiffness(material, angle);
+    const Eigen::Matrix2d G = transverse_shear_stiffness(material, angle);
+    K.setZero();
+    M.setZero();
+    for (const Mitc4Point& p : mitc4_points(xy)) {
+        double h = 0.0;
+        for (int i = 0; i < 4; i++) h += p.N[i] * thickness[i];
+        if (!(h > 0.0)) throw std::invalid_argument("non-positive thickness " + std::to_string(h) + " in an element");
+        Eigen::Matrix<double, 3, 12> Nm = Eigen::Matrix<double, 3, 12>::Zero();
+        for (int i = 0; i < 4; i++)
+            for (int k = 0; k < 3; k++) Nm(k, 3 * i + k) = p.N[i];
+        const double weight = p.det;  // Gauss weights are 1
+        K.noalias() += p.bending.transpose() * (h * h * h / 12.0 * Q) * p.bending * weight;
+        K.noalias() += p.shear.transpose() * (shear_correction * h * G) * p.shear * weight;
         const Eigen::Vector3d inertia(material.density * h, material.density * h * h * h / 12.0,
                                       material.density * h * h * h / 12.0);
         M.noalias() += Nm.transpose() * inertia.asDiagonal() * Nm * weight;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -37,5 +38,17 @@ void check_material(const PlateMaterial& m);
 // point.
 void mitc4_element(const double xy[4][2], const double thickness[4], const PlateMaterial& material,
                    double angle, Matrix12& K, Matrix12& M);
+
+// One Gauss point of the element's 2 x 2 rule (weights 1): the curvatures [bx,x, by,y, bx,y + by,x]
+// and the assumed transverse shear [g_x, g_y] over the 12 DOFs, the shape functions and their x, y
+// derivatives, and det J. Shared with the NASTRAN shell (elements/shell.cpp). Throws
+// std::invalid_argument for a degenerate or clockwise element.
+struct Mitc4Point {
+    Eigen::Matrix<double, 3, 12> bending;
+    Eigen::Matrix<double, 2, 12> shear;
+    double N[4], dx[4], dy[4];
+    double det;
+};
+std::array<Mitc4Point, 4> mitc4_points(const double xy[4][2]);
 
 }  // namespace aeroarma

@@ -220,11 +220,86 @@ def test_free_free_beam_has_six_rigid_modes(tmp_path):
     assert f[:6].max() < 1e-3 * f[6] and f[6] == pytest.approx(elastic, rel=1e-4)
 
 
+# --- shells --------------------------------------------------------------------------------------
+
+def plate_cards(nx: int, ny: int, a: float, b: float, t: float, ps: str = "", frame: int = 0,
+                material: str = f"MAT1,1,{E},,0.3,{RHO}", theta: float = 0.0, mid3: str = "") -> str:
+    """An nx x ny CQUAD4 mesh of the rectangle a x b (grid (i, j) is 1 + i + (nx + 1) j), its
+    grids given (CP) in system `frame`."""
+    lines = [f"GRID,{1 + i + (nx + 1) * j},{frame},{a * i / nx},{b * j / ny},0.,,{ps}"
+             for j in range(ny + 1) for i in range(nx + 1)]
+    node = lambda i, j: 1 + i + (nx + 1) * j  # noqa: E731
+    lines += [f"CQUAD4,{1 + i + nx * j},1,{node(i, j)},{node(i + 1, j)},{node(i + 1, j + 1)},{node(i, j + 1)},{theta}"
+              for j in range(ny) for i in range(nx)]
+    lines += [f"PSHELL,1,1,{t},1,,{mid3}", material]
+    return "\n".join(lines)
+
+
+def test_two_mode_plate_deck_matches_its_f06():
+    """pyNastran's 2-mode example solved from its deck (CQUAD4 lumped mass, RBE2 to one grid, two
+    CELAS2 springs): MSC 2005r2's two eigenvalues, which the OP2 carries too."""
+    solution = solve(MODELS / "nastran_plate_2mode" / "0012_flutter.bdf")
+    table = f06_eigenvalues(MODELS / "nastran_plate_2mode" / "0012_flutter.f06")
+    np.testing.assert_allclose(solution.modes.omega_squared, table[:, 1], rtol=1e-6)
+    np.testing.assert_allclose(solution.modes.generalized_mass, table[:, 3], rtol=1e-12)
+
+
+def test_simply_supported_plate_is_navier(tmp_path):
+    """A thin square plate (t/a = 0.005), 16 x 16 CQUAD4, simply supported: the first three of
+    f_mn = pi / 2 (m^2 + n^2) / a^2 sqrt(D / (rho t)) within 0.5%, and the (1, 2) pair equal."""
+    n, a, t = 16, 1.0, 0.005
+    edge = [1 + i + (n + 1) * j for j in range(n + 1) for i in range(n + 1) if i in (0, n) or j in (0, n)]
+    spc = "\n".join(f"SPC1,1,3,{g}" for g in edge)
+    path = deck(tmp_path, plate_cards(n, n, a, a, t, ps="126") + "\n" + spc + "\nEIGRL,1,,,3")
+    D = E * t**3 / (12 * (1 - 0.3**2))
+    exact = np.pi / 2 * np.array([2, 5, 5]) / a**2 * np.sqrt(D / (RHO * t))
+    f = hz(solve(path))
+    np.testing.assert_allclose(f, exact, rtol=5e-3)
+    assert f[2] == pytest.approx(f[1], rel=1e-9)
+
+
+def test_shell_membrane_bends_in_plane_without_locking(tmp_path):
+    """A cantilever strip of 40 x 2 CQUAD4 (L / h = 20) vibrating in its plane: the membrane's
+    incompatible modes give Euler-Bernoulli's first frequency within 1% (bilinear elements alone
+    would be several times too stiff). Out of plane the narrow strip lies between the beam (E) and
+    the plate (E / (1 - nu^2)), as it should."""
+    L, h, t = 1.0, 0.05, 0.01
+    cards = plate_cards(40, 2, L, h, t, ps="")
+    spc = "\n".join(f"SPC1,1,123456,{1 + 41 * j}" for j in range(3))
+    f = hz(solve(deck(tmp_path, cards + "\n" + spc + "\nPARAM,COUPMASS,1\nEIGRL,1,,,4")))
+    beta = 1.875104069
+    in_plane = beta**2 / (2 * np.pi * L**2) * np.sqrt(E * t * h**3 / 12 / (RHO * t * h))
+    beam = beta**2 / (2 * np.pi * L**2) * np.sqrt(E * h * t**3 / 12 / (RHO * t * h))
+    assert beam < f[0] < beam / np.sqrt(1 - 0.3**2)
+    assert min(abs(f - in_plane) / in_plane) < 1e-2
+
+
+def test_shell_frequencies_follow_the_material_not_the_frame(tmp_path):
+    """An orthotropic (MAT8) plate: turning the material by THETA = 90 deg is the same as swapping
+    E1 and E2; and the whole model given in a rotated system (CP) keeps its frequencies."""
+    mat = "MAT8,{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}".format
+    cards = lambda material, theta=0.0, frame=0: plate_cards(8, 6, 1.0, 0.8, 0.01, frame=frame, material=material,  # noqa: E731
+                                                              theta=theta) + "\nSPC1,1,123456," + ",".join(
+        str(1 + 9 * j) for j in range(7)) + "\nEIGRL,1,,,5"
+    stiff_x = mat(1, 140e9, 10e9, 0.3, 5e9, 5e9, 4e9, 1600.0)
+    stiff_y = mat(1, 10e9, 140e9, 0.3 * 10 / 140, 5e9, 4e9, 5e9, 1600.0)
+    turned = hz(solve(deck(tmp_path, cards(stiff_x, theta=90.0), name="a.bdf")))
+    swapped = hz(solve(deck(tmp_path, cards(stiff_y), name="b.bdf")))
+    plain = hz(solve(deck(tmp_path, cards(stiff_x), name="c.bdf")))
+    frame = "\nCORD2R,5,,0.1,0.2,0.3,0.4,0.5,1.3,\n,1.2,-0.4,0.5"
+    rotated = hz(solve(deck(tmp_path, cards(stiff_x, frame=5) + frame, name="d.bdf")))
+    np.testing.assert_allclose(turned, swapped, rtol=1e-9)
+    np.testing.assert_allclose(rotated, plain, rtol=1e-8)
+    assert not np.allclose(turned, plain, rtol=1e-2)
+
+
 # --- refusals ------------------------------------------------------------------------------------
 
-def test_unsupported_card_named_with_its_line():
-    with pytest.raises(CaseError, match=r"CQUAD4 \(.*geom\.inc:\d+\).*not supported"):
-        solve(MODELS / "nastran_plate_2mode" / "0012_flutter.bdf")
+def test_unsupported_card_named_with_its_line(tmp_path):
+    (tmp_path / "more.inc").write_text("$ shells\nCTRIA3,9,1,1,2,3\n")
+    path = deck(tmp_path, beam_cards(2, 1.0) + "\nINCLUDE 'more.inc'\nSPC1,1,123456,1\nEIGRL,1,,,2")
+    with pytest.raises(CaseError, match=r"CTRIA3 \(.*more\.inc:2\).*not supported"):
+        solve(path)
 
 
 def test_mechanism_named(tmp_path):

@@ -11,6 +11,11 @@ cards become:
   grids' CD systems: OFFT's G) and pin flags PA/PB; PBEAM's K1/K2 shear factors
   (default 1) make it a Timoshenko beam, PBAR's blank ones leave it rigid in shear;
 - CROD (PROD) and CONROD; CELAS1/2 (PELAS), CMASS1/2 (PMASS); CONM2 (CID -1, 0 or a system);
+- CQUAD4 with PSHELL (MAT1, MAT2, MAT8; THETA or MCID): the flat shell of
+  structure_core/elements/shell.hpp, membrane from MID1, bending from MID2 and 12I/T^3, transverse
+  shear from MID3 and TS/T. MID3 blank (NASTRAN: rigid in transverse shear) takes MID2's shear
+  modulus with 5/6, the Mindlin plate's: it differs from NASTRAN's Kirchhoff plate by O((t/L)^2).
+  The normal rotation's stiffness is 1e-6 PARAM K6ROT (100) of the membrane shear's;
 - RBE2, RBAR; SPC, SPC1 (through SPCADD) of the subcase's SPC set; SUPORT (read: its DOFs are the
   rigid-body DOFs the case says the vehicle has);
 - EIGRL or EIGR of the subcase's METHOD: the frequency range, the number of modes, NORM MASS or MAX;
@@ -47,12 +52,12 @@ log = logging.getLogger(__name__)
 
 SUPPORTED_CARDS = frozenset({
     "GRID", "CORD1R", "CORD2R", "CORD1C", "CORD2C", "CORD1S", "CORD2S", "CBAR", "PBAR", "PBARL", "CBEAM", "PBEAM",
-    "PBEAML", "CROD", "PROD", "CONROD", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
+    "PBEAML", "CROD", "PROD", "CONROD", "CQUAD4", "PSHELL", "MAT2", "MAT8", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
     "RBAR", "SPC", "SPC1", "SPCADD", "SUPORT", "EIGRL", "EIGR", "PARAM",
 })
 # cards that change K or M (or the sets) and are not (yet) formed here: refused rather than ignored
 UNSUPPORTED_CARDS = frozenset({
-    "CQUAD4", "CQUAD8", "CQUADR", "CTRIA3", "CTRIA6", "CTRIAR", "CSHEAR", "CHEXA", "CPENTA", "CTETRA", "CPYRAM",
+    "CQUAD8", "CQUADR", "CTRIA3", "CTRIA6", "CTRIAR", "CSHEAR", "CHEXA", "CPENTA", "CTETRA", "CPYRAM",
     "CBUSH", "CBUSH1D", "CBUSH2D", "CGAP", "CBEND", "CELAS3", "CELAS4", "CMASS3", "CMASS4", "CONM1", "CTUBE",
     "CWELD", "CFAST", "CSEAM", "RBE1", "RBE3", "RROD", "RSPLINE", "RTRPLT", "MPC", "MPCADD", "ASET", "ASET1", "OMIT",
     "OMIT1", "QSET", "QSET1", "BSET", "BSET1", "CSET", "CSET1", "SPOINT", "EPOINT", "GENEL", "DMIG", "CORD3G",
@@ -105,7 +110,8 @@ def _core():
     lib.aeroarma_fe_add_scalar.argtypes = [ctypes.c_void_p, c, i, i, i, d, ctypes.c_int] + tail
     lib.aeroarma_fe_modes.argtypes = [ctypes.c_void_p, i, long_p, long_p, double_p, i, c, d, i, d, d, ctypes.c_int,
                                       double_p, double_p, double_p, long_p, long_p] + tail
-    for name in ("add_bar", "add_rod", "add_point_mass", "add_scalar", "modes"):
+    lib.aeroarma_fe_add_quad4.argtypes = [ctypes.c_void_p, c, i, long_p, double_p, double_p, d, ctypes.c_int] + tail
+    for name in ("add_bar", "add_rod", "add_point_mass", "add_scalar", "add_quad4", "modes"):
         getattr(lib, f"aeroarma_fe_{name}").restype = ctypes.c_int
     return lib
 
@@ -267,6 +273,68 @@ def _bar_section(deck: _Deck, card: str, eid: int, prop) -> np.ndarray:
     return _vector([E, G, A or 0.0, I1 or 0.0, I2 or 0.0, J or 0.0, k1, k2, rho * (A or 0.0) + (nsm or 0.0), polar])
 
 
+def _plane_stress(deck: _Deck, card: str, eid: int, mat) -> tuple[np.ndarray, np.ndarray]:
+    """A shell material's in-plane 3 x 3 (strains u,x v,y u,y+v,x) and transverse shear 2 x 2."""
+    if mat.type == "MAT1":
+        E, nu = float(mat.e), float(mat.nu or 0.0)
+        G = float(mat.g) if mat.g is not None else E / (2 * (1 + nu))
+        c = E / (1 - nu * nu)
+        return np.array([[c, c * nu, 0], [c * nu, c, 0], [0, 0, G]]), G * np.eye(2)
+    if mat.type == "MAT8":
+        e1, e2, nu12, g12 = float(mat.e11), float(mat.e22), float(mat.nu12), float(mat.g12)
+        d = 1 - nu12 * nu12 * e2 / e1
+        # pyNastran gives a blank G1Z/G2Z (NASTRAN: rigid) as 1e8: taken as G12, the in-plane one
+        g1z, g2z = (g12 if float(g) == 1e8 else float(g) for g in (mat.g1z, mat.g2z))
+        return (np.array([[e1 / d, nu12 * e2 / d, 0], [nu12 * e2 / d, e2 / d, 0], [0, 0, g12]]),
+                np.diag([g1z, g2z]))
+    if mat.type == "MAT2":
+        G = np.array([[mat.G11, mat.G12, mat.G13], [mat.G12, mat.G22, mat.G23], [mat.G13, mat.G23, mat.G33]], float)
+        return G, G[:2, :2].copy()
+    deck.refuse(card, f"{card} {eid}: material {mat.type} {mat.mid} is not supported for shells (MAT1, MAT2, MAT8)")
+
+
+def _shell_section(deck: _Deck, card: str, elem) -> np.ndarray:
+    """A, D, S (material axes), mass per area and the drilling factor, as structure_core takes them."""
+    eid, prop = elem.eid, elem.pid_ref
+    if prop.type != "PSHELL":
+        deck.refuse(card, f"{card} {eid}: property {prop.type} {prop.pid} is not supported (PSHELL)")
+    if prop.mid4 not in (None, 0):
+        deck.refuse(card, f"{card} {eid}: PSHELL {prop.pid} has MID4 (membrane-bending coupling): not supported")
+    if float(getattr(elem, "zoffset", 0.0) or 0.0) != 0.0:
+        deck.refuse(card, f"{card} {eid}: ZOFFS {elem.zoffset}: shell offsets are not supported")
+    t = float(prop.t or 0.0)
+    corner = [getattr(elem, f"T{i}", None) for i in range(1, 5)]
+    if any(c is not None for c in corner):
+        values = {float(c) * (t if getattr(elem, "tflag", 0) == 1 else 1.0) for c in corner if c is not None}
+        if len(values) > 1 or len([c for c in corner if c is not None]) < 4:
+            deck.refuse(card, f"{card} {eid}: corner thicknesses {corner}: a varying thickness is not supported")
+        t = values.pop()
+    if not t > 0:
+        deck.refuse(card, f"{card} {eid}: PSHELL {prop.pid} thickness {t} (must be > 0)")
+    A, D, S, rho = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((2, 2)), 0.0
+    if prop.mid1_ref is not None:
+        G1, _ = _plane_stress(deck, card, eid, prop.mid1_ref)
+        A, rho = t * G1, float(prop.mid1_ref.rho or 0.0)
+    if prop.mid2_ref is not None:
+        G2, shear2 = _plane_stress(deck, card, eid, prop.mid2_ref)
+        D = float(prop.twelveIt3 if prop.twelveIt3 is not None else 1.0) * t**3 / 12 * G2
+        rho = rho or float(prop.mid2_ref.rho or 0.0)
+        if prop.mid3_ref is not None:
+            S = float(prop.tst if prop.tst is not None else 0.833333) * t * _plane_stress(deck, card, eid, prop.mid3_ref)[1]
+        else:  # NASTRAN's rigid transverse shear, approximated by the Mindlin plate's (module docstring)
+            S = 5.0 / 6.0 * t * shear2
+    drilling = 1e-6 * _param(deck.model, "K6ROT", 100.0)
+    return _vector(np.concatenate([A.ravel(), D.ravel(), S.ravel(), [rho * t + float(prop.nsm or 0.0), drilling]]))
+
+
+def _material_direction(elem) -> tuple[np.ndarray, float]:
+    """CQUAD4's THETA (radians, from the G1-G2 side) or MCID (its x axis in basic)."""
+    value = elem.theta_mcid
+    if isinstance(value, int):
+        return _vector(elem.theta_mcid_ref.beta()[0]), 0.0
+    return np.zeros(3), np.radians(float(value or 0.0))
+
+
 def _pins(*flags) -> int:
     bits = 0
     for end, flag in enumerate(flags):
@@ -313,6 +381,12 @@ def _add_elements(lib, handle, deck: _Deck, coupled: bool) -> None:
         elif card in ("CELAS1", "CELAS2"):
             k = elem.pid_ref.k if card == "CELAS1" else elem.k
             status = _add_scalar(lib, handle, deck, elem, card, eid, float(k), False, error)
+        elif card == "CQUAD4":
+            grids = np.array([deck.grid_row(card, eid, g) for g in elem.node_ids], np.int64)
+            direction, theta = _material_direction(elem)
+            status = lib.aeroarma_fe_add_quad4(handle, (where + card).encode(), eid, pointer(grids),
+                                               pointer(_shell_section(deck, card, elem)), pointer(direction), theta,
+                                               int(coupled), error, ERROR_SIZE)
         elif card.startswith(("CDAMP", "CVISC")):
             continue  # dampers: no effect on real modes
         else:
