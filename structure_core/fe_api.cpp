@@ -32,6 +32,16 @@ int guarded(const char* card, long id, char* error, size_t error_size, F&& body)
 
 aeroarma::FeModel& model_of(void* handle) { return *static_cast<aeroarma::FeModel*>(handle); }
 
+aeroarma::ShellSection shell_section(const double* section) {  // A, D, S, mass per area, drilling
+    aeroarma::ShellSection s;
+    s.membrane = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section);
+    s.bending = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section + 9);
+    s.shear = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(section + 18);
+    s.mass_per_area = section[22];
+    s.drilling = section[23];
+    return s;
+}
+
 void add_two_grid(void* handle, long a, long b, const aeroarma::Matrix12& K, const aeroarma::Matrix12& M) {
     model_of(handle).add_element({a, b}, K, M);
 }
@@ -99,15 +109,39 @@ AEROARMA_API int aeroarma_fe_add_quad4(void* handle, const char* card, long id, 
             if (grids[i] < 0 || grids[i] >= model.grids()) throw std::invalid_argument("grid index out of range");
             corners[i] = model.position(grids[i]);
         }
-        aeroarma::ShellSection s;
-        s.membrane = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section);
-        s.bending = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(section + 9);
-        s.shear = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(section + 18);
-        s.mass_per_area = section[22];
-        s.drilling = section[23];
         aeroarma::Matrix24 K, M;
-        aeroarma::quad4_matrices(corners, s, Eigen::Vector3d(material_x), theta, coupled_mass != 0, K, M);
+        aeroarma::quad4_matrices(corners, shell_section(section), Eigen::Vector3d(material_x), theta, coupled_mass != 0, K, M);
         model_of(handle).add_element({grids[0], grids[1], grids[2], grids[3]}, K, M);
+    });
+}
+
+// As aeroarma_fe_add_quad4 for CTRIA3 (three grids)
+AEROARMA_API int aeroarma_fe_add_tria3(void* handle, const char* card, long id, const long* grids, const double* section,
+                                       const double* material_x, double theta, int coupled_mass, char* error,
+                                       size_t error_size) {
+    return guarded(card, id, error, error_size, [&] {
+        const aeroarma::FeModel& model = model_of(handle);
+        Eigen::Vector3d corners[3];
+        for (int i = 0; i < 3; i++) {
+            if (grids[i] < 0 || grids[i] >= model.grids()) throw std::invalid_argument("grid index out of range");
+            corners[i] = model.position(grids[i]);
+        }
+        aeroarma::Matrix18 K, M;
+        aeroarma::tria3_matrices(corners, shell_section(section), Eigen::Vector3d(material_x), theta, coupled_mass != 0, K, M);
+        model_of(handle).add_element({grids[0], grids[1], grids[2]}, K, M);
+    });
+}
+
+// A 6 x 6 mass matrix at a grid (basic DOFs, row-major): NASTRAN's CONM1 turned to basic
+AEROARMA_API int aeroarma_fe_add_grid_mass(void* handle, const char* card, long id, long grid, const double* mass,
+                                           char* error, size_t error_size) {
+    return guarded(card, id, error, error_size, [&] {
+        const aeroarma::Matrix6 M = Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(mass);
+        if (!M.allFinite() || (M - M.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(M.cwiseAbs().maxCoeff(), 1e-300))
+            throw std::invalid_argument("a mass matrix that is not finite and symmetric");
+        if (Eigen::SelfAdjointEigenSolver<aeroarma::Matrix6>(M).eigenvalues().minCoeff() < -1e-12 * M.cwiseAbs().maxCoeff())
+            throw std::invalid_argument("a mass matrix that is not positive semi-definite");
+        model_of(handle).add_element({grid}, aeroarma::Matrix6::Zero(), M);
     });
 }
 
@@ -116,6 +150,21 @@ AEROARMA_API int aeroarma_fe_add_scalar(void* handle, const char* card, long id,
                                         char* error, size_t error_size) {
     return guarded(card, id, error, error_size, [&] { model_of(handle).add_scalar(a, b, value, mass != 0); });
 }
+
+namespace {
+Eigen::SparseMatrix<double> constraint_matrix(const aeroarma::FeModel& model, long nnz, const long* rows, const long* cols,
+                                              const double* values, long n_free) {
+    std::vector<Eigen::Triplet<double>> t;
+    for (long k = 0; k < nnz; k++) {
+        if (rows[k] < 0 || rows[k] >= 6 * model.grids() || cols[k] < 0 || cols[k] >= n_free)
+            throw std::invalid_argument("constraint matrix entry out of range");
+        t.emplace_back(rows[k], cols[k], values[k]);
+    }
+    Eigen::SparseMatrix<double> G(6 * model.grids(), n_free);
+    G.setFromTriplets(t.begin(), t.end());
+    return G;
+}
+}  // namespace
 
 // G (g-set x n_free) as COO triplets; labels: the f-set DOFs' names, one per line. Fills at most
 // max_modes modes: omega_squared, generalized_mass and shapes (g-set x max_modes, column-major, in
@@ -127,14 +176,7 @@ AEROARMA_API int aeroarma_fe_modes(void* handle, long nnz, const long* rows, con
                                    double* shapes, long* found, long* sizes, char* error, size_t error_size) {
     return guarded(nullptr, 0, error, error_size, [&] {
         const aeroarma::FeModel& model = model_of(handle);
-        std::vector<Eigen::Triplet<double>> t;
-        for (long k = 0; k < nnz; k++) {
-            if (rows[k] < 0 || rows[k] >= 6 * model.grids() || cols[k] < 0 || cols[k] >= n_free)
-                throw std::invalid_argument("constraint matrix entry out of range");
-            t.emplace_back(rows[k], cols[k], values[k]);
-        }
-        Eigen::SparseMatrix<double> G(6 * model.grids(), n_free);
-        G.setFromTriplets(t.begin(), t.end());
+        const Eigen::SparseMatrix<double> G = constraint_matrix(model, nnz, rows, cols, values, n_free);
         std::vector<std::string> names;
         std::istringstream lines(labels);
         for (std::string line; std::getline(lines, line);) names.push_back(line);

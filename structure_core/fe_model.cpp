@@ -60,14 +60,11 @@ void FeModel::add_scalar(long a, long b, double value, bool mass) {
     }
 }
 
-RealModes FeModel::modes(const Sparse& G, const std::vector<std::string>& f_labels, double wtmass, long max_modes,
-                         double lower, double upper, ModeNormalization normalization) const {
-    const long ng = 6 * n_grids_, nf = G.cols();
+std::pair<Sparse, Sparse> FeModel::reduced(const Sparse& G, double wtmass) const {
+    const long ng = 6 * n_grids_;
     if (G.rows() != ng) throw std::invalid_argument("the constraint matrix has " + std::to_string(G.rows()) + " rows for " + std::to_string(ng) + " g-set DOFs");
-    if ((long)f_labels.size() != nf) throw std::invalid_argument("f-set labels of another size than the constraint matrix's columns");
-    if (nf == 0) throw std::invalid_argument("every DOF is constrained: no free DOF is left");
+    if (G.cols() == 0) throw std::invalid_argument("every DOF is constrained: no free DOF is left");
     if (!(wtmass > 0.0) || !std::isfinite(wtmass)) throw std::invalid_argument("WTMASS " + std::to_string(wtmass) + " (must be > 0)");
-
     // basic -> CD: u_basic = T u_g, T block diagonal
     std::vector<Eigen::Triplet<double>> t;
     for (long g = 0; g < n_grids_; g++)
@@ -78,8 +75,16 @@ RealModes FeModel::modes(const Sparse& G, const std::vector<std::string>& f_labe
     Sparse T(ng, ng);
     T.setFromTriplets(t.begin(), t.end());
     const Sparse TG = T * G;
-    const Sparse Kf = Sparse(TG.transpose() * from_triplets(ng, k_basic_) * TG) + Sparse(G.transpose() * from_triplets(ng, k_scalar_) * G);
-    const Sparse Mf = wtmass * (Sparse(TG.transpose() * from_triplets(ng, m_basic_) * TG) + Sparse(G.transpose() * from_triplets(ng, m_scalar_) * G));
+    Sparse Kf = Sparse(TG.transpose() * from_triplets(ng, k_basic_) * TG) + Sparse(G.transpose() * from_triplets(ng, k_scalar_) * G);
+    Sparse Mf = wtmass * (Sparse(TG.transpose() * from_triplets(ng, m_basic_) * TG) + Sparse(G.transpose() * from_triplets(ng, m_scalar_) * G));
+    return {Kf, Mf};
+}
+
+RealModes FeModel::modes(const Sparse& G, const std::vector<std::string>& f_labels, double wtmass, long max_modes,
+                         double lower, double upper, ModeNormalization normalization) const {
+    const long ng = 6 * n_grids_, nf = G.cols();
+    if ((long)f_labels.size() != nf) throw std::invalid_argument("f-set labels of another size than the constraint matrix's columns");
+    const auto [Kf, Mf] = reduced(G, wtmass);
 
     // the massless DOFs (o) and the rest (a)
     const Eigen::VectorXd mass_diagonal = Mf.diagonal();

@@ -13,6 +13,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace aeroarma {
@@ -49,6 +50,10 @@ class FeModel {
     // too large for the dense eigensolver.
     RealModes modes(const Eigen::SparseMatrix<double>& G, const std::vector<std::string>& f_labels, double wtmass,
                     long max_modes, double lower, double upper, ModeNormalization normalization) const;
+
+    // K and M of the f-set (u_g = G u_f), mass times wtmass: what `modes` solves.
+    std::pair<Eigen::SparseMatrix<double>, Eigen::SparseMatrix<double>> reduced(const Eigen::SparseMatrix<double>& G,
+                                                                                double wtmass) const;
 
     static constexpr long max_dense_dofs = 6000;  // n^3 / 3 flops and n^2 doubles: about a minute, 0.3 GB
 

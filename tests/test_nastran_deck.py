@@ -210,6 +210,51 @@ def test_rigid_body_on_springs(tmp_path, rigid):
     np.testing.assert_allclose(solution.modes.omega_squared, exact, rtol=1e-10)
 
 
+def test_conm1_is_its_conm2(tmp_path):
+    """A CONM1 holding the 6 x 6 that a CONM2 (offset, inertia) makes, in a rotated CID, gives the
+    CONM2's frequencies."""
+    m, r, I = 2.0, np.array([0.1, -0.05, 0.2]), np.array([[0.3, 0.01, 0.0], [0.01, 0.2, 0.02], [0.0, 0.02, 0.4]])
+    S = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+    M6 = np.block([[m * np.eye(3), -m * S], [m * S, m * S.T @ S + I]])
+    c, s_ = np.cos(0.4), np.sin(0.4)
+    beta = np.array([[c, s_, 0], [-s_, c, 0], [0, 0, 1]])  # rows: CORD2R 3's axes in basic
+    local = np.kron(np.eye(2), beta) @ M6 @ np.kron(np.eye(2), beta).T
+    lower = [local[i, j] for i in range(6) for j in range(i + 1)]
+    conm1 = "CONM1,21,11,3," + ",".join(f"{v:.12e}" for v in lower[:5]) + "\n," + \
+        ",".join(f"{v:.12e}" for v in lower[5:13]) + "\n," + ",".join(f"{v:.12e}" for v in lower[13:])
+    frame = f"CORD2R,3,,0.,0.,0.,0.,0.,1.,\n,{c},{s_},0."
+    conm2 = (f"CONM2,21,11,,{m},{r[0]},{r[1]},{r[2]}\n,{I[0, 0]},{-I[0, 1]},{I[1, 1]},{-I[0, 2]},{-I[1, 2]},"
+             f"{I[2, 2]}")
+    base = beam_cards(10, 1.0) + "\nSPC1,1,123456,1\nEIGRL,1,,,6"
+    f1 = hz(solve(deck(tmp_path, base + "\n" + conm1 + "\n" + frame, name="a.bdf")))
+    f2 = hz(solve(deck(tmp_path, base + "\n" + conm2, name="b.bdf")))
+    np.testing.assert_allclose(f1, f2, rtol=1e-9)
+
+
+def test_rbe3_averages_its_grids(tmp_path):
+    """A CONM2 (mass m, inertias Ixx, Iyy) on an RBE3 reference at the centre of four grids on
+    vertical springs k at (+-a, +-b): plunge 4 k / m, pitch 4 k a^2 / Iyy, roll 4 k b^2 / Ixx."""
+    m, Ixx, Iyy, k, a, b = 2.0, 0.3, 0.5, 1e4, 0.6, 0.4
+    cards = ["GRID,1,,0.,0.,0.,,126"] + [f"GRID,{g},,{x},{y},0.,,12456" for g, x, y in
+                                        ((2, a, b), (3, -a, b), (4, -a, -b), (5, a, -b))]
+    cards += [f"CELAS2,{10 + g},{k},{g},3" for g in range(2, 6)]
+    cards += [f"CONM2,20,1,,{m}\n,{Ixx},,{Iyy},,,1.0", "RBE3,30,,1,345,1.0,3,2,3,\n,4,5", "EIGRL,1,,,3"]
+    solution = solve(deck(tmp_path, "\n".join(cards), case="METHOD = 1"))
+    exact = sorted([4 * k / m, 4 * k * a**2 / Iyy, 4 * k * b**2 / Ixx])
+    np.testing.assert_allclose(solution.modes.omega_squared, exact, rtol=1e-10)
+
+
+def test_suport_counts_the_rigid_modes(tmp_path):
+    """A free CBEAM stick with SUPORT 123456 at one grid passes (six rigid modes); SUPORT of three
+    DOFs is refused with both counts."""
+    prop = f"PBEAM,1,1,{A},{I1},{I2},,{J}\n,,,,,,,,\n,0.0,0.0"
+    base = beam_cards(10, 2.0, card="CBEAM", prop=prop) + "\nEIGRL,1,,,8"
+    solution = solve(deck(tmp_path, base + "\nSUPORT,5,123456", case="METHOD = 1", name="a.bdf"))
+    assert len(solution.suport) == 6 and hz(solution)[:6].max() < 1e-3 * hz(solution)[6]
+    with pytest.raises(CaseError, match=r"SUPORT declares 3 rigid-body DOFs .* but 6 modes"):
+        solve(deck(tmp_path, base + "\nSUPORT,5,123", case="METHOD = 1", name="b.bdf"))
+
+
 def test_free_free_beam_has_six_rigid_modes(tmp_path):
     """No constraint (CBEAMs, which carry a polar inertia, rigid in shear): six zero-frequency modes below 1e-3 of
     the first elastic one, which is the free-free beam's (beta L = 4.730041)."""
@@ -256,6 +301,38 @@ def test_simply_supported_plate_is_navier(tmp_path):
     f = hz(solve(path))
     np.testing.assert_allclose(f, exact, rtol=5e-3)
     assert f[2] == pytest.approx(f[1], rel=1e-9)
+
+
+def test_triangles_are_navier_too(tmp_path):
+    """The same plate with each square cut into two CTRIA3 (DKT), lumped and coupled mass: Navier's
+    first frequency within 0.5% and the next two within 1.5% on 16 x 16 x 2 triangles, converging
+    at second order (the error falls 3 to 5 times from 8 x 8 x 2)."""
+    a, t = 1.0, 0.005
+    D = E * t**3 / (12 * (1 - 0.3**2))
+    exact = np.pi / 2 * np.array([2, 5, 5]) / a**2 * np.sqrt(D / (RHO * t))
+    errors = {}
+    for n in (8, 16):
+        for coupled in (-1, 1):
+            errors[n, coupled] = hz(solve(triangle_plate(tmp_path, n, a, t, coupled))) / exact - 1
+    for coupled in (-1, 1):
+        assert abs(errors[16, coupled][0]) < 5e-3 and np.abs(errors[16, coupled][1:]).max() < 1.5e-2
+        assert 3 < errors[8, coupled][0] / errors[16, coupled][0] < 5
+
+
+def triangle_plate(tmp_path, n: int, a: float, t: float, coupled: int) -> Path:
+    """plate_cards' square plate, simply supported, with each square cut into two CTRIA3."""
+    quads = plate_cards(n, n, a, a, t, ps="126").splitlines()
+    grids = [line for line in quads if line.startswith("GRID")]
+    node = lambda i, j: 1 + i + (n + 1) * j  # noqa: E731
+    trias = []
+    for j in range(n):
+        for i in range(n):
+            e = 2 * (i + n * j) + 1
+            trias.append(f"CTRIA3,{e},1,{node(i, j)},{node(i + 1, j)},{node(i + 1, j + 1)}")
+            trias.append(f"CTRIA3,{e + 1},1,{node(i, j)},{node(i + 1, j + 1)},{node(i, j + 1)}")
+    edge = [node(i, j) for j in range(n + 1) for i in range(n + 1) if i in (0, n) or j in (0, n)]
+    cards = grids + trias + quads[-2:] + [f"SPC1,1,3,{g}" for g in edge] + [f"PARAM,COUPMASS,{coupled}", "EIGRL,1,,,3"]
+    return deck(tmp_path, "\n".join(cards), name=f"t{n}_{coupled}.bdf")
 
 
 def test_shell_membrane_bends_in_plane_without_locking(tmp_path):
@@ -311,6 +388,12 @@ def test_mechanism_named(tmp_path):
         solve(deck(tmp_path, "\n".join(cards), case="METHOD = 1", name="a.bdf"))
     with pytest.raises(CaseError, match=r"mechanism: GRID \d+ component 4"):
         solve(deck(tmp_path, beam_cards(4, 1.0) + "\nEIGRL,1,,,7", case="METHOD = 1", name="b.bdf"))
+
+
+def test_missing_property_named_with_its_line(tmp_path):
+    cards = beam_cards(2, 1.0).replace("CBAR,2,1,", "CBAR,2,5,") + "\nSPC1,1,123456,1\nEIGRL,1,,,2"
+    with pytest.raises(CaseError, match=r"CBAR 2 \(.*deck\.bdf:\d+\) refers to pid 5, which the deck does not define"):
+        read_modes(deck(tmp_path, cards), None, "m-kg-s")
 
 
 def test_bad_references_refused(tmp_path):

@@ -161,4 +161,134 @@ void quad4_matrices(const Eigen::Vector3d corners[4], const ShellSection& sectio
     M = T.transpose() * m * T;
 }
 
+namespace {
+
+// DKT (Batoz, Bathe and Ho 1980): the normal's rotations bx = Hx . U, by = Hy . U over the corners'
+// U = (w, r1, r2) (r1 = w,y and r2 = -w,x at a corner), Kirchhoff's constraints held along the
+// edges. Rows 0, 1: d/dxi and d/deta of Hx; rows 2, 3: of Hy, at area coordinates (L2, L3) = (xi, eta).
+Eigen::Matrix<double, 4, 9> dkt_derivatives(const double xy[3][2], double xi, double eta) {
+    const double L1 = 1 - xi - eta, L2 = xi, L3 = eta;
+    // the six quadratic shape functions' derivatives (corners 1-3, then midpoints of 23, 31, 12)
+    const double dN[2][6] = {{-(4 * L1 - 1), 4 * L2 - 1, 0.0, 4 * L3, -4 * L3, 4 * (L1 - L2)},
+                             {-(4 * L1 - 1), 0.0, 4 * L3 - 1, 4 * L2, 4 * (L1 - L3), -4 * L2}};
+    double a[3], b[3], c[3], d[3], e[3];  // of the sides 23, 31, 12 (k = 4, 5, 6)
+    const int side[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+    for (int k = 0; k < 3; k++) {
+        const double x = xy[side[k][0]][0] - xy[side[k][1]][0], y = xy[side[k][0]][1] - xy[side[k][1]][1];
+        const double l2 = x * x + y * y;
+        a[k] = -x / l2, b[k] = 0.75 * x * y / l2, c[k] = (0.25 * x * x - 0.5 * y * y) / l2;
+        d[k] = -y / l2, e[k] = (0.25 * y * y - 0.5 * x * x) / l2;
+    }
+    Eigen::Matrix<double, 4, 9> H;
+    for (int r = 0; r < 2; r++) {
+        const double* n = dN[r];
+        const double N4 = n[3], N5 = n[4], N6 = n[5];
+        // corner i uses the two sides meeting at it: (6, 5) at 1, (4, 6) at 2, (5, 4) at 3
+        const int next[3][2] = {{2, 1}, {0, 2}, {1, 0}};
+        const double Nm[3] = {N4, N5, N6};
+        for (int i = 0; i < 3; i++) {
+            const int p = next[i][0], q = next[i][1];  // Hx_w = 1.5 (a_p N_p - a_q N_q)
+            H(r, 3 * i) = 1.5 * (a[p] * Nm[p] - a[q] * Nm[q]);
+            H(r, 3 * i + 1) = b[p] * Nm[p] + b[q] * Nm[q];
+            H(r, 3 * i + 2) = n[i] - c[p] * Nm[p] - c[q] * Nm[q];
+            H(2 + r, 3 * i) = 1.5 * (d[p] * Nm[p] - d[q] * Nm[q]);
+            H(2 + r, 3 * i + 1) = -n[i] + e[p] * Nm[p] + e[q] * Nm[q];
+            H(2 + r, 3 * i + 2) = -H(r, 3 * i + 1);
+        }
+    }
+    return H;
+}
+
+}  // namespace
+
+void tria3_matrices(const Eigen::Vector3d corners[3], const ShellSection& section, const Eigen::Vector3d& material_x,
+                    double theta, bool coupled_mass, Matrix18& K, Matrix18& M) {
+    check_section_matrix<3>(section.membrane, "membrane");
+    check_section_matrix<3>(section.bending, "bending");
+    if (!std::isfinite(section.mass_per_area) || section.mass_per_area < 0.0)
+        throw std::invalid_argument("mass per area " + std::to_string(section.mass_per_area) + " (must be finite and >= 0)");
+    if (!std::isfinite(theta) || !material_x.allFinite()) throw std::invalid_argument("a non-finite material orientation");
+    const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+    const Eigen::Vector3d side = corners[1] - corners[0];
+    if (!(normal.norm() > 1e-12 * side.squaredNorm()) || !(side.norm() > 0.0))
+        throw std::invalid_argument("degenerate shape (coincident or collinear corners)");
+    const Eigen::Vector3d ez = normal.normalized(), ex = side.normalized(), ey = ez.cross(ex);
+    double xy[3][2];
+    for (int i = 0; i < 3; i++) xy[i][0] = (corners[i] - corners[0]).dot(ex), xy[i][1] = (corners[i] - corners[0]).dot(ey);
+    double angle = theta;
+    if (material_x.norm() > 0.0) {
+        const Eigen::Vector3d projected = material_x - material_x.dot(ez) * ez;
+        if (!(projected.norm() > 1e-8 * material_x.norm()))
+            throw std::invalid_argument("the material system's x axis is normal to the element");
+        angle = std::atan2(projected.dot(ey), projected.dot(ex));
+    }
+    const Eigen::Matrix3d A = rotate_plane_stiffness(section.membrane, angle);
+    const Eigen::Matrix3d D = rotate_plane_stiffness(section.bending, angle);
+    const double area = 0.5 * normal.norm();
+    Eigen::Matrix2d J;  // rows: d/dxi, d/deta of (x, y)
+    J << xy[1][0] - xy[0][0], xy[1][1] - xy[0][1], xy[2][0] - xy[0][0], xy[2][1] - xy[0][1];
+    const Eigen::Matrix2d Jinv = J.inverse();
+    Matrix18 k = Matrix18::Zero(), m = Matrix18::Zero();
+
+    // membrane: the constant-strain triangle; dN/dx of the linear shape functions
+    double dx[3], dy[3];
+    const double dxi[3] = {-1, 1, 0}, deta[3] = {-1, 0, 1};
+    for (int i = 0; i < 3; i++) {
+        dx[i] = Jinv(0, 0) * dxi[i] + Jinv(0, 1) * deta[i];
+        dy[i] = Jinv(1, 0) * dxi[i] + Jinv(1, 1) * deta[i];
+    }
+    Eigen::Matrix<double, 3, 18> Bm = Eigen::Matrix<double, 3, 18>::Zero();
+    for (int i = 0; i < 3; i++) {
+        Bm(0, 6 * i) = dx[i];
+        Bm(1, 6 * i + 1) = dy[i];
+        Bm(2, 6 * i) = dy[i];
+        Bm(2, 6 * i + 1) = dx[i];
+    }
+    k += Bm.transpose() * A * Bm * area;
+
+    // bending: DKT with the 3-point midside rule (exact: the curvatures are linear)
+    const double points[3][2] = {{0.5, 0.0}, {0.5, 0.5}, {0.0, 0.5}};
+    const int dof[3] = {2, 3, 4};  // (w, r1, r2) of each corner
+    for (const auto& pt : points) {
+        const Eigen::Matrix<double, 4, 9> H = dkt_derivatives(xy, pt[0], pt[1]);
+        Eigen::Matrix<double, 3, 9> Bb;
+        const Eigen::Matrix<double, 1, 9> bx_x = Jinv(0, 0) * H.row(0) + Jinv(0, 1) * H.row(1);
+        const Eigen::Matrix<double, 1, 9> bx_y = Jinv(1, 0) * H.row(0) + Jinv(1, 1) * H.row(1);
+        const Eigen::Matrix<double, 1, 9> by_x = Jinv(0, 0) * H.row(2) + Jinv(0, 1) * H.row(3);
+        const Eigen::Matrix<double, 1, 9> by_y = Jinv(1, 0) * H.row(2) + Jinv(1, 1) * H.row(3);
+        Bb.row(0) = bx_x;
+        Bb.row(1) = by_y;
+        Bb.row(2) = bx_y + by_x;
+        const Eigen::Matrix<double, 9, 9> kb = Bb.transpose() * D * Bb * (area / 3.0);
+        for (int i = 0; i < 9; i++)
+            for (int j = 0; j < 9; j++) k(6 * (i / 3) + dof[i % 3], 6 * (j / 3) + dof[j % 3]) += kb(i, j);
+    }
+
+    // drilling: r3 at each corner against the in-plane rotation (v,x - u,y) / 2 (constant here)
+    const double penalty = section.drilling * std::max(A(2, 2), 0.0) * area;
+    if (penalty > 0.0)
+        for (int c = 0; c < 3; c++) {
+            Eigen::Matrix<double, 18, 1> b = Eigen::Matrix<double, 18, 1>::Zero();
+            b(6 * c + 5) = 1.0;
+            for (int j = 0; j < 3; j++) b(6 * j) += 0.5 * dy[j], b(6 * j + 1) -= 0.5 * dx[j];
+            k += penalty / 3.0 * b * b.transpose();
+        }
+
+    const double mass = section.mass_per_area * area;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            const double share = coupled_mass ? (i == j ? 1.0 / 6.0 : 1.0 / 12.0) : (i == j ? 1.0 / 3.0 : 0.0);
+            for (int a2 = 0; a2 < 3; a2++) m(6 * i + a2, 6 * j + a2) = share * mass;
+        }
+
+    Matrix18 T = Matrix18::Zero();
+    Eigen::Matrix3d axes;
+    axes.row(0) = ex;
+    axes.row(1) = ey;
+    axes.row(2) = ez;
+    for (int b = 0; b < 6; b++) T.block<3, 3>(3 * b, 3 * b) = axes;
+    K = T.transpose() * k * T;
+    M = T.transpose() * m * T;
+}
+
 }  // namespace aeroarma

@@ -1,4 +1,4 @@
-// shell.hpp: NASTRAN's CQUAD4 as a flat shell: membrane, bending and transverse shear of a PSHELL
+// shell.hpp: NASTRAN's CQUAD4 and CTRIA3 as flat shells: membrane, bending and transverse shear of a PSHELL
 // section (its A, D and S matrices, through-thickness integrals of MID1, MID2 and MID3), on the
 // element's mean plane.
 //
@@ -11,6 +11,11 @@
 //   removes the singular DOF of flat shells and does not resist any rigid motion).
 // - Mass: mass per area on the translations, lumped (int N_i dA at each corner, NASTRAN's default)
 //   or coupled (int N_i N_j dA); no rotary inertia.
+//
+// CTRIA3: the constant-strain membrane, the discrete Kirchhoff triangle in bending (DKT: Batoz,
+// Bathe and Ho, IJNME 15, 1980; thin plates: no transverse shear flexibility, MID3 is not used), the
+// same drilling tie, and mass lumped (a third at each corner) or coupled (the linear triangle's);
+// its frame has x along G1G2.
 //
 // The element frame: z along the diagonals' cross product (G1G3 x G2G4), x along G1G2 projected on
 // the plane, y = z x x; the corners are projected on the plane through their centroid. The material
@@ -42,5 +47,12 @@ Eigen::Matrix2d rotate_shear_stiffness(const Eigen::Matrix2d& S, double angle);
 // that is not symmetric positive semi-definite, or a non-finite value.
 void quad4_matrices(const Eigen::Vector3d corners[4], const ShellSection& section, const Eigen::Vector3d& material_x,
                     double theta, bool coupled_mass, Matrix24& K, Matrix24& M);
+
+using Matrix18 = Eigen::Matrix<double, 18, 18>;
+
+// As quad4_matrices for a triangle's corners G1..G3 (theta from the G1-G2 side); the shear section
+// is not used (Kirchhoff).
+void tria3_matrices(const Eigen::Vector3d corners[3], const ShellSection& section, const Eigen::Vector3d& material_x,
+                    double theta, bool coupled_mass, Matrix18& K, Matrix18& M);
 
 }  // namespace aeroarma

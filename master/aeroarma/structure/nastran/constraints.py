@@ -108,7 +108,10 @@ def constraint_matrix(n_grids: int, constrained: set[int], rigid: list[tuple[str
             if dof in constrained:
                 raise CaseError(f"{source}: {card} {eid}: {labels[dof]} is dependent and also constrained by an SPC "
                                 "or a GRID's PS: NASTRAN refuses this too")
-            dependent[dof] = {i: c for i, c in zip(independent, coefficients) if c != 0.0}
+            summed: dict[int, float] = {}
+            for i, c in zip(independent, coefficients):  # RBE3 may list a DOF in two weight groups
+                summed[i] = summed.get(i, 0.0) + c
+            dependent[dof] = {i: c for i, c in summed.items() if c != 0.0}
             owner[dof] = f"{card} {eid}"
 
     resolved: dict[int, dict[int, float]] = {}

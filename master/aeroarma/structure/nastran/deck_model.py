@@ -10,14 +10,19 @@ cards become:
   structure_core/elements/bar.hpp, with the orientation vector (X or G0), offsets WA/WB (in the
   grids' CD systems: OFFT's G) and pin flags PA/PB; PBEAM's K1/K2 shear factors
   (default 1) make it a Timoshenko beam, PBAR's blank ones leave it rigid in shear;
-- CROD (PROD) and CONROD; CELAS1/2 (PELAS), CMASS1/2 (PMASS); CONM2 (CID -1, 0 or a system);
-- CQUAD4 with PSHELL (MAT1, MAT2, MAT8; THETA or MCID): the flat shell of
+- CROD (PROD) and CONROD; CELAS1/2 (PELAS), CMASS1/2 (PMASS); CONM2 (CID -1, 0 or a system),
+  CONM1 (its 6 x 6 in CID, basic by default);
+- CQUAD4 and CTRIA3 with PSHELL (MAT1, MAT2, MAT8; THETA or MCID): the flat shells of
   structure_core/elements/shell.hpp, membrane from MID1, bending from MID2 and 12I/T^3, transverse
   shear from MID3 and TS/T. MID3 blank (NASTRAN: rigid in transverse shear) takes MID2's shear
   modulus with 5/6, the Mindlin plate's: it differs from NASTRAN's Kirchhoff plate by O((t/L)^2).
   The normal rotation's stiffness is 1e-6 PARAM K6ROT (100) of the membrane shear's;
-- RBE2, RBAR; SPC, SPC1 (through SPCADD) of the subcase's SPC set; SUPORT (read: its DOFs are the
-  rigid-body DOFs the case says the vehicle has);
+- RBE2, RBAR, RBE3 (the reference grid's REFC as the weighted least-squares rigid fit of its
+  independent DOFs; rotational weights times Lc^2, Lc the mean distance of the independent grids
+  from the reference); SPC, SPC1 (through SPCADD) of the subcase's SPC set;
+- SUPORT: its DOFs are the rigid-body freedoms the deck declares; the modes found with frequencies
+  below 1e-3 of the first elastic one must be exactly that many (fewer: a constraint holds the
+  body; more: a mechanism outside SUPORT), else the deck is refused with both counts;
 - EIGRL or EIGR of the subcase's METHOD: the frequency range, the number of modes, NORM MASS or MAX;
 - PARAM WTMASS (every mass term times it) and COUPMASS (> 0: coupled mass for bars and rods,
   NASTRAN's default being lumped).
@@ -46,20 +51,20 @@ from .constraints import components, constraint_matrix, rigid_body_modes
 from .f06 import ResultModes
 from .frames import CYLINDRICAL, RECTANGULAR, SPHERICAL, output_frames
 
-__all__ = ["SUPPORTED_CARDS", "UNSUPPORTED_CARDS", "DeckSolution", "solve_deck_modes", "card_location"]
+__all__ = ["SUPPORTED_CARDS", "UNSUPPORTED_CARDS", "DeckSolution", "solve_deck_modes", "card_location", "rigid_mode_count"]
 
 log = logging.getLogger(__name__)
 
 SUPPORTED_CARDS = frozenset({
     "GRID", "CORD1R", "CORD2R", "CORD1C", "CORD2C", "CORD1S", "CORD2S", "CBAR", "PBAR", "PBARL", "CBEAM", "PBEAM",
-    "PBEAML", "CROD", "PROD", "CONROD", "CQUAD4", "PSHELL", "MAT2", "MAT8", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
+    "PBEAML", "CROD", "PROD", "CONROD", "CQUAD4", "CTRIA3", "PSHELL", "MAT2", "MAT8", "CONM1", "RBE3", "CELAS1", "CELAS2", "PELAS", "CMASS1", "CMASS2", "PMASS", "CONM2", "MAT1", "RBE2",
     "RBAR", "SPC", "SPC1", "SPCADD", "SUPORT", "EIGRL", "EIGR", "PARAM",
 })
 # cards that change K or M (or the sets) and are not (yet) formed here: refused rather than ignored
 UNSUPPORTED_CARDS = frozenset({
-    "CQUAD8", "CQUADR", "CTRIA3", "CTRIA6", "CTRIAR", "CSHEAR", "CHEXA", "CPENTA", "CTETRA", "CPYRAM",
-    "CBUSH", "CBUSH1D", "CBUSH2D", "CGAP", "CBEND", "CELAS3", "CELAS4", "CMASS3", "CMASS4", "CONM1", "CTUBE",
-    "CWELD", "CFAST", "CSEAM", "RBE1", "RBE3", "RROD", "RSPLINE", "RTRPLT", "MPC", "MPCADD", "ASET", "ASET1", "OMIT",
+    "CQUAD8", "CQUADR", "CTRIA6", "CTRIAR", "CSHEAR", "CHEXA", "CPENTA", "CTETRA", "CPYRAM",
+    "CBUSH", "CBUSH1D", "CBUSH2D", "CGAP", "CBEND", "CELAS3", "CELAS4", "CMASS3", "CMASS4", "CTUBE",
+    "CWELD", "CFAST", "CSEAM", "RBE1", "RROD", "RSPLINE", "RTRPLT", "MPC", "MPCADD", "ASET", "ASET1", "OMIT",
     "OMIT1", "QSET", "QSET1", "BSET", "BSET1", "CSET", "CSET1", "SPOINT", "EPOINT", "GENEL", "DMIG", "CORD3G",
     "NSM", "NSM1", "NSML", "NSML1", "NSMADD", "PBEAM3", "PBCOMP", "SUPORT1", "SPCAX", "GMSPC", "DEQATN",
 })
@@ -67,7 +72,7 @@ TRIDIAGONAL_METHODS = {"GIV", "MGIV", "HOU", "MHOU", "AGIV", "AHOU"}
 ERROR_SIZE = 1024
 
 
-def card_location(model, name: str) -> str:
+def card_location(model, name: str, ident: int | None = None) -> str:
     """Where a card first appears in the deck's files (its INCLUDEs too).
 
     Parameters
@@ -76,13 +81,16 @@ def card_location(model, name: str) -> str:
         The deck read (its active_filenames are searched).
     name : str
         The card's name (CQUAD4).
+    ident : int, optional
+        Its id (the second field): the card of that id, else the first of its name.
 
     Returns
     -------
     str
         "file:line", or the deck's name if the card is not found as a line's first field.
     """
-    pattern = re.compile(rf"^\s*{re.escape(name)}\*?\s*(,|\s|$)", re.IGNORECASE)
+    tail = rf"\s*,?\s*{int(ident)}(,|\s|$)" if ident is not None else r"\s*(,|\s|$)"
+    pattern = re.compile(rf"^\s*{re.escape(name)}\*?{tail}", re.IGNORECASE)
     for filename in getattr(model, "active_filenames", []):
         try:
             with open(filename, errors="replace") as stream:
@@ -111,7 +119,10 @@ def _core():
     lib.aeroarma_fe_modes.argtypes = [ctypes.c_void_p, i, long_p, long_p, double_p, i, c, d, i, d, d, ctypes.c_int,
                                       double_p, double_p, double_p, long_p, long_p] + tail
     lib.aeroarma_fe_add_quad4.argtypes = [ctypes.c_void_p, c, i, long_p, double_p, double_p, d, ctypes.c_int] + tail
-    for name in ("add_bar", "add_rod", "add_point_mass", "add_scalar", "add_quad4", "modes"):
+    lib.aeroarma_fe_add_tria3.argtypes = lib.aeroarma_fe_add_quad4.argtypes
+    lib.aeroarma_fe_add_grid_mass.argtypes = [ctypes.c_void_p, c, i, i, double_p] + tail
+    for name in ("add_bar", "add_rod", "add_point_mass", "add_scalar", "add_quad4", "add_tria3", "add_grid_mass",
+                 "modes"):
         getattr(lib, f"aeroarma_fe_{name}").restype = ctypes.c_int
     return lib
 
@@ -303,10 +314,10 @@ def _shell_section(deck: _Deck, card: str, elem) -> np.ndarray:
     if float(getattr(elem, "zoffset", 0.0) or 0.0) != 0.0:
         deck.refuse(card, f"{card} {eid}: ZOFFS {elem.zoffset}: shell offsets are not supported")
     t = float(prop.t or 0.0)
-    corner = [getattr(elem, f"T{i}", None) for i in range(1, 5)]
+    corner = [getattr(elem, f"T{i}", None) for i in range(1, len(elem.node_ids) + 1)]
     if any(c is not None for c in corner):
         values = {float(c) * (t if getattr(elem, "tflag", 0) == 1 else 1.0) for c in corner if c is not None}
-        if len(values) > 1 or len([c for c in corner if c is not None]) < 4:
+        if len(values) > 1 or None in corner:
             deck.refuse(card, f"{card} {eid}: corner thicknesses {corner}: a varying thickness is not supported")
         t = values.pop()
     if not t > 0:
@@ -381,12 +392,12 @@ def _add_elements(lib, handle, deck: _Deck, coupled: bool) -> None:
         elif card in ("CELAS1", "CELAS2"):
             k = elem.pid_ref.k if card == "CELAS1" else elem.k
             status = _add_scalar(lib, handle, deck, elem, card, eid, float(k), False, error)
-        elif card == "CQUAD4":
+        elif card in ("CQUAD4", "CTRIA3"):
             grids = np.array([deck.grid_row(card, eid, g) for g in elem.node_ids], np.int64)
             direction, theta = _material_direction(elem)
-            status = lib.aeroarma_fe_add_quad4(handle, (where + card).encode(), eid, pointer(grids),
-                                               pointer(_shell_section(deck, card, elem)), pointer(direction), theta,
-                                               int(coupled), error, ERROR_SIZE)
+            add = lib.aeroarma_fe_add_quad4 if card == "CQUAD4" else lib.aeroarma_fe_add_tria3
+            status = add(handle, (where + card).encode(), eid, pointer(grids), pointer(_shell_section(deck, card, elem)),
+                         pointer(direction), theta, int(coupled), error, ERROR_SIZE)
         elif card.startswith(("CDAMP", "CVISC")):
             continue  # dampers: no effect on real modes
         else:
@@ -399,8 +410,20 @@ def _add_elements(lib, handle, deck: _Deck, coupled: bool) -> None:
             status = _add_scalar(lib, handle, deck, mass, card, eid, float(value), True, error)
         elif card == "CONM2":
             status = _add_conm2(lib, handle, deck, mass, eid, where, error)
+        elif card == "CONM1":
+            row = deck.grid_row(card, eid, mass.nid)
+            lower = np.tril(np.asarray(mass.mass_matrix, float))  # pyNastran keeps the card's lower triangle
+            matrix = lower + lower.T - np.diag(np.diag(lower))
+            cid = int(mass.Cid())
+            if cid:  # in the system's axes at the grid: u_cid = R^T u_basic
+                coord = model.coords[cid]
+                R = output_frames(coord, deck.positions[row:row + 1])[0].T
+                turn = np.kron(np.eye(2), R)
+                matrix = turn @ matrix @ turn.T
+            status = lib.aeroarma_fe_add_grid_mass(handle, (where + card).encode(), eid, row,
+                                                   pointer(_vector(matrix.ravel())), error, ERROR_SIZE)
         else:
-            deck.refuse(card, f"{card} {eid}: this mass element is not supported (CONM2, CMASS1, CMASS2)")
+            deck.refuse(card, f"{card} {eid}: this mass element is not supported (CONM1, CONM2, CMASS1, CMASS2)")
         _check(status, error)
 
 
@@ -508,10 +531,50 @@ def _rigid_elements(deck: _Deck) -> list:
                 cma = [c for c in range(1, 7) if c not in components(elem.cna)]
                 cmb = [c for c in range(1, 7) if c not in components(elem.cnb)]
             dependent = [(a, c) for c in cma] + [(b, c) for c in cmb]
+        elif card == "RBE3":
+            out.append(_rbe3_relation(deck, elem))
+            continue
         else:
-            deck.refuse(card, f"{card} {eid}: this rigid element is not supported (RBE2, RBAR)")
+            deck.refuse(card, f"{card} {eid}: this rigid element is not supported (RBE2, RBAR, RBE3)")
         out.append((card, eid) + _rigid_relation(deck, card, eid, rows, independent, dependent))
     return out
+
+
+def _rbe3_relation(deck: _Deck, elem):
+    """RBE3: the reference grid's REFC components as the weighted least-squares rigid fit of the
+    independent (grid, component) set: u_ref = (Phi^T W Phi)^-1 Phi^T W u_n."""
+    card, eid = "RBE3", elem.eid
+    if elem.Gmi:
+        deck.refuse(card, f"RBE3 {eid}: UM (other dependent DOFs) is not supported")
+    ref = deck.grid_row(card, eid, elem.refgrid)
+    pairs, weights = [], []
+    for weight, comps, grids in zip(elem.weights, elem.comps, elem.Gijs):
+        for g in grids:
+            row = deck.grid_row(card, eid, g)
+            for c in components(comps):
+                pairs.append((row, c))
+                weights.append(float(weight))
+    rows = sorted({r for r, _ in pairs})
+    distances = np.linalg.norm(deck.positions[rows] - deck.positions[ref], axis=1)
+    lc = float(distances.mean()) if distances.mean() > 0 else 1.0
+    modes = rigid_body_modes(deck.positions[rows], deck.axes[rows], deck.positions[ref])
+    local = {r: k for k, r in enumerate(rows)}
+    phi = modes[[6 * local[r] + c - 1 for r, c in pairs]]
+    w = np.array([wt * (lc**2 if c > 3 else 1.0) for (r, c), wt in zip(pairs, weights)])
+    normal = phi.T @ (w[:, None] * phi)
+    # the independent DOFs may fix only part of the rigid body (four grids' T3: plunge, pitch and
+    # roll); the REFC components must lie in that part, and the fit is the minimum-norm one
+    values, vectors = np.linalg.eigh(normal)
+    free_motions = vectors[:, values <= 1e-9 * max(values.max(), 1e-300)]
+    to_cd = np.kron(np.eye(2), deck.axes[ref].T)                   # basic (u, theta) -> the reference's CD
+    dependent = components(elem.refc)
+    undetermined = [c for c in dependent if np.abs(to_cd[c - 1] @ free_motions).max(initial=0.0) > 1e-9]
+    if undetermined:
+        deck.refuse(card, f"RBE3 {eid}: its independent DOFs do not determine the reference's component(s) "
+                          f"{undetermined} (too few or collinear grids for them)")
+    fit = to_cd @ np.linalg.pinv(normal, rcond=1e-9, hermitian=True) @ (phi.T * w)
+    relation = {6 * ref + c - 1: fit[c - 1] for c in dependent}
+    return card, eid, [6 * r + c - 1 for r, c in pairs], relation
 
 
 def _method(deck: _Deck, method_id: int | None):
@@ -548,6 +611,39 @@ def _skipped_and_refused(deck: _Deck) -> dict:
         if name not in SUPPORTED_CARDS and name != "ENDDATA":
             skipped[name] = count
     return skipped
+
+
+def rigid_mode_count(omega_squared: np.ndarray) -> int:
+    """The modes below 1e-3 of the first elastic frequency (the lowest at or above 1e-3 of the
+    highest found): the rigid-body modes.
+
+    Parameters
+    ----------
+    omega_squared : ndarray
+        The modes' eigenvalues, ascending.
+
+    Returns
+    -------
+    int
+    """
+    f = np.sqrt(np.clip(omega_squared, 0.0, None))
+    if not len(f) or f.max() == 0.0:
+        return len(f)
+    first_elastic = f[f >= 1e-3 * f.max()].min()
+    return int(np.count_nonzero(f < 1e-3 * first_elastic))
+
+
+def _check_suport(deck: _Deck, omega_squared: np.ndarray, suport: list) -> None:
+    rigid = rigid_mode_count(omega_squared)
+    if suport and rigid == len(omega_squared) and rigid <= len(suport):
+        return  # only rigid modes asked for: nothing elastic to tell them from
+    if suport and rigid != len(suport):
+        why = ("a constraint holds the body in a freedom SUPORT declares free" if rigid < len(suport)
+               else "a mechanism outside SUPORT (a freedom with no stiffness that SUPORT does not declare)")
+        deck.refuse("SUPORT", f"SUPORT declares {len(suport)} rigid-body DOFs {suport}, but {rigid} modes are below 1e-3 "
+                              f"of the first elastic frequency: {why}")
+    if rigid:
+        log.info("%s: %d rigid-body modes (below 1e-3 of the first elastic frequency)", deck.path.name, rigid)
 
 
 def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolution:
@@ -612,6 +708,7 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
     data = shapes[:n].reshape(n, len(deck.grid_ids), 6)
     suport = [(int(g), c) for card in getattr(model, "suport", []) for g, cs in zip(card.node_ids, card.Cs)
               for c in components(cs)]
+    _check_suport(deck, omega2[:n], suport)
     result = ResultModes(case, deck.grid_ids.copy(), data, omega2[:n].copy(), np.arange(1, n + 1), mass[:n].copy())
     solution = DeckSolution(result, n_free, int(sizes[0]), int(sizes[1]), int(sizes[2]), skipped, suport)
     log.info("%s: %r; skipped (no structural effect on real modes): %s", path.name, solution,

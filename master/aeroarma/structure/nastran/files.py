@@ -28,13 +28,14 @@ through unchanged.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ...errors import CaseError
-from .deck_model import solve_deck_modes
+from .deck_model import card_location, solve_deck_modes
 from .f06 import ResultModes, read_f06_modes
 from .frames import to_basic
 
@@ -185,6 +186,13 @@ def _read(path: Path, key: str, what: str):
             model = OP2(debug=None)
             model.read_op2(str(path), build_dataframe=False, skip_undefined_matrices=True)
     except Exception as error:  # pyNastran raises many kinds for a bad file
+        text = str(error)
+        found = re.search(r"(\w+)=(\d+) not found, which is required by (\w+) \w+=(\d+)", text)
+        if found:  # a missing property, material, grid...: name the card that needs it and its line
+            wanted, ident, card, eid = found.groups()
+            where = card_location(model, card, int(eid))
+            raise CaseError(f"[nastran] {key} = {str(path)!r}: {card} {eid} ({where}) refers to {wanted} {ident}, "
+                            "which the deck does not define") from None
         raise CaseError(f"[nastran] {key} = {str(path)!r} does not parse as a {what}: "
                         f"{type(error).__name__}: {error}") from None
     return model
