@@ -106,6 +106,43 @@ def test_beam_modes_match_simcenter():
     assert solution.null_dofs == 6  # grid 12 is attached to nothing: held, as AUTOSPC does
 
 
+def op2_modes(path: Path):
+    """An OP2's first real eigenvector table: its grids, eigenvalues and data (modes, grids, 6)."""
+    from pyNastran.op2.op2 import OP2
+    op2 = OP2(debug=None)
+    op2.read_op2(str(path), build_dataframe=False)
+    table = next(iter(op2.eigenvectors.values()))
+    return table.node_gridtype[:, 0].astype(int), np.asarray(table.eigns, float), np.asarray(table.data, float)
+
+
+def test_sdof_crod_matches_msc_2014():
+    """pyNastran's sdof_crod (a CROD on a CONM2, large-field GRID*, SPCADD; MSC 2014): omega^2 = 100
+    as the OP2 has it (1e-7: the GRID* position 0.009999999776 puts k at 10000.0002)."""
+    folder = MODELS / "nastran_decks" / "sdof_crod"
+    solution = solve(folder / "sdof_crod.bdf")
+    _, eigenvalues, data = op2_modes(folder / "sdof_crod_2014.op2")
+    np.testing.assert_allclose(solution.modes.omega_squared, eigenvalues, rtol=1e-7)
+    np.testing.assert_allclose(solution.modes.data[0, 0], data[0, 0], rtol=1e-6)  # T3 = 0.1: unit modal mass
+
+
+def test_free_plate_against_nx():
+    """pyNastran's plate_py (a free 2 x 1 steel plate of 20 x 10 CQUAD4, t = 0.125, with transverse
+    shear; NX Nastran 10.3, OP2): six rigid-body modes below 1e-3 of the first elastic frequency;
+    the four elastic eigenvalues within 1.3% (0.12-0.63% in frequency: MITC4 and NX's QUAD4 are
+    different elements, and both converge to the same plate) and their shapes with MAC > 0.9999."""
+    folder = MODELS / "nastran_decks" / "plate_py"
+    solution = solve(folder / "plate_py.dat")
+    grids, eigenvalues, data = op2_modes(folder / "plate_py.op2")
+    assert hz(solution)[:6].max() < 1e-3 * hz(solution)[6]
+    ratio = solution.modes.omega_squared[6:] / eigenvalues[6:]
+    assert np.all((ratio > 1.0) & (ratio < 1.013)), ratio
+    rows = {int(g): k for k, g in enumerate(solution.modes.grids)}
+    ours = solution.modes.data[6:][:, [rows[int(g)] for g in grids], :3].reshape(4, -1)
+    theirs = data[6:, :, :3].reshape(4, -1)
+    mac = np.einsum("ij,ij->i", ours, theirs) ** 2 / np.einsum("ij,ij->i", ours, ours) / np.einsum("ij,ij->i", theirs, theirs)
+    assert mac.min() > 0.9999, mac
+
+
 def test_solved_modes_in_si():
     """Through read_modes: pt145's in-lbf-s modes in SI, frequencies unchanged."""
     modes = read_modes(MODELS / "pt145" / "pt145.bdf", None, "in-lbf-s")
