@@ -1,10 +1,12 @@
 """``[structure] model = "nastran"``: real modes from a NASTRAN BDF and OP2 (read by pyNastran in
 structure.nastran.files) or F06 (structure.nastran.f06) as a structural model.
 
-The modes are carried to aerodynamic points (piston theory's, a CFD wall's) by the plate wing's
-thin-plate spline (structure.transfer) of the translation T3 at a chosen set of grids (a SET1 of the
-deck, as its SPLINE1 names one, or a list), over their (x, y) in the aerodynamic frame: the basic
-system shifted by ``origin``. Rigid-body modes (zero frequency) and control-surface modes are
+The modes are carried to aerodynamic points (piston theory's, a CFD wall's) from a chosen set of
+grids (a SET1 of the deck, as its SPLINE1 or SPLINE2 names one, or a list) in the aerodynamic frame
+(the basic system shifted by ``origin``): by the plate wing's thin-plate spline (structure.transfer)
+of the translation T3 over the grids' (x, y) (``spline = "plate"``, a SPLINE1's kind), or for a stick
+model by a beam spline of T1-T3 and R1-R3 with rigid chordwise arms (``spline = "beam"``,
+structure.beam_spline, a SPLINE2's kind). Rigid-body modes (zero frequency) and control-surface modes are
 modes like any other: the spline reproduces any affine deflection exactly.
 
 M = diag(generalized masses), K = diag(omega^2 M), C = diag(2 zeta omega M), in SI; zeta is
@@ -16,6 +18,7 @@ to match: the half's share of every symmetric mode.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import logging
 from dataclasses import dataclass
@@ -29,6 +32,7 @@ from ...schema import REQUIRED, Number, each, finite_number, in_range, one_of, p
 from ..base import register_structural_model
 from .files import UNIT_SYSTEMS, NastranModes, read_modes
 from .modes_files import NASTRAN_MODES
+from ..beam_spline import beam_spline_modes
 from ..transfer import SurfaceModes, transfer_modes
 
 __all__ = ["NastranStructure", "NastranKind", "SECTIONS", "load_modes"]
@@ -43,6 +47,7 @@ SECTIONS = {
         "units": (str, REQUIRED, one_of(*UNIT_SYSTEMS)),
         "subcase": (int, None, positive_int),
         "spline_set": (int, None, positive_int),  # a SET1 of the deck: the spline's grids
+        "spline": (str, "plate", one_of("plate", "beam")),  # thin-plate spline of T3, or a stick's beam spline
         "spline_grids": (list, None, lambda x: (each(positive_int)(x)[0] and len(x) >= 3,
                                                 "must be at least 3 GRID ids")),
         "origin": (list, [0.0, 0.0, 0.0], lambda x: (len(x) == 3 and each(finite_number())(x)[0],
@@ -118,6 +123,10 @@ def _spline_rows(modes: NastranModes, sections: dict, source: str) -> np.ndarray
     else:
         return np.arange(len(modes.grids))
     rows = modes.index_of_grids(grids, source, key)
+    if config["spline"] == "beam":
+        if len(rows) < 2 or len(np.unique(modes.positions[rows], axis=0)) < len(rows):
+            raise CaseError(f"{source}: {key}: the beam spline needs at least 2 grids at distinct positions")
+        return rows
     xy = modes.positions[rows, :2]
     if len(np.unique(xy, axis=0)) < len(xy):
         raise CaseError(f"{source}: {key}: two grids share an (x, y) position: the planar spline needs distinct ones")
@@ -144,6 +153,8 @@ class NastranStructure:
         The kept modes' damping ratios (of critical).
     surface : SurfaceModes
         The kept modes on the CAERO1 boxes (piston theory).
+    spline_kind : str, optional
+        "plate" (the thin-plate spline of T3) or "beam" (structure.beam_spline).
     """
 
     modes: NastranModes
@@ -153,6 +164,7 @@ class NastranStructure:
     share: float              # 0.5 with symmetric_half, else 1
     damping_ratio: np.ndarray  # of the kept modes
     surface: SurfaceModes     # the kept modes on the CAERO1 boxes (piston theory)
+    spline_kind: str = "plate"  # "plate" (thin-plate spline of T3) or "beam" (structure.beam_spline)
 
     @property
     def n(self) -> int:
@@ -193,7 +205,7 @@ class NastranStructure:
         return xy, self.modes.shapes[np.ix_(self.spline, self.selection)][:, :, 2]
 
     def surface_modes(self, points, normals):
-        """The kept modes at surface points of the aerodynamic frame, by the thin-plate spline.
+        """The kept modes at surface points of the aerodynamic frame, by the case's spline (plate or beam).
 
         Parameters
         ----------
@@ -208,9 +220,15 @@ class NastranStructure:
             Displacement [m] and normal change per unit of each kept mode's coordinate.
         """
         points = np.asarray(points, float)
-        on = transfer_modes(*self.spline_nodes(), dict(points=points, normal=np.asarray(normals, float),
-                                                       area=np.ones(len(points))))
+        surface = dict(points=points, normal=np.asarray(normals, float), area=np.ones(len(points)))
+        on = self._transfer(surface)
         return on.phi, on.dnormal
+
+    def _transfer(self, surface: dict) -> SurfaceModes:
+        if self.spline_kind == "beam":
+            positions = self.modes.positions[self.spline] - self.origin
+            return beam_spline_modes(positions, self.modes.shapes[np.ix_(self.spline, self.selection)], surface)
+        return transfer_modes(*self.spline_nodes(), surface)
 
     @property
     def geometry(self) -> WingSurface:
@@ -392,16 +410,16 @@ class NastranKind:
         config = case["nastran"]
         origin = np.asarray(config["origin"], float)
         selection, spline = _selection(modes, case.sections, source), _spline_rows(modes, case.sections, source)
-        xy = modes.positions[spline, :2] - origin[:2]
-        surface = transfer_modes(xy, modes.shapes[np.ix_(spline, selection)][:, :, 2],
-                                 _surface(modes, origin, config["symmetric_half"]))
         given = case["modes"]["damping_ratio"]
         damping = (np.full(len(selection), given) if given is not None
                    else np.nan_to_num(modes.damping_ratio[selection], nan=0.0))
-        structure = NastranStructure(modes, selection, spline, origin, 0.5 if config["symmetric_half"] else 1.0,
-                                     damping, surface)
+        share = 0.5 if config["symmetric_half"] else 1.0
+        unsplined = NastranStructure(modes, selection, spline, origin, share, damping, None, config["spline"])
+        structure = dataclasses.replace(unsplined, surface=unsplined._transfer(
+            _surface(modes, origin, config["symmetric_half"])))
         log.info("step 0: NASTRAN modes %s (%s Hz) of %s; spline on %d grids", modes.mode_numbers[selection].tolist(),
-                 np.round(modes.frequencies_hz[selection], 4).tolist(), modes.results, len(spline))
+                 np.round(modes.frequencies_hz[selection], 4).tolist(),
+                 modes.results or f"{modes.bdf.name} (solved here)", len(spline))
         return structure
 
     def __repr__(self) -> str:
