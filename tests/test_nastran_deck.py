@@ -288,6 +288,15 @@ def test_suport_counts_the_rigid_modes(tmp_path):
     base = beam_cards(10, 2.0, card="CBEAM", prop=prop) + "\nEIGRL,1,,,8"
     solution = solve(deck(tmp_path, base + "\nSUPORT,5,123456", case="METHOD = 1", name="a.bdf"))
     assert len(solution.suport) == 6 and hz(solution)[:6].max() < 1e-3 * hz(solution)[6]
+    # the rigid modes rebuilt from SUPORT: unit motion of each SUPORT DOF in turn, mass-orthonormal
+    data = solution.modes.data
+    assert not solution.modes.omega_squared[:6].any()
+    np.testing.assert_allclose(data[0, :, 0], data[0, 0, 0])
+    np.testing.assert_allclose(data[0, :, 1:], 0, atol=1e-12)
+    np.testing.assert_allclose(data[2, :, 2], data[2, 0, 2])
+    np.testing.assert_allclose(data[2][:, [0, 1, 3, 4, 5]], 0, atol=1e-12)
+    mass_per_length = RHO * A
+    assert data[0, 0, 0] ** 2 * mass_per_length * 2.0 == pytest.approx(1.0, rel=1e-9)  # unit generalized mass
     with pytest.raises(CaseError, match=r"SUPORT declares 3 rigid-body DOFs .* but 6 modes"):
         solve(deck(tmp_path, base + "\nSUPORT,5,123", case="METHOD = 1", name="b.bdf"))
 

@@ -22,7 +22,9 @@ cards become:
   from the reference); SPC, SPC1 (through SPCADD) of the subcase's SPC set;
 - SUPORT: its DOFs are the rigid-body freedoms the deck declares; the modes found with frequencies
   below 1e-3 of the first elastic one must be exactly that many (fewer: a constraint holds the
-  body; more: a mechanism outside SUPORT), else the deck is refused with both counts;
+  body; more: a mechanism outside SUPORT), else the deck is refused with both counts. The rigid
+  modes are then rebuilt as NASTRAN builds them: unit motion at each SUPORT DOF in turn, made
+  mass-orthogonal in SUPORT's order, at zero frequency (the eigensolver's are any basis of them);
 - EIGRL or EIGR of the subcase's METHOD: the frequency range, the number of modes, NORM MASS or MAX;
 - PARAM WTMASS (every mass term times it) and COUPMASS (> 0: coupled mass for bars and rods,
   NASTRAN's default being lumped).
@@ -646,6 +648,38 @@ def _check_suport(deck: _Deck, omega_squared: np.ndarray, suport: list) -> None:
         log.info("%s: %d rigid-body modes (below 1e-3 of the first elastic frequency)", deck.path.name, rigid)
 
 
+def _suport_rigid_modes(deck: _Deck, data: np.ndarray, mass: np.ndarray, suport: list, normalization: int):
+    """The rigid-body modes rebuilt from the SUPORT DOFs, as NASTRAN builds them: the k-th is the
+    rigid motion with unit value at the k-th SUPORT DOF and zero at the others, made mass-orthogonal
+    to the ones before it (Gram-Schmidt in SUPORT's order), at omega^2 = 0 exactly.
+
+    The eigensolver's rigid modes are any mass-orthogonal basis of the same space (Phi^T M Phi =
+    diag(mass)), so the new ones Psi = Phi A need no mass matrix: Psi^T M Psi = A^T diag(mass) A.
+    """
+    r = len(suport)
+    flat = data.reshape(len(data), -1)                             # (modes, g-set)
+    columns = [6 * deck.row[g] + c - 1 for g, c in suport]
+    phi = flat[:r].T                                               # (g-set, r): the rigid subspace
+    at_suport = phi[columns]                                       # (r, r)
+    if np.linalg.cond(at_suport) > 1e10:
+        deck.refuse("SUPORT", f"SUPORT DOFs {suport} do not fix the rigid-body motions (they are not independent)")
+    A = np.linalg.inv(at_suport)                                   # unit at each SUPORT DOF
+    gram = A.T @ np.diag(mass[:r]) @ A
+    L = np.linalg.cholesky(gram)
+    psi = phi @ A @ np.linalg.inv(L).T                             # mass-orthonormal, in SUPORT's order
+    new_mass = np.ones(r)
+    if normalization == 1:  # MAX: the largest component 1
+        scale = psi[np.argmax(np.abs(psi), axis=0), np.arange(r)]
+        psi, new_mass = psi / scale, 1.0 / scale**2
+    else:
+        psi *= np.sign(psi[np.argmax(np.abs(psi), axis=0), np.arange(r)])
+    out = flat.copy()
+    out[:r] = psi.T
+    mass = mass.copy()
+    mass[:r] = new_mass
+    return out.reshape(data.shape), mass, np.zeros(r)
+
+
 def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolution:
     """The real modes of a cross-referenced deck (pyNastran BDF), solved by structure_core.
 
@@ -709,6 +743,8 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
     suport = [(int(g), c) for card in getattr(model, "suport", []) for g, cs in zip(card.node_ids, card.Cs)
               for c in components(cs)]
     _check_suport(deck, omega2[:n], suport)
+    if suport and rigid_mode_count(omega2[:n]) == len(suport):
+        data, mass[:n], omega2[:len(suport)] = _suport_rigid_modes(deck, data, mass[:n], suport, normalization)
     result = ResultModes(case, deck.grid_ids.copy(), data, omega2[:n].copy(), np.arange(1, n + 1), mass[:n].copy())
     solution = DeckSolution(result, n_free, int(sizes[0]), int(sizes[1]), int(sizes[2]), skipped, suport)
     log.info("%s: %r; skipped (no structural effect on real modes): %s", path.name, solution,
