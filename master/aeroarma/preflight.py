@@ -496,8 +496,11 @@ def check_sweep(sections: dict, source: str, kind, dt: float, dt_key: str = "[ti
                         f"({defaults.MIN_SWEEP_SAMPLES_PER_MODE} a mode): a duration of "
                         f"{(needed + defaults.FREE_RESPONSE_START) * dt:.3g} s or more")
     frequencies = kind.natural_frequencies_hz(sections)
-    if frequencies is not None:
-        slowest = float(np.min(frequencies))
+    # rigid-body modes (0 Hz, below 1e-3 of the fastest) have no cycle of their own: their roots
+    # under the aerodynamics are check_coupled_roots' concern; the slowest elastic mode sets this
+    elastic = None if frequencies is None else np.asarray(frequencies)[np.asarray(frequencies) >= 1e-3 * np.max(frequencies)]
+    if elastic is not None and len(elastic) and np.max(elastic) > 0:
+        slowest = float(np.min(elastic))
         cycles = duration * slowest
         if cycles < defaults.MIN_SWEEP_CYCLES:
             raise CaseError(f"{source}: {duration_key} = {duration:g} s is {cycles:.2f} cycles of the slowest mode "

@@ -333,7 +333,25 @@ def flutter_from_growth(growth, densities, root_frequency, method: str, xtol: fl
     return FlutterPoint(float(rho), float(root_frequency(rho)), method)
 
 
-def discrete_flutter(matrix_at, densities, dt: float, method: str) -> FlutterPoint:
+def counted(s: np.ndarray, neutral_rate: float) -> np.ndarray:
+    """The roots that count for stability: |s| >= neutral_rate (aeroelastic.rigid_body: below it a
+    root is a free body's neutral motion).
+
+    Parameters
+    ----------
+    s : ndarray of complex
+        Continuous roots [1/s].
+    neutral_rate : float
+        The line [1/s]; 0 counts every root.
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    return np.abs(s) >= neutral_rate
+
+
+def discrete_flutter(matrix_at, densities, dt: float, method: str, neutral_rate: float = 0.0) -> FlutterPoint:
     """Flutter of a discrete system: the spectral radius of matrix_at(rho) reaches 1.
 
     Parameters
@@ -346,6 +364,8 @@ def discrete_flutter(matrix_at, densities, dt: float, method: str) -> FlutterPoi
         The step [s], for the frequency of the root of largest modulus.
     method : str
         The FlutterPoint's method.
+    neutral_rate : float, optional
+        Roots with |ln z| / dt below it are left out (a free body's neutral motions, `counted`).
 
     Returns
     -------
@@ -356,17 +376,21 @@ def discrete_flutter(matrix_at, densities, dt: float, method: str) -> FlutterPoi
     ValueError
         As flutter_from_growth.
     """
+    def roots(rho):
+        z = np.linalg.eigvals(matrix_at(rho))
+        return z[counted(discrete_to_continuous(z, dt), neutral_rate)] if neutral_rate > 0 else z
+
     def growth(rho):
-        return np.max(np.abs(np.linalg.eigvals(matrix_at(rho)))) - 1.0
+        return np.max(np.abs(roots(rho))) - 1.0
 
     def frequency(rho):
-        z = np.linalg.eigvals(matrix_at(rho))
+        z = roots(rho)
         return abs(discrete_to_continuous(z[np.argmax(np.abs(z))], dt).imag) / (2 * np.pi)
 
     return flutter_from_growth(growth, densities, frequency, method)
 
 
-def continuous_flutter(matrix_at, densities, method: str = "exact") -> FlutterPoint:
+def continuous_flutter(matrix_at, densities, method: str = "exact", neutral_rate: float = 0.0) -> FlutterPoint:
     """Flutter of a continuous system: the largest real part of an eigenvalue reaches 0.
 
     Parameters
@@ -377,6 +401,8 @@ def continuous_flutter(matrix_at, densities, method: str = "exact") -> FlutterPo
         The scan [kg/m^3], increasing.
     method : str, optional
         The FlutterPoint's method ("exact").
+    neutral_rate : float, optional
+        Roots with |s| below it are left out (a free body's neutral motions, `counted`).
 
     Returns
     -------
@@ -387,11 +413,15 @@ def continuous_flutter(matrix_at, densities, method: str = "exact") -> FlutterPo
     ValueError
         As flutter_from_growth.
     """
+    def roots(rho):
+        s = np.linalg.eigvals(matrix_at(rho))
+        return s[counted(s, neutral_rate)]
+
     def growth(rho):
-        return np.max(np.linalg.eigvals(matrix_at(rho)).real)
+        return np.max(roots(rho).real)
 
     def frequency(rho):
-        s = np.linalg.eigvals(matrix_at(rho))
+        s = roots(rho)
         return abs(s[np.argmax(s.real)].imag) / (2 * np.pi)
 
     return flutter_from_growth(growth, densities, frequency, method)

@@ -252,7 +252,8 @@ def surrogate_matrices(model, structure, arx_model, densities, locus_points: int
     arma = coupled.AeroStateSpace.from_arx(*arx_model.state_space())
     G_sa = lambda rho: coupled.coupled_matrix(structure, arma, rho)  # noqa: E731
     grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
-    roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa"), notes, "arma")
+    roots = attempt(lambda: coupled.discrete_flutter(G_sa, grid, model.dt, "arma: roots of G_sa",
+                                                            model.neutral_rate), notes, "arma")
     frequency, damping = matrix_modes(G_sa, densities, model.dt, model.free)
     locus_densities = np.linspace(0.0, densities[-1], locus_points)
     return SurrogateMatrices(G_sa, roots, frequency, damping, locus_densities, coupled.root_locus(G_sa, locus_densities))
@@ -281,7 +282,7 @@ def matrix_modes(G_sa, densities, dt: float, free: int) -> tuple[list, list]:
     return [f.tolist() for f, _ in rows], [d.tolist() for _, d in rows]
 
 
-def arma_intervals(structure, ident: dict, out_dir: Path, density: float | None) -> dict:
+def arma_intervals(structure, ident: dict, out_dir: Path, density: float | None, neutral_rate: float = 0.0) -> dict:
     """flutter.json's `flutter_density_interval`, `flutter_frequency_interval` and `uncertainty`
     (aeroelastic.uncertainty.flutter_uncertainty; docs/flutter_uncertainty.md) of the ARMA G_sa's
     flutter density; the intervals null, and `uncertainty` {"note": why}, where there is none or it
@@ -297,6 +298,8 @@ def arma_intervals(structure, ident: dict, out_dir: Path, density: float | None)
         The run's folder (training.csv).
     density : float or None
         The ARMA G_sa's flutter density [kg/m^3].
+    neutral_rate : float, optional
+        Roots slower than it [1/s] are a free body's neutral motions (aeroelastic.rigid_body).
 
     Returns
     -------
@@ -309,7 +312,7 @@ def arma_intervals(structure, ident: dict, out_dir: Path, density: float | None)
     if density is None:
         return empty("no ARMA flutter density to put an interval on")
     try:
-        intervals = uncertainty.flutter_uncertainty(structure, ident, out_dir, density)
+        intervals = uncertainty.flutter_uncertainty(structure, ident, out_dir, density, neutral_rate=neutral_rate)
     except (ValueError, np.linalg.LinAlgError) as reason:
         return empty(str(reason))
     entry = intervals["flutter_density_interval"]
@@ -380,13 +383,14 @@ def flutter_study(case: Case, out_dir: Path, dt: float | None = None, hold: str 
         E, D = model.exact_aero
         quasi_steady = coupled.AeroStateSpace.quasi_steady(E, D)  # TM's aerodynamics as matrices
         exact = attempt(lambda: coupled.continuous_flutter(
-            lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid),
-            notes, "exact")
+            lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), piston_grid,
+            neutral_rate=model.neutral_rate), notes, "exact")
         tm_matrix = attempt(lambda: coupled.discrete_flutter(lambda r: coupled.coupled_matrix(structure, quasi_steady, r),
-                                                              piston_grid, model.dt, "tm_matrix"), notes, "tm_matrix")
+                                                              piston_grid, model.dt, "tm_matrix", model.neutral_rate),
+                            notes, "tm_matrix")
     matrices = surrogate_matrices(model, structure, ident["model"], densities, sweep_config["locus_points"], notes)
     arma_roots = matrices.flutter
-    intervals = arma_intervals(structure, ident, out_dir, arma_roots[0])
+    intervals = arma_intervals(structure, ident, out_dir, arma_roots[0], model.neutral_rate)
     if exact[0] is not None:
         log.info("exact (continuous) flutter density %.6g kg/m^3 at %.4g Hz", *exact)
 

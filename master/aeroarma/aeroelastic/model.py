@@ -11,6 +11,7 @@ import numpy as np
 from .. import defaults
 from ..aero.base import AeroUnit, aero_unit
 from ..aero.piston import exact_aero
+from . import rigid_body
 from ..case import Case
 from ..preflight import check_time_step, preflight
 from ..structure.actuators import Actuators
@@ -84,6 +85,17 @@ class Model:
     def free(self) -> int:
         """Coordinates that forces move (the first ``free``; commanded ones follow)."""
         return self.n if self.actuators is None else self.actuators.free
+
+    @property
+    def neutral_rate(self) -> float:
+        """|s| [1/s] below which a root is a free body's neutral motion (aeroelastic.rigid_body);
+        0 without rigid-body modes."""
+        return rigid_body.neutral_rate(self.M, self.K)
+
+    @property
+    def translations(self) -> int:
+        """Rigid coordinates that translate the surface uniformly: neutral roots, not modes."""
+        return rigid_body.translation_count(self.structure, self.M, self.K)
 
     @property
     def force_input(self) -> np.ndarray:

@@ -19,7 +19,7 @@ from threadpoolctl import threadpool_limits
 from .. import defaults
 from ..executors import Executor, SerialExecutor
 from ..fmi.cosim import Checkpoint, CoSimUnit, Response, run_coupled
-from ..identification.damping import ModalEstimate, dominant_modes, matrix_pencil
+from ..identification.damping import ModalEstimate, dominant_modes, matrix_pencil, without_neutral
 from ..progress import progress_bar
 from .coupled import FlutterPoint
 
@@ -106,6 +106,8 @@ class SweepConfig:
     enable, switch_on_time : a controller's enable input and switch-on time [s].
     checkpoint_every : steps between a point's checkpoints when the sweep has a checkpoint folder
         (0: none; the aerodynamic unit's AeroUnit.checkpoint_every for TM through cfd.fmu).
+    neutral_rate : poles with |s| below it [1/s] are a free body's neutral motions, not modes
+        (aeroelastic.rigid_body; 0 without rigid-body modes).
     """
 
     label: str
@@ -120,6 +122,7 @@ class SweepConfig:
     enable: bool = True
     switch_on_time: float = 0.0
     checkpoint_every: int = 0
+    neutral_rate: float = 0.0
 
     def forcing(self, rho: float) -> np.ndarray:
         """The external generalized force of each step at density rho: the impulse, and the trim.
@@ -232,7 +235,7 @@ def fit_modes(response: Response, config: SweepConfig) -> ModalEstimate:
     # one BLAS thread: the SVD's rounding then does not depend on the threads of the process it runs
     # in, so a point fitted on a Dask worker equals the serial run's bit for bit
     with threadpool_limits(limits=1, user_api="blas"):
-        estimate = matrix_pencil(q / np.abs(q).max(axis=0), m * config.dt)
+        estimate = without_neutral(matrix_pencil(q / np.abs(q).max(axis=0), m * config.dt), config.neutral_rate)
     return dominant_modes(estimate, config.mode_count) if len(estimate) >= config.mode_count else \
         unresolved_padded(estimate, config.mode_count)
 
@@ -751,7 +754,7 @@ def model_sweep(model, aero_fmu: Path, label: str, controller_fmu: Path | None =
     if not duration > 0:  # a 0 given is refused, not read as "the case's"
         raise ValueError(f"sweep duration {duration} s: must be > 0")
     config = SweepConfig(label, model.dt, int(round(duration / model.dt)), tuple(forces),
-                         model.free, mode_count or model.free, steady, measurements, limits, enable, switch_on_time,
-                         every)
+                         model.free, mode_count or model.free - model.translations, steady, measurements, limits, enable,
+                         switch_on_time, every, model.neutral_rate)
     return ImpulseSweep(SweepFmus(model.fmus["structure"], aero_fmu, controller_fmu), config,
                         executor or SerialExecutor(), checkpoints if every else None)

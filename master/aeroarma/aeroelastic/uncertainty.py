@@ -47,13 +47,17 @@ MONTE_CARLO_SAMPLES, MONTE_CARLO_SEED = 400, 32
 THETA_STEP, PARAMETER_STEP = 1e-3, 1e-6
 
 
-def critical_root(G: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
+def critical_root(G: np.ndarray, dt: float = 1.0, neutral_rate: float = 0.0) -> tuple[complex, np.ndarray, np.ndarray]:
     """The root of largest modulus (Im >= 0 of a conjugate pair) with its right and left eigenvectors.
 
     Parameters
     ----------
     G : numpy.ndarray
         The system matrix.
+    dt : float, optional
+        Its step [s], for `neutral_rate`.
+    neutral_rate : float, optional
+        Roots with |ln z| / dt below it (a free body's neutral motions) are not candidates.
 
     Returns
     -------
@@ -63,6 +67,8 @@ def critical_root(G: np.ndarray) -> tuple[complex, np.ndarray, np.ndarray]:
     """
     values, left, right = eig(G, left=True, right=True)
     modulus = np.abs(values)
+    if neutral_rate > 0:  # (z = 0, an ARX state's pole, has no logarithm: only computed when needed)
+        modulus = np.where(coupled.counted(coupled.discrete_to_continuous(values, dt), neutral_rate), modulus, 0.0)
     candidates = np.nonzero(modulus >= modulus.max() * (1 - 1e-9))[0]
     i = candidates[np.argmax(values[candidates].imag)]
     return complex(values[i]), right[:, i], left[:, i]
@@ -146,7 +152,7 @@ class PointUncertainty:
 
 def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: Callable[[float], float],
                       point: float, covariance: ArxCovariance, samples: int = MONTE_CARLO_SAMPLES,
-                      seed: int = MONTE_CARLO_SEED) -> PointUncertainty:
+                      seed: int = MONTE_CARLO_SEED, neutral_rate: float = 0.0) -> PointUncertainty:
     """The delta method (and a Monte Carlo check) on the zero-damping point of matrix(p, theta).
 
     Parameters
@@ -163,6 +169,8 @@ def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: C
         Monte Carlo samples (0: none).
     seed : int, optional
         Their generator's seed.
+    neutral_rate : float, optional
+        Roots slower than it [1/s] are a free body's neutral motions (coupled.counted).
 
     Returns
     -------
@@ -175,7 +183,7 @@ def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: C
     """
     theta = covariance.theta
     G = matrix(point, theta)
-    z, v, w = critical_root(G)
+    z, v, w = critical_root(G, step(point), neutral_rate)
     h = PARAMETER_STEP * abs(point)
     dz_p = _sensitivity(z, v, w, (matrix(point + h, theta) - matrix(point - h, theta)) / (2 * h))
     dg_p = _growth_rate(z, dz_p)
@@ -199,14 +207,14 @@ def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: C
     cov = covariance.covariance
     sd, frequency_sd = (math.sqrt(max(float(g @ cov @ g), 0.0)) for g in (J, Jf))
     root = point - (abs(z) - 1.0) / dg_p
-    z_root = critical_root(matrix(root, theta))[0]
+    z_root = critical_root(matrix(root, theta), step(root), neutral_rate)[0]
     root_frequency = math.atan2(z_root.imag, z_root.real) / (2 * math.pi * step(root))
-    values, frequencies, failures = _monte_carlo(matrix, step, root, sd, covariance, samples, seed)
+    values, frequencies, failures = _monte_carlo(matrix, step, root, sd, covariance, samples, seed, neutral_rate)
     return PointUncertainty(point, frequency, root, root_frequency, sd, frequency_sd, J, Jf, values, frequencies,
                             failures)
 
 
-def _monte_carlo(matrix, step, point, sd, covariance, count, seed):
+def _monte_carlo(matrix, step, point, sd, covariance, count, seed, neutral_rate=0.0):
     """The crossing of each sampled theta, searched in a bracket about the point that widens (x4, up to
     6 times) from max(6 sd, 1e-6 |point|) until the growth changes sign in it."""
     values, frequencies, failures = np.full(count, np.nan), np.full(count, np.nan), 0
@@ -214,14 +222,14 @@ def _monte_carlo(matrix, step, point, sd, covariance, count, seed):
         return values, frequencies, failures
     for s, theta in enumerate(covariance.samples(count, seed)):
         def growth(p, theta=theta):
-            return float(np.max(np.abs(np.linalg.eigvals(matrix(p, theta))))) - 1.0
+            return float(np.abs(critical_root(matrix(p, theta), step(p), neutral_rate)[0])) - 1.0
         width = max(6 * sd, 1e-6 * abs(point))
         for _ in range(7):
             lo, hi = max(point - width, 1e-12 * abs(point)), point + width
             g_lo, g_hi = growth(lo), growth(hi)
             if g_lo < 0 < g_hi:
                 p = brentq(growth, lo, hi, xtol=max(1e-3 * sd, 1e-15 * abs(point)), rtol=4 * np.finfo(float).eps)
-                z = critical_root(matrix(p, theta))[0]
+                z = critical_root(matrix(p, theta), step(p), neutral_rate)[0]
                 values[s], frequencies[s] = p, math.atan2(z.imag, z.real) / (2 * math.pi * step(p))
                 break
             width *= 4
@@ -409,7 +417,8 @@ def uncertainty_summary(covariance, held_out: dict, samples: int, seed: int) -> 
 
 
 def flutter_uncertainty(structure: coupled.DiscreteStructure, ident: dict, folder, density: float,
-                        samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED) -> dict:
+                        samples: int = MONTE_CARLO_SAMPLES, seed: int = MONTE_CARLO_SEED,
+                        neutral_rate: float = 0.0) -> dict:
     """flutter.json's `flutter_density_interval`, `flutter_frequency_interval` and `uncertainty` of the
     ARMA G_sa's flutter density.
 
@@ -425,6 +434,8 @@ def flutter_uncertainty(structure: coupled.DiscreteStructure, ident: dict, folde
         The ARMA G_sa's flutter density [kg/m^3].
     samples, seed : int, optional
         The Monte Carlo's.
+    neutral_rate : float, optional
+        Roots slower than it [1/s] are a free body's neutral motions (coupled.counted).
 
     Returns
     -------
@@ -433,7 +444,7 @@ def flutter_uncertainty(structure: coupled.DiscreteStructure, ident: dict, folde
     """
     covariance, held_out = identified_covariance(ident, folder)
     point = point_uncertainty(arma_density_matrix(structure, covariance), lambda p: structure.dt, density,
-                              covariance, samples, seed)
+                              covariance, samples, seed, neutral_rate)
     return {"flutter_density_interval": interval_entries(point, False, held_out["held_out_ratio"]),
             "flutter_frequency_interval": interval_entries(point, True, held_out["held_out_ratio"]),
             "uncertainty": uncertainty_summary(covariance, held_out, samples, seed)}

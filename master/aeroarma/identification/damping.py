@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ModalEstimate", "matrix_pencil", "dominant_modes", "continuous_damping", "DEFAULT_RTOL"]
+__all__ = ["ModalEstimate", "matrix_pencil", "dominant_modes", "without_neutral", "continuous_damping", "DEFAULT_RTOL"]
 
 #: Default relative singular-value threshold for choosing the order: about six significant digits
 #: in the data (Hua & Sarkar's rule sigma_M / sigma_max ~ 10**-p). Noisy data need ``order`` given.
@@ -182,6 +182,28 @@ def dominant_modes(estimate: ModalEstimate, count: int) -> ModalEstimate:
         raise ValueError(f"count={count} exceeds the {len(estimate)} modes in the estimate")
     largest = np.argsort(-estimate.amplitude, kind="stable")[:count]
     return _estimate(estimate.poles[largest], estimate.amplitude[largest], estimate.dt)
+
+
+def without_neutral(estimate: ModalEstimate, neutral_rate: float) -> ModalEstimate:
+    """The modes of `estimate` whose continuous root has |s| >= neutral_rate (a free body's neutral
+    motions, heave and climb, are left out: aeroelastic.rigid_body).
+
+    Parameters
+    ----------
+    estimate : ModalEstimate
+        The modes found.
+    neutral_rate : float
+        The line [1/s]; 0 keeps every mode.
+
+    Returns
+    -------
+    ModalEstimate
+    """
+    if neutral_rate <= 0:
+        return estimate
+    with np.errstate(divide="ignore"):  # a vanished pole (z = 0) is infinitely fast: kept
+        keep = np.abs(np.log(estimate.poles.astype(complex)) / estimate.dt) >= neutral_rate
+    return _estimate(estimate.poles[keep], estimate.amplitude[keep], estimate.dt)
 
 
 def _estimate(poles, amplitude, dt) -> ModalEstimate:
