@@ -358,10 +358,13 @@ def prepare(case: Case, out_dir: Path) -> Design:
     densities = np.asarray(case["sweep"]["densities"])
     grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
     open_loop = {
-        "arma": coupled.discrete_flutter(plants["arma"][0], grid, model.dt, "arma: roots of G_sa, open loop"),
-        "tm_matrix": coupled.discrete_flutter(plants["tm_matrix"][0], grid, model.dt, "tm: matrix, open loop"),
+        "arma": coupled.discrete_flutter(plants["arma"][0], grid, model.dt, "arma: roots of G_sa, open loop",
+                                         model.neutral_rate),
+        "tm_matrix": coupled.discrete_flutter(plants["tm_matrix"][0], grid, model.dt, "tm: matrix, open loop",
+                                              model.neutral_rate),
         "exact": coupled.continuous_flutter(
-            lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), grid)}
+            lambda r: coupled.continuous_matrix(model.M, model.C, model.K, E, D, r, model.force_input), grid,
+            neutral_rate=model.neutral_rate)}
     log.info("step 5: open-loop flutter density %.6g (ARMA), %.6g (TM), %.6g (exact) kg/m^3",
              *(open_loop[k].density for k in ("arma", "tm_matrix", "exact")))
 

@@ -359,7 +359,8 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
     _check_steps(model.M, K, surrogate, velocities[0], case.path)
     notes: dict[str, str] = {}
     at_velocity = surrogate.matrix_at(velocity)
-    rho_f, f_rho = attempt(lambda: coupled.discrete_flutter(at_velocity, density_grid, model.dt, "arma: roots of G_sa"),
+    rho_f, f_rho = attempt(lambda: coupled.discrete_flutter(at_velocity, density_grid, model.dt, "arma: roots of G_sa",
+                                                           model.neutral_rate),
                            notes, "flutter_density")
     u_f, f_u = attempt(lambda: flutter_velocity(surrogate, density, velocities), notes, "flutter_velocity",
                        value="velocity")
