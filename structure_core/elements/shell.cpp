@@ -60,6 +60,62 @@ Eigen::Matrix<double, 8, 8> membrane_stiffness(const std::array<Mitc4Point, 4>& 
     return Kcc - Kci * Kii.ldlt().solve(Kci.transpose());
 }
 
+void check_section(const ShellSection& section, const Eigen::Vector3d& material_x, double theta, bool with_shear) {
+    check_section_matrix<3>(section.membrane, "membrane");
+    check_section_matrix<3>(section.bending, "bending");
+    if (with_shear) check_section_matrix<2>(section.shear, "transverse shear");
+    if (!std::isfinite(section.mass_per_area) || section.mass_per_area < 0.0)
+        throw std::invalid_argument("mass per area " + std::to_string(section.mass_per_area) + " (must be finite and >= 0)");
+    if (!std::isfinite(theta) || !material_x.allFinite()) throw std::invalid_argument("a non-finite material orientation");
+}
+
+// Rows: the element axes x (along `side` in the plane), y, z (along `normal`) in basic components.
+Eigen::Matrix3d shell_axes(const Eigen::Vector3d& normal, const Eigen::Vector3d& side) {
+    if (!(normal.norm() > 1e-12 * side.squaredNorm()) || !(side.norm() > 0.0))
+        throw std::invalid_argument("degenerate shape (coincident or collinear corners, or zero area)");
+    const Eigen::Vector3d ez = normal.normalized();
+    const Eigen::Vector3d ex = (side - side.dot(ez) * ez).normalized();
+    Eigen::Matrix3d axes;
+    axes.row(0) = ex;
+    axes.row(1) = ez.cross(ex);
+    axes.row(2) = ez;
+    return axes;
+}
+
+// The material axis 1's angle from the element's x: theta, or material_x projected (MCID).
+double material_angle(const Eigen::Matrix3d& axes, const Eigen::Vector3d& material_x, double theta) {
+    if (!(material_x.norm() > 0.0)) return theta;
+    const Eigen::Vector3d ez = axes.row(2).transpose();
+    const Eigen::Vector3d projected = material_x - material_x.dot(ez) * ez;
+    if (!(projected.norm() > 1e-8 * material_x.norm()))
+        throw std::invalid_argument("the material system's x axis is normal to the element");
+    return std::atan2(projected.dot(axes.row(1)), projected.dot(axes.row(0)));
+}
+
+// Drilling: r3 at each of the C corners tied to the in-plane rotation (v,x - u,y) / 2 given by the
+// corners' dN/dx, dN/dy there, each tie with stiffness penalty / C.
+template <int C>
+void add_drilling(Eigen::Matrix<double, 6 * C, 6 * C>& k, const double dx[C], const double dy[C], double penalty) {
+    if (!(penalty > 0.0)) return;
+    for (int c = 0; c < C; c++) {
+        Eigen::Matrix<double, 6 * C, 1> b = Eigen::Matrix<double, 6 * C, 1>::Zero();
+        b(6 * c + 5) = 1.0;
+        for (int j = 0; j < C; j++) b(6 * j) += 0.5 * dy[j], b(6 * j + 1) -= 0.5 * dx[j];
+        k += penalty / C * b * b.transpose();
+    }
+}
+
+// K and M from the element's axes to the corners' basic DOFs.
+template <int C>
+void to_basic(const Eigen::Matrix3d& axes, const Eigen::Matrix<double, 6 * C, 6 * C>& k,
+              const Eigen::Matrix<double, 6 * C, 6 * C>& m, Eigen::Matrix<double, 6 * C, 6 * C>& K,
+              Eigen::Matrix<double, 6 * C, 6 * C>& M) {
+    Eigen::Matrix<double, 6 * C, 6 * C> T = Eigen::Matrix<double, 6 * C, 6 * C>::Zero();
+    for (int b = 0; b < 2 * C; b++) T.template block<3, 3>(3 * b, 3 * b) = axes;
+    K = T.transpose() * k * T;
+    M = T.transpose() * m * T;
+}
+
 }  // namespace
 
 Eigen::Matrix3d rotate_plane_stiffness(const Eigen::Matrix3d& Q, double angle) {
@@ -80,28 +136,12 @@ Eigen::Matrix2d rotate_shear_stiffness(const Eigen::Matrix2d& S, double angle) {
 
 void quad4_matrices(const Eigen::Vector3d corners[4], const ShellSection& section, const Eigen::Vector3d& material_x,
                     double theta, bool coupled_mass, Matrix24& K, Matrix24& M) {
-    check_section_matrix<3>(section.membrane, "membrane");
-    check_section_matrix<3>(section.bending, "bending");
-    check_section_matrix<2>(section.shear, "transverse shear");
-    if (!std::isfinite(section.mass_per_area) || section.mass_per_area < 0.0)
-        throw std::invalid_argument("mass per area " + std::to_string(section.mass_per_area) + " (must be finite and >= 0)");
-    if (!std::isfinite(theta) || !material_x.allFinite()) throw std::invalid_argument("a non-finite material orientation");
-    const Eigen::Vector3d normal = (corners[2] - corners[0]).cross(corners[3] - corners[1]);
-    const Eigen::Vector3d side = corners[1] - corners[0];
-    if (!(normal.norm() > 1e-12 * side.squaredNorm()) || !(side.norm() > 0.0))
-        throw std::invalid_argument("degenerate shape (coincident corners or zero area)");
-    const Eigen::Vector3d ez = normal.normalized();
-    const Eigen::Vector3d ex = (side - side.dot(ez) * ez).normalized(), ey = ez.cross(ex);
+    check_section(section, material_x, theta, true);
+    const Eigen::Matrix3d axes = shell_axes((corners[2] - corners[0]).cross(corners[3] - corners[1]), corners[1] - corners[0]);
     const Eigen::Vector3d centre = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
     double xy[4][2];
-    for (int i = 0; i < 4; i++) xy[i][0] = (corners[i] - centre).dot(ex), xy[i][1] = (corners[i] - centre).dot(ey);
-    double angle = theta;
-    if (material_x.norm() > 0.0) {
-        const Eigen::Vector3d projected = material_x - material_x.dot(ez) * ez;
-        if (!(projected.norm() > 1e-8 * material_x.norm()))
-            throw std::invalid_argument("the material system's x axis is normal to the element");
-        angle = std::atan2(projected.dot(ey), projected.dot(ex));
-    }
+    for (int i = 0; i < 4; i++) xy[i][0] = (corners[i] - centre).dot(axes.row(0)), xy[i][1] = (corners[i] - centre).dot(axes.row(1));
+    const double angle = material_angle(axes, material_x, theta);
     const Eigen::Matrix3d A = rotate_plane_stiffness(section.membrane, angle);
     const Eigen::Matrix3d D = rotate_plane_stiffness(section.bending, angle);
     const Eigen::Matrix2d S = rotate_shear_stiffness(section.shear, angle);
@@ -125,24 +165,16 @@ void quad4_matrices(const Eigen::Vector3d corners[4], const ShellSection& sectio
             k(6 * (i / 3) + plate_dof[i % 3], 6 * (j / 3) + plate_dof[j % 3]) += plate_sign[i % 3] * plate_sign[j % 3] * Kb(i, j);
 
     // drilling: r3 at each corner against the centre's in-plane rotation (v,x - u,y) / 2
-    const double penalty = section.drilling * std::max(A(2, 2), 0.0) * area;
-    if (penalty > 0.0) {
-        double dx0[4], dy0[4];
-        Eigen::Matrix2d J0 = Eigen::Matrix2d::Zero();
-        for (int i = 0; i < 4; i++)
-            for (int a = 0; a < 2; a++) J0(0, a) += 0.25 * corner_r[i] * xy[i][a], J0(1, a) += 0.25 * corner_s[i] * xy[i][a];
-        const Eigen::Matrix2d J0inv = J0.inverse();
-        for (int i = 0; i < 4; i++) {
-            dx0[i] = J0inv(0, 0) * 0.25 * corner_r[i] + J0inv(0, 1) * 0.25 * corner_s[i];
-            dy0[i] = J0inv(1, 0) * 0.25 * corner_r[i] + J0inv(1, 1) * 0.25 * corner_s[i];
-        }
-        for (int c = 0; c < 4; c++) {
-            Eigen::Matrix<double, 24, 1> b = Eigen::Matrix<double, 24, 1>::Zero();
-            b(6 * c + 5) = 1.0;
-            for (int j = 0; j < 4; j++) b(6 * j) += 0.5 * dy0[j], b(6 * j + 1) -= 0.5 * dx0[j];
-            k += 0.25 * penalty * b * b.transpose();
-        }
+    double dx0[4], dy0[4];
+    Eigen::Matrix2d J0 = Eigen::Matrix2d::Zero();
+    for (int i = 0; i < 4; i++)
+        for (int a = 0; a < 2; a++) J0(0, a) += 0.25 * corner_r[i] * xy[i][a], J0(1, a) += 0.25 * corner_s[i] * xy[i][a];
+    const Eigen::Matrix2d J0inv = J0.inverse();
+    for (int i = 0; i < 4; i++) {
+        dx0[i] = J0inv(0, 0) * 0.25 * corner_r[i] + J0inv(0, 1) * 0.25 * corner_s[i];
+        dy0[i] = J0inv(1, 0) * 0.25 * corner_r[i] + J0inv(1, 1) * 0.25 * corner_s[i];
     }
+    add_drilling<4>(k, dx0, dy0, section.drilling * std::max(A(2, 2), 0.0) * area);
 
     for (const Mitc4Point& p : points)
         for (int i = 0; i < 4; i++)
@@ -151,14 +183,7 @@ void quad4_matrices(const Eigen::Vector3d corners[4], const ShellSection& sectio
                 for (int a = 0; a < 3; a++) m(6 * i + a, 6 * j + a) += value;
             }
 
-    Matrix24 T = Matrix24::Zero();
-    Eigen::Matrix3d axes;
-    axes.row(0) = ex;
-    axes.row(1) = ey;
-    axes.row(2) = ez;
-    for (int b = 0; b < 8; b++) T.block<3, 3>(3 * b, 3 * b) = axes;
-    K = T.transpose() * k * T;
-    M = T.transpose() * m * T;
+    to_basic<4>(axes, k, m, K, M);
 }
 
 namespace {
@@ -203,25 +228,13 @@ Eigen::Matrix<double, 4, 9> dkt_derivatives(const double xy[3][2], double xi, do
 
 void tria3_matrices(const Eigen::Vector3d corners[3], const ShellSection& section, const Eigen::Vector3d& material_x,
                     double theta, bool coupled_mass, Matrix18& K, Matrix18& M) {
-    check_section_matrix<3>(section.membrane, "membrane");
-    check_section_matrix<3>(section.bending, "bending");
-    if (!std::isfinite(section.mass_per_area) || section.mass_per_area < 0.0)
-        throw std::invalid_argument("mass per area " + std::to_string(section.mass_per_area) + " (must be finite and >= 0)");
-    if (!std::isfinite(theta) || !material_x.allFinite()) throw std::invalid_argument("a non-finite material orientation");
+    check_section(section, material_x, theta, false);
     const Eigen::Vector3d normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
-    const Eigen::Vector3d side = corners[1] - corners[0];
-    if (!(normal.norm() > 1e-12 * side.squaredNorm()) || !(side.norm() > 0.0))
-        throw std::invalid_argument("degenerate shape (coincident or collinear corners)");
-    const Eigen::Vector3d ez = normal.normalized(), ex = side.normalized(), ey = ez.cross(ex);
+    const Eigen::Matrix3d axes = shell_axes(normal, corners[1] - corners[0]);
     double xy[3][2];
-    for (int i = 0; i < 3; i++) xy[i][0] = (corners[i] - corners[0]).dot(ex), xy[i][1] = (corners[i] - corners[0]).dot(ey);
-    double angle = theta;
-    if (material_x.norm() > 0.0) {
-        const Eigen::Vector3d projected = material_x - material_x.dot(ez) * ez;
-        if (!(projected.norm() > 1e-8 * material_x.norm()))
-            throw std::invalid_argument("the material system's x axis is normal to the element");
-        angle = std::atan2(projected.dot(ey), projected.dot(ex));
-    }
+    for (int i = 0; i < 3; i++)
+        xy[i][0] = (corners[i] - corners[0]).dot(axes.row(0)), xy[i][1] = (corners[i] - corners[0]).dot(axes.row(1));
+    const double angle = material_angle(axes, material_x, theta);
     const Eigen::Matrix3d A = rotate_plane_stiffness(section.membrane, angle);
     const Eigen::Matrix3d D = rotate_plane_stiffness(section.bending, angle);
     const double area = 0.5 * normal.norm();
@@ -265,14 +278,7 @@ void tria3_matrices(const Eigen::Vector3d corners[3], const ShellSection& sectio
     }
 
     // drilling: r3 at each corner against the in-plane rotation (v,x - u,y) / 2 (constant here)
-    const double penalty = section.drilling * std::max(A(2, 2), 0.0) * area;
-    if (penalty > 0.0)
-        for (int c = 0; c < 3; c++) {
-            Eigen::Matrix<double, 18, 1> b = Eigen::Matrix<double, 18, 1>::Zero();
-            b(6 * c + 5) = 1.0;
-            for (int j = 0; j < 3; j++) b(6 * j) += 0.5 * dy[j], b(6 * j + 1) -= 0.5 * dx[j];
-            k += penalty / 3.0 * b * b.transpose();
-        }
+    add_drilling<3>(k, dx, dy, section.drilling * std::max(A(2, 2), 0.0) * area);
 
     const double mass = section.mass_per_area * area;
     for (int i = 0; i < 3; i++)
@@ -281,14 +287,7 @@ void tria3_matrices(const Eigen::Vector3d corners[3], const ShellSection& sectio
             for (int a2 = 0; a2 < 3; a2++) m(6 * i + a2, 6 * j + a2) = share * mass;
         }
 
-    Matrix18 T = Matrix18::Zero();
-    Eigen::Matrix3d axes;
-    axes.row(0) = ex;
-    axes.row(1) = ey;
-    axes.row(2) = ez;
-    for (int b = 0; b < 6; b++) T.block<3, 3>(3 * b, 3 * b) = axes;
-    K = T.transpose() * k * T;
-    M = T.transpose() * m * T;
+    to_basic<3>(axes, k, m, K, M);
 }
 
 }  // namespace aeroarma
