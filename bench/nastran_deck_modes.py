@@ -12,7 +12,6 @@ the relative differences and the solve's wall time.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 import time
 from pathlib import Path
@@ -22,9 +21,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "master"))
 
 from pyNastran.bdf.bdf import BDF  # noqa: E402
-from pyNastran.op2.op2 import OP2  # noqa: E402
 
 from aeroarma.structure.nastran.deck_model import rigid_mode_count, solve_deck_modes  # noqa: E402
+from aeroarma.structure.nastran.files import read_reference  # noqa: E402
 
 MODELS = Path(__file__).resolve().parents[1] / "models"
 DECKS = [  # name, deck, reference, NASTRAN
@@ -43,19 +42,8 @@ DECKS = [  # name, deck, reference, NASTRAN
 
 def reference_modes(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     """NASTRAN's eigenvalues and generalized masses (None where the file has none)."""
-    if path.suffix.lower() == ".f06":
-        text = path.read_text()
-        block = text[text.index("R E A L   E I G E N V A L U E S"):][:6000]
-        rows = re.findall(r"^\s+(\d+)\s+\d+\s+(\S+)\s+\S+\s+(\S+)\s+(\S+)\s+\S+\s*$", block, re.M)
-        table = [[float(v) for v in row] for row in rows]
-        end = next((k for k in range(1, len(table)) if table[k][0] <= table[k - 1][0]), len(table))
-        table = np.array(table[:end])
-        return table[:, 1], table[:, 3]
-    op2 = OP2(debug=None)
-    op2.read_op2(str(path), build_dataframe=False)
-    eigenvalues = np.asarray(next(iter(op2.eigenvectors.values())).eigns, float)
-    lama = [t for t in op2.eigenvalues.values() if len(getattr(t, "mode", []))]
-    return eigenvalues, (np.asarray(lama[0].generalized_mass, float) if lama else None)
+    _, eigenvalues, masses = read_reference(path)
+    return eigenvalues, masses
 
 
 def hz(omega_squared) -> np.ndarray:

@@ -4,6 +4,7 @@ the refusals (unsupported cards with their line, mechanisms, bad references)."""
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -141,6 +142,31 @@ def test_free_plate_against_nx():
     theirs = data[6:, :, :3].reshape(4, -1)
     mac = np.einsum("ij,ij->i", ours, theirs) ** 2 / np.einsum("ij,ij->i", ours, ours) / np.einsum("ij,ij->i", theirs, theirs)
     assert mac.min() > 0.9999, mac
+
+
+def test_modes_command_sets_nastran_beside(tmp_path, capsys):
+    """`aeroarma modes models/pt145` ([nastran] reference = its F06): modes.json's reference holds
+    MSC's frequencies and the differences (below 2e-7), and they are printed."""
+    from aeroarma.commands.cli import main
+    assert main(["modes", str(MODELS / "pt145"), "--out", str(tmp_path / "m")]) == 0
+    reference = json.loads((tmp_path / "m" / "modes.json").read_text())["reference"]
+    table = f06_eigenvalues(MODELS / "pt145" / "pt145.f06")[:6]
+    np.testing.assert_allclose(reference["frequencies_hz"][:6], table[:, 2], rtol=1e-6)
+    assert max(abs(d) for d in reference["frequency_difference"][:6]) < 2e-7
+    np.testing.assert_allclose(reference["generalized_mass"][:6], table[:, 3] * LBF * 0.0254, rtol=1e-9)
+    assert "NASTRAN" in capsys.readouterr().out
+
+
+def test_reference_needs_solved_modes(tmp_path):
+    text = (MODELS / "nastran_plate_2mode" / "case.toml").read_text().replace(
+        'results = "0012_flutter.op2"', 'results = "0012_flutter.op2"\nreference = "0012_flutter.f06"')
+    for name in ("0012_flutter.bdf", "0012_flutter.op2", "0012_flutter.f06", "aero_cards.inc", "flutter_cards.inc",
+                 "rigid_modes.inc", "geom.inc"):
+        (tmp_path / name).write_bytes((MODELS / "nastran_plate_2mode" / name).read_bytes())
+    (tmp_path / "case.toml").write_text(text)
+    from aeroarma.case import load_case
+    with pytest.raises(CaseError, match=r"reference .* needs modes = \"solve\""):
+        load_case(tmp_path)
 
 
 def test_solved_modes_in_si():

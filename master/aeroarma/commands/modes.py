@@ -61,5 +61,12 @@ def main(args) -> int:
               f"largest eigen-residual {max(report['residual']):.1e}")
     else:
         print(f"kept modes {report['selection']} of {report['files']['results']}")
+    reference = report.get("reference")
+    if reference:  # a deck solved here beside NASTRAN's own answer
+        print(f"NASTRAN ({reference['file']}):")
+        for k, (theirs, difference) in enumerate(zip(reference["frequencies_hz"], reference["frequency_difference"])):
+            here = report["frequencies_hz"][k]
+            versus = "rigid" if difference is None else f"{difference:+.2e}"
+            print(f"  mode {k + 1:3d}  NASTRAN {theirs:12.6g} Hz  here {here:12.6g} Hz  {versus}")
     print(f"results in {args.out}/modes.json, modes.vtu, surface_modes.vtu, modes.png")
     return 0

@@ -27,7 +27,7 @@ import numpy as np
 
 from ...errors import CaseError
 
-__all__ = ["ResultModes", "read_f06_modes"]
+__all__ = ["ResultModes", "read_f06_modes", "read_f06_eigenvalues"]
 
 VECTOR_TITLE = "R E A L   E I G E N V E C T O R   N O ."
 VALUE_TITLE = "R E A L   E I G E N V A L U E S"
@@ -153,6 +153,41 @@ class _Reader:
         mode, _, eigenvalue, _, _, mass, _ = _numbers(text, 7, self.path, number, "eigenvalue table row")
         self.tables[self.subcase][int(mode)] = (eigenvalue, mass)
         return True
+
+
+def read_f06_eigenvalues(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The first subcase's "R E A L   E I G E N V A L U E S" table of an F06 (no eigenvectors needed).
+
+    Parameters
+    ----------
+    path : str or Path
+        The F06.
+
+    Returns
+    -------
+    modes : ndarray of int
+    omega_squared : ndarray
+        The eigenvalues [rad^2/s^2].
+    generalized_mass : ndarray
+        In the deck's units.
+
+    Raises
+    ------
+    CaseError
+        If the file is missing or prints no real eigenvalue table.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise CaseError(f"[nastran] reference = {str(path)!r}: no such file")
+    reader = _Reader(path)
+    with open(path, encoding="latin-1") as lines:
+        for number, text in enumerate(lines, start=1):
+            reader.feed(number, text.rstrip("\n"))
+    if not reader.tables:
+        raise CaseError(f"[nastran] reference = {str(path)!r} prints no \"{VALUE_TITLE}\" table")
+    table = reader.tables[min(reader.tables)]
+    modes = np.array(sorted(table), int)
+    return modes, np.array([table[m][0] for m in modes]), np.array([table[m][1] for m in modes])
 
 
 def read_f06_modes(path: str | Path, subcase: int | None = None) -> ResultModes:

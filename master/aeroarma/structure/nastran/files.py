@@ -36,10 +36,10 @@ import numpy as np
 
 from ...errors import CaseError
 from .deck_model import card_location, solve_deck_modes
-from .f06 import ResultModes, read_f06_modes
+from .f06 import ResultModes, read_f06_eigenvalues, read_f06_modes
 from .frames import to_basic
 
-__all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes"]
+__all__ = ["LBF", "UNIT_SYSTEMS", "NastranModes", "read_modes", "read_reference"]
 
 LBF = 4.4482216152605  # N: the pound-force, exactly (0.45359237 kg x 9.80665 m/s^2)
 # length [m] and force [N] of a consistent unit system (time in seconds; mass = force s^2 / length)
@@ -285,6 +285,37 @@ def _op2_modes(path: Path, subcase: int | None) -> ResultModes:
         mass = None if np.isnan(mass).any() else mass
     return ResultModes(case, table.node_gridtype[points, 0].astype(int), table.data[:, points, :],
                        np.array(table.eigns, float), modes, mass)
+
+
+def read_reference(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """NASTRAN's own real eigenvalues for a deck solved here: an F06's table, or an OP2's modes.
+
+    Parameters
+    ----------
+    path : str or Path
+        An F06 (its first "R E A L   E I G E N V A L U E S" table) or an OP2 (its first real
+        eigenvector table, and its LAMA table's masses when it has one).
+
+    Returns
+    -------
+    modes : ndarray of int
+    omega_squared : ndarray
+    generalized_mass : ndarray or None
+        In the deck's units (None: the OP2 has no LAMA table).
+
+    Raises
+    ------
+    CaseError
+        If the file is missing, of another kind, or holds no real modes.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".f06":
+        return read_f06_eigenvalues(path)
+    if suffix != ".op2":
+        raise CaseError(f"[nastran] reference = {str(path)!r}: an F06 or an OP2 (the suffix tells them apart)")
+    result = _op2_modes(path, None)
+    return result.mode_numbers, result.omega_squared, result.generalized_mass
 
 
 def read_modes(bdf_path: str | Path, results_path: str | Path | None, units: str,

@@ -44,6 +44,7 @@ SECTIONS = {
         "bdf": (str, REQUIRED, None),            # the deck, relative to the case folder
         "modes": (str, "results", one_of("results", "solve")),  # read from `results`, or solved here from the deck
         "results": (str, None, None),            # its SOL 103/145 OP2 (or F06): modes = "results"
+        "reference": (str, None, None),          # NASTRAN's own F06/OP2 of a deck solved here: `modes` compares
         "units": (str, REQUIRED, one_of(*UNIT_SYSTEMS)),
         "subcase": (int, None, positive_int),
         "spline_set": (int, None, positive_int),  # a SET1 of the deck: the spline's grids
@@ -155,6 +156,9 @@ class NastranStructure:
         The kept modes on the CAERO1 boxes (piston theory).
     spline_kind : str, optional
         "plate" (the thin-plate spline of T3) or "beam" (structure.beam_spline).
+    reference : (str, str), optional
+        NASTRAN's own F06 or OP2 of a deck solved here ([nastran] reference) and the deck's units,
+        for `aeroarma modes`.
     """
 
     modes: NastranModes
@@ -165,6 +169,7 @@ class NastranStructure:
     damping_ratio: np.ndarray  # of the kept modes
     surface: SurfaceModes     # the kept modes on the CAERO1 boxes (piston theory)
     spline_kind: str = "plate"  # "plate" (thin-plate spline of T3) or "beam" (structure.beam_spline)
+    reference: tuple[str, str] | None = None  # NASTRAN's F06/OP2 of the deck and its units, for `aeroarma modes`
 
     @property
     def n(self) -> int:
@@ -284,7 +289,10 @@ class NastranKind:
         if config["modes"] == "solve" and config["results"] is not None:
             raise CaseError(f"{source}: [nastran] modes = \"solve\" with results = {config['results']!r}: the modes "
                             "are either solved here or read from the results; give one")
-        for key in ("bdf", "results"):
+        if config["reference"] is not None and config["modes"] != "solve":
+            raise CaseError(f"{source}: [nastran] reference = {config['reference']!r} is compared with modes solved "
+                            "here: it needs modes = \"solve\" (with modes = \"results\" the results are NASTRAN's)")
+        for key in ("bdf", "results", "reference"):
             if config[key] is not None:
                 config[key] = _path(source, config[key])
         return sections
@@ -414,7 +422,8 @@ class NastranKind:
         damping = (np.full(len(selection), given) if given is not None
                    else np.nan_to_num(modes.damping_ratio[selection], nan=0.0))
         share = 0.5 if config["symmetric_half"] else 1.0
-        unsplined = NastranStructure(modes, selection, spline, origin, share, damping, None, config["spline"])
+        reference = None if config["reference"] is None else (config["reference"], config["units"])
+        unsplined = NastranStructure(modes, selection, spline, origin, share, damping, None, config["spline"], reference)
         structure = dataclasses.replace(unsplined, surface=unsplined._transfer(
             _surface(modes, origin, config["symmetric_half"])))
         log.info("step 0: NASTRAN modes %s (%s Hz) of %s; spline on %d grids", modes.mode_numbers[selection].tolist(),

@@ -17,6 +17,8 @@ import numpy as np
 from ...atomic import write_mesh
 from ..base import ModesGrid, ModesOutput
 from ..surface_files import surface_report, write_surface_vtu
+from .deck_model import rigid_mode_count
+from .files import UNIT_SYSTEMS, read_reference
 
 __all__ = ["nastran_modes_report", "write_nastran_modes", "nastran_grid", "NASTRAN_MODES"]
 
@@ -42,7 +44,38 @@ def nastran_modes_report(structure) -> dict:
                   "translation": np.moveaxis(m.shapes[:, :, :3], 1, 0).tolist(),
                   "rotation": np.moveaxis(m.shapes[:, :, 3:], 1, 0).tolist()},
         "surface_points": surface_report(structure.surface),
+        "reference": reference_report(structure),
     }
+
+
+def reference_report(structure) -> dict | None:
+    """NASTRAN's own modes beside the ones solved here ([nastran] reference), mode by mode.
+
+    Parameters
+    ----------
+    structure : NastranStructure
+        The built structure.
+
+    Returns
+    -------
+    dict or None
+        The file, NASTRAN's frequencies [Hz] and generalized masses (SI; null without them), and
+        the relative differences of the modes both have; None without a reference.
+    """
+    if structure.reference is None:
+        return None
+    path, units = structure.reference
+    modes, omega2, mass = read_reference(path)
+    m = structure.modes
+    length, force = UNIT_SYSTEMS[units]
+    count = min(len(omega2), len(m.omega_squared))
+    theirs = np.sqrt(np.clip(omega2[:count], 0.0, None)) / (2 * np.pi)
+    ours = m.frequencies_hz[:count]
+    rigid = rigid_mode_count(np.sort(omega2[:count]))
+    difference = [None if k < rigid else float(ours[k] / theirs[k] - 1) for k in range(count)]
+    return {"file": str(path), "frequencies_hz": theirs.tolist(),
+            "generalized_mass": None if mass is None else (mass[:count] * force * length).tolist(),
+            "frequency_difference": difference, "rigid_modes": rigid}
 
 
 def write_nastran_modes(structure, out: Path) -> None:
