@@ -8,7 +8,7 @@ the aerodynamic matrices (the spline of a uniform translation, an identified mod
 it into s = +-sqrt(eps): a growing root of 1e-5 /s that is no instability. These neutral roots are
 left out of the stability margin: a root counts when |s| is at least `neutral_rate` = 1e-3 of the
 slowest elastic mode's circular frequency, the same line that tells rigid from elastic modes
-(structure.nastran.deck_model.rigid_mode_count). A divergence (a real root growing with the
+(structure.nastran.suport.rigid_mode_count). A divergence (a real root growing with the
 density) and the short-period and phugoid-like pairs cross that line as soon as they matter.
 
 The reference flight condition is the steady flow at zero incidence of the undeflected vehicle, in

@@ -35,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from ...errors import CaseError
-from .deck_model import card_location, solve_deck_modes
+from .deck import card_location
+from .deck_model import solve_deck_modes
 from .f06 import ResultModes, read_f06_eigenvalues, read_f06_modes
 from .frames import to_basic
 
