@@ -15,6 +15,8 @@ pytest.importorskip("pyNastran")
 
 from aeroarma.aeroelastic import coupled, rigid_body  # noqa: E402
 from aeroarma.aeroelastic.model import make_model  # noqa: E402
+from aeroarma.aeroelastic.resweep import surrogate_of  # noqa: E402
+from aeroarma.aeroelastic.velocity import VelocityScaledSurrogate, flutter_velocity  # noqa: E402
 from aeroarma.case import load_case  # noqa: E402
 from aeroarma.commands.cli import main  # noqa: E402
 
@@ -78,7 +80,8 @@ def test_body_freedom_flutter(model):
 
 def test_tm_and_arma_find_the_exact_point(tmp_path):
     """`aeroarma flutter` on the free vehicle: TM through piston.fmu and the ARMA surrogate's G_sa
-    (rigid modes trained like the others) within 0.05% of the exact flutter density."""
+    (rigid modes trained like the others) within 0.05% of the exact flutter density; its interval;
+    the same surrogate scaled in velocity finds the identification's velocity there."""
     assert main(["flutter", str(CASE), "--out", str(tmp_path / "run")]) == 0
     result = json.loads((tmp_path / "run" / "flutter.json").read_text())
     density = result["flutter_density"]
@@ -88,3 +91,13 @@ def test_tm_and_arma_find_the_exact_point(tmp_path):
         assert density[method] == pytest.approx(exact, rel=5e-4), method
     interval = result["flutter_density_interval"]  # the critical root is the flutter's, not a neutral one
     assert 0 < interval["delta"][1] - interval["delta"][0] < 1e-3 * density["arma"]
+    # the surrogate scaled in velocity (`boundary`'s search): at the ARMA flutter density it
+    # flutters at the identification's velocity, M a = 600 m/s, once the neutral roots are left out
+    model = make_model(load_case(CASE))
+    arx, _, _, dt = surrogate_of(tmp_path / "run" / "fmus" / "arma.fmu")
+    args = (model.M, model.C, model.K, arx, 600.0, dt, model.hold, model.force_input)
+    velocities = np.linspace(300.0, 1200.0, 91)
+    with pytest.raises(ValueError, match="already unstable at the lowest velocity"):
+        flutter_velocity(VelocityScaledSurrogate(*args), density["arma"], velocities)
+    point = flutter_velocity(VelocityScaledSurrogate(*args, model.neutral_rate), density["arma"], velocities)
+    assert point.velocity == pytest.approx(600.0, rel=1e-6)

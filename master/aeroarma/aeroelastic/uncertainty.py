@@ -524,12 +524,12 @@ def boundary_uncertainty(surrogate, covariance: ArxCovariance, held_out: dict, v
                "flutter_velocity_interval": None, "flutter_frequency_interval": None}
     if flutter_density is not None:
         point = point_uncertainty(lambda r, t: matrix(r, velocity, t), lambda r: surrogate.step(velocity),
-                                  flutter_density, covariance, samples, seed)
+                                  flutter_density, covariance, samples, seed, surrogate.neutral_rate)
         entries["flutter_density_interval"] = interval_entries(point, False, ratio)
         entries["flutter_density_frequency_interval"] = interval_entries(point, True, ratio)
     if flutter_velocity is not None:
         point = point_uncertainty(lambda u, t: matrix(search_density, u, t), surrogate.step, flutter_velocity,
-                                  covariance, samples, seed)
+                                  covariance, samples, seed, surrogate.neutral_rate)
         entries["flutter_velocity_interval"] = interval_entries(point, False, ratio)
         entries["flutter_frequency_interval"] = interval_entries(point, True, ratio)
     return {**entries, "uncertainty": uncertainty_summary(covariance, held_out, samples, seed)}

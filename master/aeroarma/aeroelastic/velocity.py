@@ -70,6 +70,9 @@ class VelocityScaledSurrogate:
         The structure's hold ("foh" by default).
     force_input : numpy.ndarray, optional
         The force's input matrix P (the identity by default).
+    neutral_rate : float, optional
+        Roots with |s| below it [1/s] are a free body's neutral motions, left out of the growth and
+        the frequency (aeroelastic.rigid_body; 0 without rigid-body modes).
     """
 
     M: np.ndarray
@@ -80,6 +83,7 @@ class VelocityScaledSurrogate:
     dt: float
     hold: str = "foh"
     force_input: np.ndarray | None = None
+    neutral_rate: float = 0.0
 
     def __repr__(self) -> str:
         return (f"VelocityScaledSurrogate(identified at U = {self.velocity:g} m/s, dt = {self.dt:g} s, "
@@ -148,7 +152,13 @@ class VelocityScaledSurrogate:
         -------
         float
         """
-        return float(np.max(np.abs(np.linalg.eigvals(self.matrix(density, velocity)))) - 1.0)
+        return float(np.max(np.abs(self._roots(density, velocity))) - 1.0)
+
+    def _roots(self, density: float, velocity: float) -> np.ndarray:
+        z = np.linalg.eigvals(self.matrix(density, velocity))
+        if self.neutral_rate <= 0:
+            return z
+        return z[coupled.counted(coupled.discrete_to_continuous(z, self.step(velocity)), self.neutral_rate)]
 
     def frequency_hz(self, density: float, velocity: float) -> float:
         """The frequency [Hz] of the root of G_sa of largest modulus.
@@ -164,7 +174,7 @@ class VelocityScaledSurrogate:
         -------
         float
         """
-        z = np.linalg.eigvals(self.matrix(density, velocity))
+        z = self._roots(density, velocity)
         s = coupled.discrete_to_continuous(z[np.argmax(np.abs(z))], self.step(velocity))
         return float(abs(s.imag) / (2 * np.pi))
 

@@ -92,7 +92,8 @@ def design(model: Model, structure, plant_matrices, config: dict,
     return law, plant
 
 
-def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, method: str) -> coupled.FlutterPoint:
+def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, method: str,
+                        neutral_rate: float = 0.0) -> coupled.FlutterPoint:
     """The first density of `grid` at which the closed loop of G_sa(rho) with `law` loses stability.
 
     Parameters
@@ -109,6 +110,8 @@ def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, metho
         The step [s].
     method : str
         The FlutterPoint's method.
+    neutral_rate : float, optional
+        Roots slower than it [1/s] are a free body's neutral motions (aeroelastic.rigid_body).
 
     Returns
     -------
@@ -119,7 +122,8 @@ def closed_loop_flutter(A_of, B, Cy, law: ase.ControlLaw, grid, dt: float, metho
     ValueError
         Unstable at the grid's first density, or stable up to its last.
     """
-    return coupled.discrete_flutter(lambda r: ase.closed_loop_matrix(A_of(r), B, Cy, law), grid, dt, method)
+    return coupled.discrete_flutter(lambda r: ase.closed_loop_matrix(A_of(r), B, Cy, law), grid, dt, method,
+                                    neutral_rate)
 
 
 def window_peak(t: np.ndarray, q: np.ndarray, start: float, end: float) -> float:
@@ -460,7 +464,8 @@ def ase_study(case: Case, out_dir: Path, tm: bool | None = None, executor=None) 
     closed = {}
     for label, (A_of, B, Cy) in prepared.plants.items():
         try:
-            closed[label] = closed_loop_flutter(A_of, B, Cy, law, wide, model.dt, f"{label}: closed loop").density
+            closed[label] = closed_loop_flutter(A_of, B, Cy, law, wide, model.dt, f"{label}: closed loop",
+                                                 model.neutral_rate).density
         except ValueError as reason:
             closed[label], notes[label] = None, str(reason)
             log.warning("closed loop %s: %s", label, reason)

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import defaults
-from ..aeroelastic import coupled, uncertainty
+from ..aeroelastic import coupled, rigid_body, uncertainty
 from ..aeroelastic.flutter import attempt, response_sweep
 from ..aeroelastic.sweep import delete_point_checkpoints
 from ..aeroelastic.model import build_model, make_model
@@ -351,7 +351,8 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
     test_density = float(boundary["density"][i])
     density, structure_mass = search_density(boundary, model.structure, test_density)
     C, K = measured_dynamics(model, boundary["measured_frequencies_hz"], case.path)
-    surrogate = VelocityScaledSurrogate(model.M, C, K, arx, velocity, model.dt, model.hold, model.force_input)
+    surrogate = VelocityScaledSurrogate(model.M, C, K, arx, velocity, model.dt, model.hold, model.force_input,
+                                        rigid_body.neutral_rate(model.M, K))
     densities = np.asarray(at_mach["sweep"]["densities"], float)
     density_grid = np.linspace(densities[0], densities[-1], defaults.MATRIX_GRID_POINTS)
     lo, hi = boundary["velocity_range"]
@@ -360,7 +361,7 @@ def boundary_point(case: Case, mach: float, folder: Path, identification: dict |
     notes: dict[str, str] = {}
     at_velocity = surrogate.matrix_at(velocity)
     rho_f, f_rho = attempt(lambda: coupled.discrete_flutter(at_velocity, density_grid, model.dt, "arma: roots of G_sa",
-                                                           model.neutral_rate),
+                                                           surrogate.neutral_rate),
                            notes, "flutter_density")
     u_f, f_u = attempt(lambda: flutter_velocity(surrogate, density, velocities), notes, "flutter_velocity",
                        value="velocity")
