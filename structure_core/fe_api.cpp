@@ -166,6 +166,37 @@ Eigen::SparseMatrix<double> constraint_matrix(const aeroarma::FeModel& model, lo
 }
 }  // namespace
 
+// The f-set's K and M (G as for aeroarma_fe_modes, mass times wtmass) as COO triplets of their upper
+// triangles, for the master's sparse eigensolver (models with more DOFs than the dense one takes).
+// Called with capacity 0 it fills nnz = {K's, M's} only; then with capacity >= both, the triplets.
+AEROARMA_API int aeroarma_fe_reduced(void* handle, long nnz_g, const long* rows, const long* cols, const double* values,
+                                     long n_free, double wtmass, long capacity, long* k_rows, long* k_cols,
+                                     double* k_values, long* m_rows, long* m_cols, double* m_values, long* nnz,
+                                     char* error, size_t error_size) {
+    return guarded(nullptr, 0, error, error_size, [&] {
+        const aeroarma::FeModel& model = model_of(handle);
+        const auto [K, M] = model.reduced(constraint_matrix(model, nnz_g, rows, cols, values, n_free), wtmass);
+        const Eigen::SparseMatrix<double>* matrices[2] = {&K, &M};
+        long* out_rows[2] = {k_rows, m_rows};
+        long* out_cols[2] = {k_cols, m_cols};
+        double* out_values[2] = {k_values, m_values};
+        for (int which = 0; which < 2; which++) {
+            long count = 0;
+            for (long j = 0; j < matrices[which]->outerSize(); j++)
+                for (Eigen::SparseMatrix<double>::InnerIterator it(*matrices[which], j); it; ++it) {
+                    if (it.row() > it.col() || it.value() == 0.0) continue;
+                    if (count < capacity) {
+                        out_rows[which][count] = it.row();
+                        out_cols[which][count] = it.col();
+                        out_values[which][count] = it.value();
+                    }
+                    count++;
+                }
+            nnz[which] = count;
+        }
+    });
+}
+
 // G (g-set x n_free) as COO triplets; labels: the f-set DOFs' names, one per line. Fills at most
 // max_modes modes: omega_squared, generalized_mass and shapes (g-set x max_modes, column-major, in
 // each grid's CD components); found, and sizes = {analysis DOFs, condensed massless DOFs, null DOFs

@@ -442,6 +442,34 @@ def test_shell_frequencies_follow_the_material_not_the_frame(tmp_path):
     assert not np.allclose(turned, plain, rtol=1e-2)
 
 
+# --- the sparse eigensolver ------------------------------------------------------------------------
+
+@pytest.mark.parametrize("path", [MODELS / "nastran_decks" / "plate_py" / "plate_py.dat", MODELS / "pt145" / "pt145.bdf",
+                                  MODELS / "bah_plane" / "bah_plane.bdf"], ids=["plate_py", "pt145", "bah_plane"])
+def test_sparse_solver_is_the_dense_one(path):
+    """ARPACK on structure_core's sparse K and M (forced: dense_limit 0) against structure_core's
+    dense solver: the elastic frequencies within 1e-10, the generalized masses within 1e-12, the
+    counts of condensed and held DOFs the same."""
+    dense = solve_deck_modes(read(path), path)
+    sparse = solve_deck_modes(read(path), path, dense_limit=0)
+    f, g = hz(dense), hz(sparse)
+    elastic = f > 1e-3 * f.max()
+    np.testing.assert_allclose(g[elastic], f[elastic], rtol=1e-10)
+    np.testing.assert_allclose(sparse.modes.generalized_mass, dense.modes.generalized_mass, rtol=1e-12)
+    assert (sparse.analysis_dofs, sparse.condensed_dofs, sparse.null_dofs) == \
+        (dense.analysis_dofs, dense.condensed_dofs, dense.null_dofs)
+
+
+def test_sparse_solver_needs_a_mode_count_and_names_a_mechanism(tmp_path):
+    base = beam_cards(10, 1.0) + "\nSPC1,1,123456,1"
+    with pytest.raises(CaseError, match=r"need the sparse eigensolver, which needs the number of modes"):
+        solve_deck_modes(read(deck(tmp_path, base + "\nEIGRL,1,0.,1000.", name="a.bdf")), tmp_path / "a.bdf",
+                         dense_limit=0)
+    free_stick = deck(tmp_path, beam_cards(4, 1.0) + "\nEIGRL,1,,,7", case="METHOD = 1", name="b.bdf")
+    with pytest.raises(CaseError, match=r"a mechanism"):
+        solve_deck_modes(read(free_stick), free_stick, dense_limit=0)
+
+
 # --- refusals ------------------------------------------------------------------------------------
 
 def test_unsupported_card_named_with_its_line(tmp_path):

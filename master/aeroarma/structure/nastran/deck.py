@@ -68,11 +68,13 @@ def core():
     lib.aeroarma_fe_add_scalar.argtypes = [ctypes.c_void_p, c, i, i, i, d, ctypes.c_int] + tail
     lib.aeroarma_fe_modes.argtypes = [ctypes.c_void_p, i, long_p, long_p, double_p, i, c, d, i, d, d, ctypes.c_int,
                                       double_p, double_p, double_p, long_p, long_p] + tail
+    lib.aeroarma_fe_reduced.argtypes = [ctypes.c_void_p, i, long_p, long_p, double_p, i, d, i, long_p, long_p, double_p,
+                                        long_p, long_p, double_p, long_p] + tail
     lib.aeroarma_fe_add_quad4.argtypes = [ctypes.c_void_p, c, i, long_p, double_p, double_p, d, ctypes.c_int] + tail
     lib.aeroarma_fe_add_tria3.argtypes = lib.aeroarma_fe_add_quad4.argtypes
     lib.aeroarma_fe_add_grid_mass.argtypes = [ctypes.c_void_p, c, i, i, double_p] + tail
     for name in ("add_bar", "add_rod", "add_point_mass", "add_scalar", "add_quad4", "add_tria3", "add_grid_mass",
-                 "modes"):
+                 "reduced", "modes"):
         getattr(lib, f"aeroarma_fe_{name}").restype = ctypes.c_int
     return lib
 

@@ -51,6 +51,7 @@ from .deck import ERROR_SIZE, Deck, card_location, core, param, pointer, vector
 from .deck_constraints import constrained, method_of, rigid_elements, subcase_value
 from .deck_elements import add_elements
 from .f06 import ResultModes
+from .sparse_modes import mass_dof_count, reduced_matrices, sparse_modes
 from .suport import check_suport, rigid_mode_count, suport_rigid_modes
 
 __all__ = ["SUPPORTED_CARDS", "UNSUPPORTED_CARDS", "DeckSolution", "solve_deck_modes", "card_location",
@@ -117,7 +118,13 @@ def _skipped_and_refused(deck: Deck) -> dict:
     return skipped
 
 
-def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolution:
+# DOFs with mass: structure_core's dense solver up to it, ARPACK above. The dense solve costs n^3 (24 s
+# at 2,583 on plate_py's 40 x 20 mesh) where ARPACK takes 1.4 s at 9,963 (its 80 x 40); the two agree
+# to 2e-12 in frequency (tests/test_nastran_deck.py). ARPACK needs the number of modes (ND).
+DENSE_LIMIT = 1000
+
+
+def solve_deck_modes(model, path: Path, subcase: int | None = None, dense_limit: int = DENSE_LIMIT) -> DeckSolution:
     """The real modes of a cross-referenced deck (pyNastran BDF), solved by structure_core.
 
     Parameters
@@ -128,6 +135,9 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
         Its file, for the messages.
     subcase : int, optional
         The subcase whose SPC and METHOD apply (None: the first that names them, else the global).
+    dense_limit : int, optional
+        Up to this many DOFs with mass, structure_core's dense solver; above it, ARPACK
+        (structure.nastran.sparse_modes), which then needs EIGRL/EIGR's number of modes.
 
     Returns
     -------
@@ -161,16 +171,27 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None) -> DeckSolut
         rows, cols = np.ascontiguousarray(coo.row, np.int64), np.ascontiguousarray(coo.col, np.int64)
         labels = "\n".join(deck.labels[int(d)] for d in free).encode()
         n_g = 6 * len(deck.grid_ids)
-        omega2, mass, shapes = np.zeros(wanted), np.zeros(wanted), np.zeros((wanted, n_g))
-        found, sizes = ctypes.c_long(0), np.zeros(3, np.int64)
-        status = lib.aeroarma_fe_modes(handle, len(rows), pointer(rows),
-                                       pointer(cols),
-                                       pointer(vector(coo.data)), n_free, labels, param(model, "WTMASS", 1.0),
-                                       wanted, lower, upper, normalization, pointer(omega2), pointer(mass),
-                                       pointer(shapes), ctypes.byref(found),
-                                       pointer(sizes), error, ERROR_SIZE)
-        if status != 0:
-            raise CaseError(f"[nastran] bdf = {str(path)!r}: {error.value.decode(errors='replace')}")
+        where = f"[nastran] bdf = {str(path)!r}"
+        K, M = reduced_matrices(lib, handle, G, param(model, "WTMASS", 1.0), where)
+        if mass_dof_count(M) > dense_limit:
+            if count is None:
+                raise CaseError(f"{where}: {mass_dof_count(M)} DOFs with mass need the sparse eigensolver, which needs "
+                                f"the number of modes: give METHOD {method_id} its ND")
+            omega2, mass, phi = sparse_modes(K, M, wanted, lower, upper, normalization, where)
+            shapes = (G @ phi).T
+            found = ctypes.c_long(len(omega2))
+            stiff = abs(K).max(axis=0).toarray().ravel()
+            null = int(np.count_nonzero((stiff == 0) & (M.diagonal() == 0)))
+            sizes = np.array([mass_dof_count(M), n_free - mass_dof_count(M) - null, null])
+        else:
+            omega2, mass, shapes = np.zeros(wanted), np.zeros(wanted), np.zeros((wanted, n_g))
+            found, sizes = ctypes.c_long(0), np.zeros(3, np.int64)
+            status = lib.aeroarma_fe_modes(handle, len(rows), pointer(rows), pointer(cols), pointer(vector(coo.data)),
+                                           n_free, labels, param(model, "WTMASS", 1.0), wanted, lower, upper,
+                                           normalization, pointer(omega2), pointer(mass), pointer(shapes),
+                                           ctypes.byref(found), pointer(sizes), error, ERROR_SIZE)
+            if status != 0:
+                raise CaseError(f"{where}: {error.value.decode(errors='replace')}")
     finally:
         lib.aeroarma_fe_free(handle)
     n = found.value
