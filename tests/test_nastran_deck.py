@@ -361,6 +361,20 @@ def test_two_mode_plate_deck_matches_its_f06():
     np.testing.assert_allclose(solution.modes.generalized_mass, table[:, 3], rtol=1e-12)
 
 
+def test_two_mode_plate_shapes_are_the_op2s():
+    """The same deck's mode shapes against the OP2's eigenvectors (MSC 2005r2), in SI: every grid's
+    six components within 1e-6 of the largest (the OP2 stores float32)."""
+    folder = MODELS / "nastran_plate_2mode"
+    solved = read_modes(folder / "0012_flutter.bdf", None, "m-kg-s")
+    theirs = read_modes(folder / "0012_flutter.bdf", folder / "0012_flutter.op2", "m-kg-s")
+    rows = {int(g): k for k, g in enumerate(solved.grids)}
+    ours = solved.shapes[[rows[int(g)] for g in theirs.grids]]
+    for k in range(2):
+        a, b = ours[:, k].ravel(), theirs.shapes[:, k].ravel()
+        sign = np.sign(a @ b)
+        assert np.abs(sign * a - b).max() < 1e-6 * np.abs(b).max()
+
+
 def test_simply_supported_plate_is_navier(tmp_path):
     """A thin square plate (t/a = 0.005), 16 x 16 CQUAD4, simply supported: the first three of
     f_mn = pi / 2 (m^2 + n^2) / a^2 sqrt(D / (rho t)) within 0.5%, and the (1, 2) pair equal."""
