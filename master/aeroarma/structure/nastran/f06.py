@@ -155,6 +155,17 @@ class _Reader:
         return True
 
 
+def _read(path: Path, key: str) -> "_Reader":
+    """One pass of _Reader over the F06 named by [nastran] `key`."""
+    if not path.is_file():
+        raise CaseError(f"[nastran] {key} = {str(path)!r}: no such file")
+    reader = _Reader(path)
+    with open(path, encoding="latin-1") as lines:
+        for number, text in enumerate(lines, start=1):
+            reader.feed(number, text.rstrip("\n"))
+    return reader
+
+
 def read_f06_eigenvalues(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The first subcase's "R E A L   E I G E N V A L U E S" table of an F06 (no eigenvectors needed).
 
@@ -177,12 +188,7 @@ def read_f06_eigenvalues(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.n
         If the file is missing or prints no real eigenvalue table.
     """
     path = Path(path)
-    if not path.is_file():
-        raise CaseError(f"[nastran] reference = {str(path)!r}: no such file")
-    reader = _Reader(path)
-    with open(path, encoding="latin-1") as lines:
-        for number, text in enumerate(lines, start=1):
-            reader.feed(number, text.rstrip("\n"))
+    reader = _read(path, "reference")
     if not reader.tables:
         raise CaseError(f"[nastran] reference = {str(path)!r} prints no \"{VALUE_TITLE}\" table")
     table = reader.tables[min(reader.tables)]
@@ -211,12 +217,7 @@ def read_f06_modes(path: str | Path, subcase: int | None = None) -> ResultModes:
         at different grids, a mode without an eigenvalue.
     """
     path = Path(path)
-    if not path.is_file():
-        raise CaseError(f"[nastran] results = {str(path)!r}: no such file")
-    reader = _Reader(path)
-    with open(path, encoding="latin-1") as lines:
-        for number, text in enumerate(lines, start=1):
-            reader.feed(number, text.rstrip("\n"))
+    reader = _read(path, "results")
     found = [s for s in reader.vectors if subcase is None or s == subcase]
     if not found:
         which = f" for subcase {subcase}" if subcase is not None else ""
