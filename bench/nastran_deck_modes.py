@@ -22,7 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "master"))
 
 from pyNastran.bdf.bdf import BDF  # noqa: E402
 
-from aeroarma.structure.nastran.deck_model import rigid_mode_count, solve_deck_modes  # noqa: E402
+from aeroarma.structure.nastran.deck_model import solve_deck_modes  # noqa: E402
+from aeroarma.structure.rigid_modes import rigid_mode_count  # noqa: E402
 from aeroarma.structure.nastran.files import read_reference  # noqa: E402
 
 MODELS = Path(__file__).resolve().parents[1] / "models"

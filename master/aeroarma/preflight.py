@@ -21,6 +21,7 @@ from .identification.signals import configured_signals, per_mode_signals, traini
 from .identification.schema import SIGNAL_KEYS, TRAINING_KEYS
 from .identification.simultaneous import simultaneous_steps
 from .schema import REQUIRED
+from .structure.rigid_modes import rigid_mask
 
 __all__ = ["preflight", "training_steps", "memory_estimate", "check_time_step", "fold_count", "TrainingExcitation",
            "SignalExcitation", "check_designed", "unused_signal_keys",
@@ -496,9 +497,9 @@ def check_sweep(sections: dict, source: str, kind, dt: float, dt_key: str = "[ti
                         f"({defaults.MIN_SWEEP_SAMPLES_PER_MODE} a mode): a duration of "
                         f"{(needed + defaults.FREE_RESPONSE_START) * dt:.3g} s or more")
     frequencies = kind.natural_frequencies_hz(sections)
-    # rigid-body modes (0 Hz, below 1e-3 of the fastest) have no cycle of their own: their roots
+    # rigid-body modes (structure.rigid_modes) have no cycle of their own: their roots
     # under the aerodynamics are check_coupled_roots' concern; the slowest elastic mode sets this
-    elastic = None if frequencies is None else np.asarray(frequencies)[np.asarray(frequencies) >= 1e-3 * np.max(frequencies)]
+    elastic = None if frequencies is None else np.asarray(frequencies)[~rigid_mask(frequencies)]
     if elastic is not None and len(elastic) and np.max(elastic) > 0:
         slowest = float(np.min(elastic))
         cycles = duration * slowest

@@ -21,6 +21,7 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from ..enums import HOLDS
+from ..identification.damping import counted_poles
 
 __all__ = ["structure_state_space", "DiscreteStructure", "discretize_structure", "AeroStateSpace",
            "coupled_input", "coupled_matrix", "continuous_matrix", "discrete_to_continuous", "FlutterPoint",
@@ -365,7 +366,8 @@ def discrete_flutter(matrix_at, densities, dt: float, method: str, neutral_rate:
     method : str
         The FlutterPoint's method.
     neutral_rate : float, optional
-        Roots with |ln z| / dt below it are left out (a free body's neutral motions, `counted`).
+        Roots with |ln z| / dt below it are left out (a free body's neutral motions,
+        identification.damping.counted_poles).
 
     Returns
     -------
@@ -378,7 +380,7 @@ def discrete_flutter(matrix_at, densities, dt: float, method: str, neutral_rate:
     """
     def roots(rho):
         z = np.linalg.eigvals(matrix_at(rho))
-        return z[counted(discrete_to_continuous(z, dt), neutral_rate)] if neutral_rate > 0 else z
+        return z[counted_poles(z, dt, neutral_rate)]
 
     def growth(rho):
         return np.max(np.abs(roots(rho))) - 1.0

@@ -8,7 +8,7 @@ the aerodynamic matrices (the spline of a uniform translation, an identified mod
 it into s = +-sqrt(eps): a growing root of 1e-5 /s that is no instability. These neutral roots are
 left out of the stability margin: a root counts when |s| is at least `neutral_rate` = 1e-3 of the
 slowest elastic mode's circular frequency, the same line that tells rigid from elastic modes
-(structure.nastran.suport.rigid_mode_count). A divergence (a real root growing with the
+(structure.rigid_modes). A divergence (a real root growing with the
 density) and the short-period and phugoid-like pairs cross that line as soon as they matter.
 
 The reference flight condition is the steady flow at zero incidence of the undeflected vehicle, in
@@ -19,13 +19,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..structure.rigid_modes import RIGID_FRACTION, rigid_mask
+
 __all__ = ["NEUTRAL_FRACTION", "rigid_coordinates", "neutral_rate", "translation_count"]
 
-NEUTRAL_FRACTION = 1e-3  # of the slowest elastic circular frequency: below it a root is the body's
+NEUTRAL_FRACTION = RIGID_FRACTION  # of the slowest elastic circular frequency: below it a root is the body's
 
 
 def rigid_coordinates(M: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """The coordinates without stiffness: K's row below 1e-6 of its mass-scaled elastic diagonal.
+    """The coordinates without stiffness: those whose K row, scaled by their mass, is a rigid
+    mode's (structure.rigid_modes.rigid_mask of sqrt(max |K_ij| / M_ii)).
 
     Parameters
     ----------
@@ -36,10 +39,8 @@ def rigid_coordinates(M: np.ndarray, K: np.ndarray) -> np.ndarray:
     -------
     ndarray of bool, shape (N,)
     """
-    omega2 = np.abs(np.diag(K)) / np.maximum(np.abs(np.diag(M)), 1e-300)
-    scale = omega2.max() if omega2.size else 0.0
     row = np.abs(K).max(axis=1) / np.maximum(np.abs(np.diag(M)), 1e-300)
-    return row <= 1e-6 * scale if scale > 0 else np.ones(len(K), bool)
+    return rigid_mask(np.sqrt(row))
 
 
 def neutral_rate(M: np.ndarray, K: np.ndarray) -> float:

@@ -31,6 +31,7 @@ from scipy.linalg import eig
 from scipy.optimize import brentq
 
 from ..identification.covariance import ArxCovariance
+from ..identification.damping import counted_poles
 from . import coupled
 
 __all__ = ["Z95", "MONTE_CARLO_SAMPLES", "MONTE_CARLO_SEED", "critical_root", "PointUncertainty",
@@ -66,9 +67,7 @@ def critical_root(G: np.ndarray, dt: float = 1.0, neutral_rate: float = 0.0) -> 
         G v = z v, w^H G = z w^H.
     """
     values, left, right = eig(G, left=True, right=True)
-    modulus = np.abs(values)
-    if neutral_rate > 0:  # (z = 0, an ARX state's pole, has no logarithm: only computed when needed)
-        modulus = np.where(coupled.counted(coupled.discrete_to_continuous(values, dt), neutral_rate), modulus, 0.0)
+    modulus = np.where(counted_poles(values, dt, neutral_rate), np.abs(values), 0.0)
     candidates = np.nonzero(modulus >= modulus.max() * (1 - 1e-9))[0]
     i = candidates[np.argmax(values[candidates].imag)]
     return complex(values[i]), right[:, i], left[:, i]
@@ -170,7 +169,7 @@ def point_uncertainty(matrix: Callable[[float, np.ndarray], np.ndarray], step: C
     seed : int, optional
         Their generator's seed.
     neutral_rate : float, optional
-        Roots slower than it [1/s] are a free body's neutral motions (coupled.counted).
+        Roots slower than it [1/s] are a free body's neutral motions (identification.damping.counted_poles).
 
     Returns
     -------
@@ -221,8 +220,9 @@ def _monte_carlo(matrix, step, point, sd, covariance, count, seed, neutral_rate=
     if count == 0:
         return values, frequencies, failures
     for s, theta in enumerate(covariance.samples(count, seed)):
-        def growth(p, theta=theta):
-            return float(np.abs(critical_root(matrix(p, theta), step(p), neutral_rate)[0])) - 1.0
+        def growth(p, theta=theta):  # the eigenvalues alone: Brent calls it often, the vectors are not needed
+            z = np.linalg.eigvals(matrix(p, theta))
+            return float(np.max(np.abs(z[counted_poles(z, step(p), neutral_rate)]))) - 1.0
         width = max(6 * sd, 1e-6 * abs(point))
         for _ in range(7):
             lo, hi = max(point - width, 1e-12 * abs(point)), point + width
@@ -435,7 +435,7 @@ def flutter_uncertainty(structure: coupled.DiscreteStructure, ident: dict, folde
     samples, seed : int, optional
         The Monte Carlo's.
     neutral_rate : float, optional
-        Roots slower than it [1/s] are a free body's neutral motions (coupled.counted).
+        Roots slower than it [1/s] are a free body's neutral motions (identification.damping.counted_poles).
 
     Returns
     -------

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from ..identification.arx import ArxModel
+from ..identification.damping import counted_poles
 from . import coupled
 
 __all__ = ["scaled_arx", "VelocityScaledSurrogate", "VelocityFlutterPoint", "flutter_velocity", "flutter_branch"]
@@ -156,9 +157,7 @@ class VelocityScaledSurrogate:
 
     def _roots(self, density: float, velocity: float) -> np.ndarray:
         z = np.linalg.eigvals(self.matrix(density, velocity))
-        if self.neutral_rate <= 0:
-            return z
-        return z[coupled.counted(coupled.discrete_to_continuous(z, self.step(velocity)), self.neutral_rate)]
+        return z[counted_poles(z, self.step(velocity), self.neutral_rate)]
 
     def frequency_hz(self, density: float, velocity: float) -> float:
         """The frequency [Hz] of the root of G_sa of largest modulus.

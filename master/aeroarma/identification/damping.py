@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ModalEstimate", "matrix_pencil", "dominant_modes", "without_neutral", "continuous_damping", "DEFAULT_RTOL"]
+__all__ = ["ModalEstimate", "matrix_pencil", "dominant_modes", "counted_poles", "without_neutral", "continuous_damping",
+           "DEFAULT_RTOL"]
 
 #: Default relative singular-value threshold for choosing the order: about six significant digits
 #: in the data (Hua & Sarkar's rule sigma_M / sigma_max ~ 10**-p). Noisy data need ``order`` given.
@@ -184,6 +185,30 @@ def dominant_modes(estimate: ModalEstimate, count: int) -> ModalEstimate:
     return _estimate(estimate.poles[largest], estimate.amplitude[largest], estimate.dt)
 
 
+def counted_poles(z, dt: float, neutral_rate: float) -> np.ndarray:
+    """The discrete poles that count for stability: |ln z| / dt >= neutral_rate (below it a pole is a
+    free body's neutral motion, aeroelastic.rigid_body); every pole without a rate.
+
+    Parameters
+    ----------
+    z : array_like of complex
+        Discrete poles.
+    dt : float
+        Their step [s].
+    neutral_rate : float
+        The line [1/s]; 0 counts every pole.
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    z = np.asarray(z, dtype=complex)
+    if neutral_rate <= 0:
+        return np.ones(z.shape, bool)
+    with np.errstate(divide="ignore"):  # a vanished pole (z = 0) is infinitely fast: counted
+        return np.abs(np.log(z) / dt) >= neutral_rate
+
+
 def without_neutral(estimate: ModalEstimate, neutral_rate: float) -> ModalEstimate:
     """The modes of `estimate` whose continuous root has |s| >= neutral_rate (a free body's neutral
     motions, heave and climb, are left out: aeroelastic.rigid_body).
@@ -201,8 +226,7 @@ def without_neutral(estimate: ModalEstimate, neutral_rate: float) -> ModalEstima
     """
     if neutral_rate <= 0:
         return estimate
-    with np.errstate(divide="ignore"):  # a vanished pole (z = 0) is infinitely fast: kept
-        keep = np.abs(np.log(estimate.poles.astype(complex)) / estimate.dt) >= neutral_rate
+    keep = counted_poles(estimate.poles, estimate.dt, neutral_rate)
     return _estimate(estimate.poles[keep], estimate.amplitude[keep], estimate.dt)
 
 

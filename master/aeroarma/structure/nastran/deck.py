@@ -126,9 +126,10 @@ class Deck:
 
     def __init__(self, model, path: Path):
         self.model, self.path = model, path
+        self.source = f"[nastran] bdf = {str(path)!r}"  # what every message about the deck starts with
         self.grid_ids = np.array(sorted(model.nodes), int)
         if not len(self.grid_ids):
-            raise CaseError(f"[nastran] bdf = {str(path)!r}: no GRID cards")
+            raise CaseError(f"{self.source}: no GRID cards")
         self.row = {int(g): k for k, g in enumerate(self.grid_ids)}
         self.positions = np.array([model.nodes[int(g)].get_position() for g in self.grid_ids], float)
         self.axes = np.repeat(np.eye(3)[None], len(self.grid_ids), axis=0)  # columns: CD axes in basic
@@ -157,7 +158,7 @@ class Deck:
         CaseError
             Always.
         """
-        raise CaseError(f"[nastran] bdf = {str(self.path)!r}: {card} ({card_location(self.model, card)}): {why}")
+        raise CaseError(f"{self.source}: {card} ({card_location(self.model, card)}): {why}")
 
     def grid_row(self, card: str, eid: int, grid) -> int:
         """The 0-based row of a GRID id.

@@ -192,7 +192,7 @@ def add_elements(lib, handle, deck: Deck, coupled: bool) -> None:
         message for a bad value.
     """
     error = ctypes.create_string_buffer(ERROR_SIZE)
-    model, where = deck.model, f"[nastran] bdf = {str(deck.path)!r}: "
+    model, where = deck.model, f"{deck.source}: "
     for eid, elem in sorted(model.elements.items()):
         card = elem.type
         if card in ("CBAR", "CBEAM"):
@@ -266,7 +266,7 @@ def _add_scalar(lib, handle, deck: Deck, elem, card: str, eid: int, value: float
         a, b = b, -1
     if a < 0:
         deck.refuse(card, f"{card} {eid} connects no GRID")
-    return lib.aeroarma_fe_add_scalar(handle, f"[nastran] bdf = {str(deck.path)!r}: {card}".encode(), eid, a, b, value,
+    return lib.aeroarma_fe_add_scalar(handle, f"{deck.source}: {card}".encode(), eid, a, b, value,
                                       int(is_mass), error, ERROR_SIZE)
 
 

@@ -52,10 +52,10 @@ from .deck_constraints import constrained, method_of, rigid_elements, subcase_va
 from .deck_elements import add_elements
 from .f06 import ResultModes
 from .sparse_modes import mass_dof_count, reduced_matrices, sparse_modes
-from .suport import check_suport, rigid_mode_count, suport_rigid_modes
+from ..rigid_modes import rigid_mode_count
+from .suport import check_suport, suport_rigid_modes
 
-__all__ = ["SUPPORTED_CARDS", "UNSUPPORTED_CARDS", "DeckSolution", "solve_deck_modes", "card_location",
-           "rigid_mode_count"]
+__all__ = ["SUPPORTED_CARDS", "UNSUPPORTED_CARDS", "DeckSolution", "solve_deck_modes", "card_location"]
 
 log = logging.getLogger(__name__)
 
@@ -150,19 +150,19 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None, dense_limit:
         mechanism or a mass matrix that is not positive definite.
     """
     deck = Deck(model, path)
+    where = deck.source
     skipped = _skipped_and_refused(deck)
     spc_id, case = subcase_value(model, subcase, "SPC")
     method_id, _ = subcase_value(model, subcase, "METHOD")
     lower, upper, count, normalization = method_of(deck, method_id)
-    G, free = constraint_matrix(len(deck.grid_ids), constrained(deck, spc_id), rigid_elements(deck), deck.labels,
-                                f"[nastran] bdf = {str(path)!r}")
+    G, free = constraint_matrix(len(deck.grid_ids), constrained(deck, spc_id), rigid_elements(deck), deck.labels, where)
     lib = core()
     error = ctypes.create_string_buffer(ERROR_SIZE)
     axes = np.ascontiguousarray(deck.axes.reshape(-1, 9))
     handle = lib.aeroarma_fe_create(len(deck.grid_ids), pointer(vector(deck.positions)), pointer(axes), error,
                                     ERROR_SIZE)
     if not handle:
-        raise CaseError(f"[nastran] bdf = {str(path)!r}: {error.value.decode(errors='replace')}")
+        raise CaseError(f"{where}: {error.value.decode(errors='replace')}")
     try:
         add_elements(lib, handle, deck, param(model, "COUPMASS", -1.0) > 0)
         n_free = G.shape[1]
@@ -171,18 +171,15 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None, dense_limit:
         rows, cols = np.ascontiguousarray(coo.row, np.int64), np.ascontiguousarray(coo.col, np.int64)
         labels = "\n".join(deck.labels[int(d)] for d in free).encode()
         n_g = 6 * len(deck.grid_ids)
-        where = f"[nastran] bdf = {str(path)!r}"
         K, M = reduced_matrices(lib, handle, G, param(model, "WTMASS", 1.0), where)
-        if mass_dof_count(M) > dense_limit:
+        with_mass = mass_dof_count(M)
+        if with_mass > dense_limit:
             if count is None:
-                raise CaseError(f"{where}: {mass_dof_count(M)} DOFs with mass need the sparse eigensolver, which needs "
+                raise CaseError(f"{where}: {with_mass} DOFs with mass need the sparse eigensolver, which needs "
                                 f"the number of modes: give METHOD {method_id} its ND")
-            omega2, mass, phi = sparse_modes(K, M, wanted, lower, upper, normalization, where)
+            omega2, mass, phi, sizes = sparse_modes(K, M, wanted, lower, upper, normalization, where)
             shapes = (G @ phi).T
             found = ctypes.c_long(len(omega2))
-            stiff = abs(K).max(axis=0).toarray().ravel()
-            null = int(np.count_nonzero((stiff == 0) & (M.diagonal() == 0)))
-            sizes = np.array([mass_dof_count(M), n_free - mass_dof_count(M) - null, null])
         else:
             omega2, mass, shapes = np.zeros(wanted), np.zeros(wanted), np.zeros((wanted, n_g))
             found, sizes = ctypes.c_long(0), np.zeros(3, np.int64)
@@ -196,7 +193,7 @@ def solve_deck_modes(model, path: Path, subcase: int | None = None, dense_limit:
         lib.aeroarma_fe_free(handle)
     n = found.value
     if n == 0:
-        raise CaseError(f"[nastran] bdf = {str(path)!r}: METHOD {method_id} finds no mode in its range")
+        raise CaseError(f"{where}: METHOD {method_id} finds no mode in its range")
     data = shapes[:n].reshape(n, len(deck.grid_ids), 6)
     suport = [(int(g), c) for card in getattr(model, "suport", []) for g, cs in zip(card.node_ids, card.Cs)
               for c in components(cs)]

@@ -17,7 +17,7 @@ import numpy as np
 from ...atomic import write_mesh
 from ..base import ModesGrid, ModesOutput
 from ..surface_files import surface_report, write_surface_vtu
-from .suport import rigid_mode_count
+from ..rigid_modes import rigid_mode_count
 from .files import UNIT_SYSTEMS, read_reference
 
 __all__ = ["nastran_modes_report", "write_nastran_modes", "nastran_grid", "NASTRAN_MODES"]

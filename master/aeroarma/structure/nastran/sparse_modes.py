@@ -93,7 +93,7 @@ def mass_dof_count(M: sp.spmatrix) -> int:
 
 
 def sparse_modes(K: sp.spmatrix, M: sp.spmatrix, count: int, lower: float, upper: float, normalization: int,
-                 source: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                 source: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The lowest modes of K phi = omega^2 M phi by shift-invert Lanczos.
 
     Parameters
@@ -114,6 +114,9 @@ def sparse_modes(K: sp.spmatrix, M: sp.spmatrix, count: int, lower: float, upper
     omega_squared : ndarray, shape (R,)
     generalized_mass : ndarray, shape (R,)
     phi : ndarray, shape (f-set, R)
+    sizes : ndarray of int, shape (3,)
+        The DOFs with mass, the massless ones with stiffness, and those held (AUTOSPC): the counts
+        structure_core's dense solver reports.
 
     Raises
     ------
@@ -123,6 +126,8 @@ def sparse_modes(K: sp.spmatrix, M: sp.spmatrix, count: int, lower: float, upper
     K, M = sp.csc_matrix(K), sp.csc_matrix(M)
     stiffness = abs(K).max(axis=0).toarray().ravel()
     live = np.flatnonzero((stiffness > 0) | (M.diagonal() > 0))       # the rest: AUTOSPC
+    with_mass = mass_dof_count(M)
+    sizes = np.array([with_mass, len(live) - with_mass, K.shape[0] - len(live)])
     Kl, Ml = K[live][:, live], M[live][:, live]
     sigma = 1e-6 * max(Kl.diagonal().sum(), 1e-300) / Ml.diagonal().sum()
     wanted = min(count, len(live) - 1)
@@ -141,4 +146,4 @@ def sparse_modes(K: sp.spmatrix, M: sp.spmatrix, count: int, lower: float, upper
     scale = phi[largest, np.arange(len(values))]
     phi /= scale if normalization == 1 else np.sign(scale)
     mass = np.einsum("ik,ik->k", phi, M @ phi)
-    return values, mass, phi
+    return values, mass, phi, sizes

@@ -7,31 +7,12 @@ import logging
 
 import numpy as np
 
+from ..rigid_modes import rigid_mode_count
 from .deck import Deck
 
-__all__ = ["rigid_mode_count", "check_suport", "suport_rigid_modes"]
+__all__ = ["check_suport", "suport_rigid_modes"]
 
 log = logging.getLogger(__name__)
-
-
-def rigid_mode_count(omega_squared: np.ndarray) -> int:
-    """The modes below 1e-3 of the first elastic frequency (the lowest at or above 1e-3 of the
-    highest found): the rigid-body modes.
-
-    Parameters
-    ----------
-    omega_squared : ndarray
-        The modes' eigenvalues, ascending.
-
-    Returns
-    -------
-    int
-    """
-    f = np.sqrt(np.clip(omega_squared, 0.0, None))
-    if not len(f) or f.max() == 0.0:
-        return len(f)
-    first_elastic = f[f >= 1e-3 * f.max()].min()
-    return int(np.count_nonzero(f < 1e-3 * first_elastic))
 
 
 def check_suport(deck: Deck, omega_squared: np.ndarray, suport: list) -> None:
