@@ -35,11 +35,12 @@ int guarded(char* error, size_t size, Body&& body) {
 
 }  // namespace
 
+// elements: n_elements x element_nodes (dual_mesh.hpp: dim + 1, or 4 in 2D for quadrilaterals);
 // kinds[tag]: the code of the tag's boundary condition (boundary.hpp: 0 wall, 1 far field, 2 symmetry);
 // the solver's options by their names in config.hpp (cfd::option_names), option k a choice named
 // choices[k] if that is not null, else the number numbers[k]; options not passed keep their defaults.
-CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
-                       const long* faces, const int* face_tags, int n_tags, const int* kinds, int n_options,
+CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, const long* elements, int element_nodes,
+                       long n_faces, const long* faces, const int* face_tags, int n_tags, const int* kinds, int n_options,
                        const char* const* names, const char* const* choices, const double* numbers, void** solver,
                        char* error, size_t error_size) {
     *solver = nullptr;
@@ -53,7 +54,8 @@ CFD_API int cfd_create(int dim, long n_nodes, const double* x, long n_elements, 
             else options.emplace_back(names[k], numbers[k]);
         }
         const cfd::Config config = cfd::make_config(options);
-        cfd::DualMesh mesh = cfd::build_dual_mesh(dim, n_nodes, x, n_elements, elements, n_faces, faces, face_tags);
+        cfd::DualMesh mesh = cfd::build_dual_mesh(dim, n_nodes, x, n_elements, elements, n_faces, faces, face_tags,
+                                                    element_nodes);
         const std::vector<std::string> conditions = cfd::boundary_condition_names();
         std::vector<std::string> tag_conditions;
         for (int t = 0; t < n_tags; t++) {

@@ -21,6 +21,34 @@ std::string message(const char* format, long a, double b = 0.0) {
     return text;
 }
 
+// a quadrilateral's signed area (counter-clockwise > 0), by the shoelace formula
+double quadrilateral_area(const Point* p) {
+    double twice = 0.0;
+    for (int a = 0; a < 4; a++) {
+        const Point& q = p[a];
+        const Point& r = p[(a + 1) % 4];
+        twice += q[0] * r[1] - r[0] * q[1];
+    }
+    return 0.5 * twice;
+}
+
+// A quadrilateral's median dual: per node the part (node, its sides' midpoints, the mean of the four
+// nodes), per side the segment from its midpoint to the mean. A part whose signed area is not of the
+// cell's sign `measure` (a non-convex or folded cell) is an error.
+template <class Add>
+void add_quadrilateral(const long* v, const Point* p, double measure, long e, std::vector<double>& volume, Add& add) {
+    const Point c = mean({p[0], p[1], p[2], p[3]});
+    for (int a = 0; a < 4; a++) {
+        const int b = (a + 1) % 4, before = (a + 3) % 4;
+        const Point corner[4] = {p[a], mean({p[a], p[b]}), c, mean({p[before], p[a]})};
+        const double part = quadrilateral_area(corner);
+        if (!(part * measure > 0))
+            throw MeshError(message("element %ld is not convex (the dual part of its node %g)", e, (double)a));
+        volume[v[a]] += std::fabs(part);
+        add(v[a], v[b], dual_face(2, p, nullptr, c, a, b));
+    }
+}
+
 struct EdgeKey {
     long i, j;
     bool operator==(const EdgeKey& o) const { return i == o.i && j == o.j; }
@@ -32,9 +60,11 @@ struct EdgeHash {
 }  // namespace
 
 DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements, const long* elements, long n_faces,
-                         const long* faces, const int* face_tags) {
+                         const long* faces, const int* face_tags, int element_nodes) {
     if (dim != 2 && dim != 3) throw MeshError(message("dimension %ld is not 2 or 3", dim));
-    const int nv = dim + 1;
+    const int nv = element_nodes ? element_nodes : dim + 1;
+    if (nv != dim + 1 && !(dim == 2 && nv == 4))
+        throw MeshError(message("%ld nodes per element: 2D takes 3 or 4, 3D 4", nv));
     DualMesh mesh;
     mesh.dim = dim;
     mesh.n_nodes = n_nodes;
@@ -74,7 +104,8 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
     for (long e = 0; e < n_elements; e++) {
         const long* v = elements + nv * e;
         for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
-        const double measure = signed_measure(dim, p.data());
+        const bool quadrilateral = nv == 4 && dim == 2 && v[3] != v[2];
+        const double measure = quadrilateral ? quadrilateral_area(p.data()) : signed_measure(dim, p.data());
         // degenerate: no measure against the element's own longest edge (a boundary layer's flat cells
         // have 1e-4 of it, a collapsed one round-off), never below the mesh's extent's round-off
         double longest = 0.0;
@@ -91,13 +122,18 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         if (measure * reference_sign < 0)
             throw MeshError(message("element %ld is inverted (signed measure %g against the mesh's orientation)", e,
                                     measure));
+        if (quadrilateral) {
+            add_quadrilateral(v, p.data(), measure, e, mesh.volume, add);
+            continue;
+        }
+        const int ns = dim + 1;  // a simplex's nodes (a triangle given as a quadrilateral: its first three)
         const double size = std::fabs(measure);
-        for (int a = 0; a < nv; a++) mesh.volume[v[a]] += size / nv;
+        for (int a = 0; a < ns; a++) mesh.volume[v[a]] += size / ns;
         const Point c = centroid(dim, p.data());
         Point third[4];
-        thirds(nv, p.data(), third);
-        for (int a = 0; a < nv; a++)
-            for (int b = a + 1; b < nv; b++) {
+        thirds(ns, p.data(), third);
+        for (int a = 0; a < ns; a++)
+            for (int b = a + 1; b < ns; b++) {
                 const Point n = dual_face(dim, p.data(), third, c, a, b);
                 add(v[a], v[b], n);
             }

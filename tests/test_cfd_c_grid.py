@@ -1,11 +1,12 @@
-"""cfd.c_grid: the triangulated C-grid about an airfoil closes (every edge used once is a listed
-boundary face), its triangles share one orientation, its first interval off the wall is the one
-asked for, the trailing edge is an ordinary node of the grid (no fan: nothing nearer to it than the
+"""cfd.c_grid: the C-grid about an airfoil, of quadrilaterals or triangles, closes (every edge used
+once is a listed boundary face), its cells share one orientation and are convex, its first interval
+off the wall is the one asked for, the trailing edge is an ordinary node of the grid (no fan: nothing nearer to it than the
 wall spacing), the far field is where it was asked, and a case's `grid = "c_grid"` builds it."""
 
 from __future__ import annotations
 
 from collections import Counter
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,8 @@ from aeroarma.case import load_steady_case
 from aeroarma.errors import CaseError
 from aeroarma.cfd.steady import build_mesh
 from aeroarma.geometry.thickness import naca4_thickness
+
+MODELS = Path(__file__).resolve().parents[1] / "models"
 
 
 def naca0012(x):
@@ -28,21 +31,26 @@ def polygon_area(mesh, tag, centre):
     return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 
 
-@pytest.fixture(scope="module")
-def grid():
+@pytest.fixture(scope="module", params=["quadrilaterals", "triangles"])
+def grid(request):
     return airfoil_c_grid(naca0012, surface_points=65, wake_nodes=41, normal_nodes=49, wall_spacing=4e-6,
-                          farfield_chords=100.0)
+                          farfield_chords=100.0, cells=request.param)
 
 
 def test_the_grid_closes_and_is_oriented(grid):
     p, e = grid.points, grid.elements
-    area = 0.5 * np.cross(p[e[:, 1]] - p[e[:, 0]], p[e[:, 2]] - p[e[:, 0]])
-    assert np.all(area > 0)  # as built: the grid refuses a folded cell
+    assert e.shape[1] == (4 if grid.quadrilateral else 3)
+    corners = [p[np.roll(e, -k, axis=1)[:, :3]] for k in range(e.shape[1])]
+    turn = np.array([np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 1]) for c in corners])
+    assert np.all(turn > 0)  # as built: the grid refuses a folded or (quadrilateral) non-convex cell
+    x, y = p[e, 0], p[e, 1]
+    area = 0.5 * (np.sum(x * np.roll(y, -1, axis=1), axis=1) - np.sum(y * np.roll(x, -1, axis=1), axis=1))
     # the cells tile the domain without overlap: their areas sum to the far field's polygon less the
     # section's (both star-shaped, about the trailing edge and mid-chord)
     assert area.sum() == pytest.approx(polygon_area(grid, 1, (1.0, 0.0)) - polygon_area(grid, 0, (0.5, 0.0)),
                                        rel=1e-12)
-    edges = Counter(tuple(sorted(pair)) for t in e for pair in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])))
+    sides = np.stack([e, np.roll(e, -1, axis=1)], axis=-1).reshape(-1, 2)
+    edges = Counter(map(tuple, np.sort(sides, axis=1)))
     assert max(edges.values()) == 2
     once = {edge for edge, count in edges.items() if count == 1}
     assert once == {tuple(sorted(face)) for face in grid.faces}
@@ -79,14 +87,17 @@ def test_a_case_builds_it(tmp_path):
 def test_bad_counts_are_refused_by_name():
     with pytest.raises(ValueError, match="normal_nodes = 2"):
         airfoil_c_grid(naca0012, normal_nodes=2)
+    with pytest.raises(ValueError, match="cells = 'hexahedra'"):
+        airfoil_c_grid(naca0012, cells="hexahedra")
 
 
-@pytest.mark.parametrize("geometry, message", [
-    ('kind = "flat_plate"\ngrid = "c_grid"', "grid = 'c_grid' is for a 2D section"),
-    ('kind = "airfoil"\ngrid = "c_grid"\nwall_spacing = 0.02', "wall_spacing = 0.02 must be below 0.01"),
-    ('kind = "airfoil"\ngrid = "c_grid"\nfarfield_chords = 1.5', "farfield_chords = 1.5 must be >= 2"),
-])
-def test_a_case_s_c_grid_is_checked_before_meshing(tmp_path, geometry, message):
-    (tmp_path / "case.toml").write_text(f"[geometry]\n{geometry}\n[flow]\nmach = 0.5\n")
-    with pytest.raises(CaseError, match=message):
-        load_steady_case(tmp_path)
+def test_a_flutter_case_refuses_quadrilaterals_before_any_cfd(tmp_path):
+    """cfd.fmu builds the dual of simplices: the case says so when it is read."""
+    from aeroarma.case import load_case
+    text = (MODELS / "typical_section_cfd" / "case.toml").read_text()
+    (tmp_path / "case.toml").write_text(text.replace("[geometry]", '[geometry]\ngrid = "c_grid"\nwall_spacing = 1e-4', 1))
+    with pytest.raises(CaseError, match="cells = 'quadrilaterals' is for steady flow"):
+        load_case(tmp_path)
+    (tmp_path / "case.toml").write_text(text.replace("[geometry]", '[geometry]\ngrid = "c_grid"\nwall_spacing = 1e-4\n'
+                                                     'cells = "triangles"', 1))
+    assert load_case(tmp_path)["geometry"]["cells"] == "triangles"

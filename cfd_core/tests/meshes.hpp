@@ -1,4 +1,4 @@
-// meshes.hpp: small simplex meshes for the unit tests: a rectangle of triangles and a box of
+// meshes.hpp: small meshes for the unit tests: a rectangle of triangles (or quadrilaterals) and a box of
 // tetrahedra (Kuhn's six per cube), optionally with the interior nodes moved, their boundary faces
 // tagged 0 on the bottom (y = 0 in 2D, z = 0 in 3D) and 1 elsewhere.
 #pragma once
@@ -18,9 +18,11 @@ struct TestMesh {
     std::vector<double> x;
     std::vector<long> elements, faces;
     std::vector<int> tags;
+    int element_nodes = 0;  // 0: simplices (dim + 1), 4 in 2D: quadrilaterals
     DualMesh dual() const {
-        return build_dual_mesh(dim, nodes, x.data(), (long)elements.size() / (dim + 1), elements.data(),
-                               (long)faces.size() / dim, faces.data(), tags.data());
+        const int nv = element_nodes ? element_nodes : dim + 1;
+        return build_dual_mesh(dim, nodes, x.data(), (long)elements.size() / nv, elements.data(),
+                               (long)faces.size() / dim, faces.data(), tags.data(), element_nodes);
     }
 };
 
@@ -78,6 +80,19 @@ inline TestMesh rectangle(int nx, int ny, double lx = 1.0, double ly = 1.0, doub
             for (long v : {a, b, c, a, c, d}) m.elements.push_back(v);
         }
     detail::finish(m);
+    return m;
+}
+
+// the rectangle's squares as quadrilaterals (the same nodes and boundary faces, no diagonals)
+inline TestMesh quadrilaterals(int nx, int ny, double lx = 1.0, double ly = 1.0, double jitter = 0.0) {
+    TestMesh m = rectangle(nx, ny, lx, ly, jitter);
+    m.elements.clear();
+    m.element_nodes = 4;
+    for (int j = 0; j < ny; j++)
+        for (int i = 0; i < nx; i++) {
+            const long a = (long)j * (nx + 1) + i;
+            for (long v : {a, a + 1, a + nx + 2, a + nx + 1}) m.elements.push_back(v);
+        }
     return m;
 }
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import CaseError
 from ..enums import BOUNDARY_KINDS, FLUXES, GRADIENTS, INNER_SOLVERS, PRECONDITIONERS
 from ..fmi.build import FmuSpec, build_fmu, coordinate_labels
 from ..schema import Number, in_range, non_negative_int, positive
@@ -158,10 +159,12 @@ def cfd_fmu(solver, phi, dnormal, *, rho: float, speed_of_sound: float, length_s
     Raises
     ------
     ValueError
-        If wall is neither "transpiration" nor "moving".
+        If wall is neither "transpiration" nor "moving", or the mesh is of quadrilaterals.
     """
     if wall not in ("transpiration", "moving"):
         raise ValueError(f"cfd_fmu: wall = {wall!r}: must be 'transpiration' or 'moving'")
+    if solver.mesh.quadrilateral:
+        raise ValueError("cfd_fmu: the mesh is of quadrilaterals; cfd.fmu builds the dual of simplices")
     mesh, config = solver.mesh, solver.config
     n = phi.shape[1]
     names = sorted(mesh.tags, key=mesh.tags.get)
@@ -283,7 +286,7 @@ def mesh_check(case) -> list[str]:
     phi, _, length_scale = cfd_wall(structure, solver)
     limits = amplitude_limits(solver, phi, length_scale)
     coordinates = [c[0] for c in structure.coordinates]
-    notes = [f"moving mesh: amplitude limits " + ", ".join(f"{c} {x:.4g}" for c, x in zip(coordinates, limits))]
+    notes = ["moving mesh: amplitude limits " + ", ".join(f"{c} {x:.4g}" for c, x in zip(coordinates, limits))]
     return notes + [f"warning: {w}" for w in check_amplitudes(case, limits, coordinates)]
 
 
@@ -318,6 +321,10 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
     from ..geometry.kinds import check_geometry
     check_geometry(sections["geometry"], source)
     check_cfd_geometry(sections, source, structure_kind)
+    geometry = sections["geometry"]
+    if geometry.get("grid") == "c_grid" and geometry.get("cells", "quadrilaterals") == "quadrilaterals":
+        raise CaseError(f"{source}: [geometry] cells = 'quadrilaterals' is for steady flow (aeroarma steady): "
+                        "cfd.fmu and its moving mesh build the dual of simplices; set cells = 'triangles'")
 
 
 CFD = register_aero_unit(AeroUnit("cfd", case_cfd_fmu, SECTIONS, check_case, closed_form=False,

@@ -1,4 +1,4 @@
-"""A structured C-grid about an airfoil, triangulated: the layout of the Turbulence Modeling Resource's
+"""A structured C-grid about an airfoil, of quadrilaterals or triangles: the layout of the Turbulence Modeling Resource's
 airfoil grids, for viscous flow.
 
 Why not gmsh's boundary layer: around a sharp trailing edge its layers end in a fan whose cells (the
@@ -32,8 +32,8 @@ BEND_LENGTH = 0.5  # [chords] the lines follow their rays within about this of t
 
 
 def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, normal_nodes: int = 97,
-                   wall_spacing: float = 4e-6, farfield_chords: float = 500.0) -> Mesh:
-    """A triangulated C-grid about an airfoil of unit chord (leading edge at 0, trailing edge at 1).
+                   wall_spacing: float = 4e-6, farfield_chords: float = 500.0, cells: str = "quadrilaterals") -> Mesh:
+    """A C-grid about an airfoil of unit chord (leading edge at 0, trailing edge at 1).
 
     Parameters
     ----------
@@ -49,11 +49,19 @@ def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, nor
         The first interval off the wall [chords] (y+ about 1 wants about 4e-6 at Re 6e6).
     farfield_chords : float, optional
         The far field's distance from the trailing edge [chords].
+    cells : str, optional
+        "quadrilaterals" (the grid's own cells) or "triangles" (each cut along its shorter
+        diagonal). The wall's flat triangles have diagonal edges whose dual faces face across the
+        layers between nodes side by side along the wall, so that the upwind dissipation acts on
+        the variation along the wall through a face of the cell's length: on the NACA 0012 at
+        alpha 10 and a first interval of 1e-4 chords, Euler's lift falls to half the
+        quadrilaterals' (docs/decisions.md, "Viscous flow").
 
     Returns
     -------
     Mesh
-        2D triangles, boundaries "wall" and "farfield", renumbered by reverse Cuthill-McKee.
+        2D quadrilaterals or triangles, boundaries "wall" and "farfield", renumbered by reverse
+        Cuthill-McKee.
 
     Raises
     ------
@@ -65,6 +73,8 @@ def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, nor
                                ("normal_nodes", normal_nodes, 3)):
         if not (isinstance(value, (int, np.integer)) and value >= least):
             raise ValueError(f"airfoil_c_grid: {name} = {value} must be an integer >= {least}")
+    if cells not in ("quadrilaterals", "triangles"):
+        raise ValueError(f"airfoil_c_grid: cells = {cells!r} must be 'quadrilaterals' or 'triangles'")
     if not (0 < wall_spacing < 0.01 and farfield_chords >= 2):
         raise ValueError(f"airfoil_c_grid: wall_spacing = {wall_spacing} must be in (0, 0.01) chords and "
                          f"farfield_chords = {farfield_chords} >= 2")
@@ -89,7 +99,7 @@ def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, nor
         # the ray within a fraction of a chord of the wall, then the straight line to the spread end
         bend = -np.expm1(-s / BEND_LENGTH)
         grid[i] = p + np.outer((1.0 - bend) * s, d) + np.outer(bend * s / length, end - p)
-    return _triangulate(grid, n_cut, len(wall))
+    return _cells(grid, n_cut, len(wall), cells)
 
 
 def _c_curve(section, surface_points: int, wake_nodes: int, farfield: float):
@@ -150,9 +160,9 @@ def _spread_ends(ends: np.ndarray, R: float, spread: float = 0.5) -> np.ndarray:
     return points
 
 
-def _triangulate(grid: np.ndarray, n_cut: int, n_wall: int) -> Mesh:
-    """The grid's quadrilaterals cut along their shorter diagonal; the cut's two sides one set of
-    nodes; the wall's and the far field's edges (the outer line and the two outflow lines)."""
+def _cells(grid: np.ndarray, n_cut: int, n_wall: int, cells: str) -> Mesh:
+    """The grid's quadrilaterals, or those cut along their shorter diagonal; the cut's two sides one
+    set of nodes; the wall's and the far field's edges (the outer line and the two outflow lines)."""
     ni, nj = grid.shape[:2]
     index = np.arange(ni * nj).reshape(ni, nj)
     index[ni - n_cut:, 0] = index[:n_cut, 0][::-1]  # the upper cut's nodes are the lower cut's
@@ -163,11 +173,17 @@ def _triangulate(grid: np.ndarray, n_cut: int, n_wall: int) -> Mesh:
     short02 = (d02 <= d13)[:, None]
     triangles = np.vstack([np.where(short02, quads[:, [0, 1, 2]], quads[:, [0, 1, 3]]),
                            np.where(short02, quads[:, [0, 2, 3]], quads[:, [1, 2, 3]])])
-    a, b, c = (flat[triangles[:, k]] for k in range(3))
-    folded = np.flatnonzero(np.cross(b - a, c - a) <= 0)  # in grid order every cell is anticlockwise
+    # in grid order every cell is anticlockwise; a quadrilateral's every corner turns left (convex)
+    corners = [triangles] if cells == "triangles" else [quads[:, [k, (k + 1) % 4, (k + 2) % 4]] for k in range(4)]
+    bad = np.zeros(len(corners[0]), bool)
+    for corner in corners:
+        a, b, c = (flat[corner[:, k]] for k in range(3))
+        bad |= np.cross(b - a, c - a) <= 0
+    folded = np.flatnonzero(bad)
     if len(folded):
-        raise ValueError(f"airfoil_c_grid: {len(folded)} cells fold over (crossing grid lines), the first at "
-                         f"{flat[triangles[folded[0]]].mean(axis=0)}: the section's rays cross")
+        cell = (triangles if cells == "triangles" else quads)[folded[0]]
+        raise ValueError(f"airfoil_c_grid: {len(folded)} cells fold over or are not convex (crossing grid lines), "
+                         f"the first at {flat[cell].mean(axis=0)}: the section's rays cross")
     wall_i = np.arange(n_cut - 1, n_cut - 1 + n_wall - 1)
     wall = np.c_[index[wall_i, 0], index[wall_i + 1, 0]]
     outer = np.vstack([np.c_[index[:-1, -1], index[1:, -1]],
@@ -175,7 +191,7 @@ def _triangulate(grid: np.ndarray, n_cut: int, n_wall: int) -> Mesh:
     used = np.unique(index)  # the upper cut's own row is not among them
     lookup = np.zeros(ni * nj, dtype=np.int64)
     lookup[used] = np.arange(len(used))
-    mesh = Mesh(flat[used], lookup[triangles], lookup[np.vstack([wall, outer])],
+    mesh = Mesh(flat[used], lookup[quads if cells == "quadrilaterals" else triangles], lookup[np.vstack([wall, outer])],
                 np.r_[np.zeros(len(wall), int), np.ones(len(outer), int)],
                 {"wall": 0, "farfield": 1}, {"wall": "wall", "farfield": "farfield"})
     return rcm(mesh)

@@ -140,7 +140,7 @@ def write_steady_files(solver: EulerSolver, history, out_dir: Path, flow: dict, 
     speed = np.linalg.norm(w[:, 1:-1], axis=1)
     mach = speed / np.sqrt(solver.config.gamma * w[:, -1] / w[:, 0])
     cp = pressure_coefficient(w[:, -1], solver.config)
-    cell = "triangle" if solver.mesh.dim == 2 else "tetra"
+    cell = "quad" if solver.mesh.quadrilateral else "triangle" if solver.mesh.dim == 2 else "tetra"
     data = {"Mach": mach, "Cp": cp, "density": w[:, 0] * flow["density"], "velocity": np.c_[w[:, 1:-1], np.zeros(
         (len(w), 3 - solver.mesh.dim))], "pressure": w[:, -1] * flow["gamma"] * flow["pressure"]}
     write_mesh(out_dir / "volume.vtu", meshio.Mesh(vtu_points(solver.mesh), [(cell, solver.mesh.elements)],

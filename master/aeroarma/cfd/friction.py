@@ -105,7 +105,8 @@ def wall_friction(solver: EulerSolver) -> WallFriction:
         raise ValueError("wall_friction: the flow is inviscid (model 'euler'); friction needs a viscous model")
     dim = mesh.dim
     w = solver.primitive()
-    gradient, measure = element_gradients(mesh.points, mesh.elements, w[:, 1:1 + dim])  # (ne, dim, dim): du_a/dx_b
+    elements = mesh.simplices()
+    gradient, measure = element_gradients(mesh.points, elements, w[:, 1:1 + dim])  # (ne, dim, dim): du_a/dx_b
     wall = solver.wall_entries()
     node = np.unique(solver.boundary.node[wall])
     normal = np.zeros((len(mesh.points), dim))
@@ -116,7 +117,7 @@ def wall_friction(solver: EulerSolver) -> WallFriction:
     slot[node] = np.arange(len(node))
     summed, weight = np.zeros((len(node), dim, dim)), np.zeros(len(node))
     for corner in range(dim + 1):
-        at = slot[mesh.elements[:, corner]]
+        at = slot[elements[:, corner]]
         on = at >= 0
         np.add.at(summed, at[on], gradient[on] * measure[on, None, None])
         np.add.at(weight, at[on], measure[on])
@@ -172,10 +173,11 @@ def first_cell_heights(solver: EulerSolver, wall_nodes: np.ndarray) -> np.ndarra
         distance = wall_distance(mesh.points, mesh.points[mesh.faces[np.isin(mesh.face_tags, walls)]])
     on_wall = np.zeros(len(mesh.points), bool)
     on_wall[wall_nodes] = True
-    off = np.where(on_wall[mesh.elements], np.inf, distance[mesh.elements])  # (ne, dim + 1)
+    elements = mesh.elements  # a quadrilateral's four nodes (a repeated one counts once: the same min)
+    off = np.where(on_wall[elements], np.inf, distance[elements])
     nearest = np.full(len(mesh.points), np.inf)
-    for corner in range(mesh.dim + 1):
-        np.minimum.at(nearest, mesh.elements[:, corner], off.min(axis=1))
+    for corner in range(elements.shape[1]):
+        np.minimum.at(nearest, elements[:, corner], off.min(axis=1))
     return nearest[wall_nodes]
 
 

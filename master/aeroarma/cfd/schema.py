@@ -33,9 +33,11 @@ CFD_GEOMETRY: dict[str, Key] = {
     "layer_ratio": (Number, 1.15, lambda x: (1.0 < x <= 2.0, "must be in (1, 2]")),
     "layer_thickness": (Number, 0.05, positive),
     # airfoil: "unstructured" (gmsh's triangles, with layer_ above) or "c_grid" (cfd.c_grid: a
-    # structured C-grid, triangulated, with the wake cut; surface_points, wall_spacing, farfield_chords)
+    # structured C-grid with the wake cut; surface_points, wall_spacing, farfield_chords)
     "grid": (str, "unstructured", one_of("unstructured", "c_grid")),
     "wake_nodes": (int, 81, lambda x: (x >= 3, "must be >= 3")),  # c_grid: along the cut, TE included
+    # c_grid: its own cells or each cut in two (cfd.c_grid: why quadrilaterals)
+    "cells": (str, "quadrilaterals", one_of("quadrilaterals", "triangles")),
     # flat_plate: TMR's domain (cfd.flat_plate), the plate's length, the nodes and first spacings
     "plate_length": (Number, 2.0, positive),
     "plate_nodes": (int, 97, lambda x: (x >= 3, "must be >= 3")),

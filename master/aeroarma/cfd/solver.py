@@ -36,9 +36,11 @@ class Mesh:
     points : (n, dim) float array
         The node coordinates, dim 2 or 3, in mesh lengths (the unit the solver's lengths, areas
         and volumes are in: a chord of 1 for the 2D sections).
-    elements : (ne, dim + 1) int array
-        Node indices of each triangle or tetrahedron, all oriented alike (either sign of the signed
-        measure, one for the whole mesh).
+    elements : (ne, dim + 1) or, in 2D, (ne, 4) int array
+        Node indices of each triangle or tetrahedron, or in 2D of each quadrilateral in order round
+        it (a triangle among quadrilaterals with its last node repeated), all oriented alike (either
+        sign of the signed measure, one for the whole mesh). Quadrilaterals take a fixed wall only
+        (the moving mesh is built on simplices).
     faces : (nf, dim) int array
         Node indices of each boundary face (an edge in 2D, a triangle in 3D); every face of the
         mesh's boundary must be among them, or the dual cells do not close.
@@ -63,6 +65,26 @@ class Mesh:
         """The space dimension, 2 or 3 (the points' second axis)."""
         return self.points.shape[1]
 
+    @property
+    def quadrilateral(self) -> bool:
+        """Whether the elements are 2D quadrilaterals (four nodes each) rather than simplices."""
+        return self.dim == 2 and self.elements.shape[1] == 4
+
+    def simplices(self) -> np.ndarray:
+        """The elements as triangles or tetrahedra, for what interpolates linearly in an element
+        (wall gradients, plots): each quadrilateral cut along its diagonal from node 0 to node 2, a
+        triangle given with a repeated node once.
+
+        Returns
+        -------
+        (ns, dim + 1) int array
+        """
+        if not self.quadrilateral:
+            return self.elements
+        q = self.elements
+        second = q[q[:, 3] != q[:, 2]]
+        return np.vstack([q[:, [0, 1, 2]], second[:, [0, 2, 3]]])
+
     def renumbered(self, order: np.ndarray) -> "Mesh":
         """The mesh with node k of the new numbering being node order[k] of this one.
 
@@ -84,7 +106,8 @@ class Mesh:
                     self.kinds)
 
     def __repr__(self) -> str:
-        return (f"Mesh({self.dim}D, {len(self.points)} nodes, {len(self.elements)} elements, "
+        kind = "quadrilaterals" if self.quadrilateral else "elements"
+        return (f"Mesh({self.dim}D, {len(self.points)} nodes, {len(self.elements)} {kind}, "
                 f"boundaries {self.kinds})")
 
 
@@ -242,7 +265,7 @@ def _library():
     lib = library("cfd_core")
     c_double_p, c_long_p, c_int_p = (ctypes.POINTER(t) for t in (ctypes.c_double, ctypes.c_long, ctypes.c_int))
     c_char_pp = ctypes.POINTER(ctypes.c_char_p)
-    lib.cfd_create.argtypes = [ctypes.c_int, ctypes.c_long, c_double_p, ctypes.c_long, c_long_p, ctypes.c_long,
+    lib.cfd_create.argtypes = [ctypes.c_int, ctypes.c_long, c_double_p, ctypes.c_long, c_long_p, ctypes.c_int, ctypes.c_long,
                                c_long_p, c_int_p, ctypes.c_int, c_int_p, ctypes.c_int, c_char_pp, c_char_pp,
                                c_double_p, ctypes.POINTER(ctypes.c_void_p), ctypes.c_char_p, ctypes.c_size_t]
     lib.cfd_iterate.argtypes = [ctypes.c_void_p, ctypes.c_double, c_double_p, c_int_p, c_long_p, c_int_p,
@@ -375,7 +398,7 @@ class EulerSolver:
         choices = (ctypes.c_char_p * len(options))(*(v.encode() if isinstance(v, str) else None for _, v in options))
         numbers = (ctypes.c_double * len(options))(*(0.0 if isinstance(v, str) else float(v) for _, v in options))
         status = self._lib.cfd_create(mesh.dim, len(x), _pointer(x, ctypes.c_double), len(elements),
-                                      _pointer(elements, ctypes.c_long), len(faces), _pointer(faces, ctypes.c_long),
+                                      _pointer(elements, ctypes.c_long), elements.shape[1], len(faces), _pointer(faces, ctypes.c_long),
                                       _pointer(tags, ctypes.c_int), len(kinds), _pointer(kinds, ctypes.c_int),
                                       len(options), names, choices, numbers, ctypes.byref(handle), self._error,
                                       len(self._error))
@@ -566,8 +589,10 @@ class EulerSolver:
         Raises
         ------
         CfdError
-            If no tag moves, or a code is not 0, 1 or 2.
+            If no tag moves, a code is not 0, 1 or 2, or the mesh is of quadrilaterals.
         """
+        if self.mesh.quadrilateral:
+            raise CfdError("amplitude_limits: the moving mesh is built on simplices, not quadrilaterals")
         _, elements, faces, tags, _ = self._arrays
         motion = np.ascontiguousarray(tag_motion, np.intc)
         d = np.ascontiguousarray(displacement, float)

@@ -72,7 +72,8 @@ def _(body: FlatPlate, geometry: dict) -> Mesh:
 def _(body: UnitChordSection, geometry: dict) -> Mesh:
     if geometry["grid"] == "c_grid":
         return airfoil_c_grid(body.section, geometry["surface_points"], geometry["wake_nodes"],
-                              geometry["normal_nodes"], geometry["wall_spacing"], geometry["farfield_chords"])
+                              geometry["normal_nodes"], geometry["wall_spacing"], geometry["farfield_chords"],
+                              geometry["cells"])
     return cfd_mesh.airfoil(body.section, geometry["surface_points"], geometry["wall_size"],
                             geometry["leading_edge_size"], geometry["trailing_edge_size"],
                             geometry["farfield_chords"], geometry["farfield_size"], geometry["growth"],
