@@ -135,6 +135,8 @@ DualTopology dual_topology(const DualMesh& mesh, long n_elements, const long* el
                            const int* face_tags) {
     DualTopology t;
     const int dim = mesh.dim, nv = dim + 1;
+    if (mesh.element_nodes != nv)
+        throw MeshError("the moving mesh is built on simplices, and this mesh is of quadrilaterals");
     t.dim = dim;
     t.elements.assign(elements, elements + nv * n_elements);
     t.faces.assign(faces, faces + dim * n_faces);

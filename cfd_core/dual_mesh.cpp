@@ -33,13 +33,16 @@ double quadrilateral_area(const Point* p) {
 }
 
 // A quadrilateral's median dual: per node the part (node, its sides' midpoints, the mean of the four
-// nodes), per side the segment from its midpoint to the mean. A part whose signed area is not of the
-// cell's sign `measure` (a non-convex or folded cell) is an error.
+// nodes), per side the segment from its midpoint to the mean. A corner that does not turn the way
+// the cell's sign `measure` does (a non-convex or folded cell), or a part of the other sign, is an error.
 template <class Add>
 void add_quadrilateral(const long* v, const Point* p, double measure, long e, std::vector<double>& volume, Add& add) {
     const Point c = mean({p[0], p[1], p[2], p[3]});
     for (int a = 0; a < 4; a++) {
         const int b = (a + 1) % 4, before = (a + 3) % 4;
+        const Point in = sub(p[a], p[before]), out = sub(p[b], p[a]);
+        if (!((in[0] * out[1] - in[1] * out[0]) * measure > 0))
+            throw MeshError(message("element %ld is not convex (its corner at node %g)", e, (double)a));
         const Point corner[4] = {p[a], mean({p[a], p[b]}), c, mean({p[before], p[a]})};
         const double part = quadrilateral_area(corner);
         if (!(part * measure > 0))
@@ -67,6 +70,7 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         throw MeshError(message("%ld nodes per element: 2D takes 3 or 4, 3D 4", nv));
     DualMesh mesh;
     mesh.dim = dim;
+    mesh.element_nodes = nv;
     mesh.n_nodes = n_nodes;
     mesh.x.assign(x, x + dim * n_nodes);
     mesh.volume.assign(n_nodes, 0.0);
@@ -105,6 +109,8 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         const long* v = elements + nv * e;
         for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
         const bool quadrilateral = nv == 4 && dim == 2 && v[3] != v[2];
+        if (nv == 4 && dim == 2 && (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3]))
+            throw MeshError(message("element %ld repeats a node (a triangle among quadrilaterals repeats its last)", e));
         const double measure = quadrilateral ? quadrilateral_area(p.data()) : signed_measure(dim, p.data());
         // degenerate: no measure against the element's own longest edge (a boundary layer's flat cells
         // have 1e-4 of it, a collapsed one round-off), never below the mesh's extent's round-off

@@ -20,6 +20,7 @@ struct BoundaryNode {
 
 struct DualMesh {
     int dim = 2;
+    int element_nodes = 3;               // of the elements it was built from: dim + 1, or 4 (quadrilaterals)
     long n_nodes = 0;
     std::vector<double> x;               // n_nodes x dim
     std::vector<long> edges;             // n_edges x 2, i < j

@@ -101,3 +101,64 @@ def test_a_flutter_case_refuses_quadrilaterals_before_any_cfd(tmp_path):
     (tmp_path / "case.toml").write_text(text.replace("[geometry]", '[geometry]\ngrid = "c_grid"\nwall_spacing = 1e-4\n'
                                                      'cells = "triangles"', 1))
     assert load_case(tmp_path)["geometry"]["cells"] == "triangles"
+
+
+@pytest.mark.slow
+def test_euler_on_flat_layers_needs_the_quadrilaterals():
+    """The NACA 0012 at M 0.15, alpha 10 in Euler flow with a first interval of 1e-4 chords: on the
+    grid's quadrilaterals the lift is that of the near-isotropic grid (first interval 2e-3); cut into
+    triangles, the diagonals' dual faces lie along the wall and the lift falls to 0.44 of it (the
+    converged numbers, 2026-12-25: 1.1946 and 1.191 against 0.52; docs/decisions.md, "Viscous flow")."""
+    from aeroarma.cfd.solver import CflRamp, EulerSolver, SolverConfig, run
+    from aeroarma.cfd.steady import wall_forces
+    lift = {}
+    for cells, spacing in (("quadrilaterals", 2e-3), ("quadrilaterals", 1e-4), ("triangles", 1e-4)):
+        mesh = airfoil_c_grid(naca0012, wall_spacing=spacing, farfield_chords=50.0, cells=cells)
+        solver = EulerSolver(mesh, SolverConfig(mach=0.15, alpha_deg=10.0, limiter="venkatakrishnan_wang",
+                                              krylov_dimension=200))
+        history = run(solver, 600, CflRamp(5.0, 100.0, 1.1), orders=8.0)
+        lift[cells, spacing] = wall_forces(solver).CL
+        if cells == "quadrilaterals":
+            assert history.stopped == "converged"
+    assert lift["quadrilaterals", 2e-3] == pytest.approx(1.19, abs=0.01)
+    assert lift["quadrilaterals", 1e-4] == pytest.approx(lift["quadrilaterals", 2e-3], rel=0.01)
+    assert lift["triangles", 1e-4] < 0.8 * lift["quadrilaterals", 1e-4]
+
+
+@pytest.mark.parametrize("geometry, message", [
+    ('kind = "flat_plate"\ngrid = "c_grid"', "grid = 'c_grid' is for a 2D section"),
+    ('kind = "airfoil"\ngrid = "c_grid"\nwall_spacing = 0.02', "wall_spacing = 0.02 must be below 0.01"),
+    ('kind = "airfoil"\ngrid = "c_grid"\nfarfield_chords = 1.5', "farfield_chords = 1.5 must be >= 2"),
+    ('kind = "airfoil"\ngrid = "c_grid"\ncells = "hexahedra"', "cells"),
+])
+def test_a_case_s_c_grid_is_checked_before_meshing(tmp_path, geometry, message):
+    (tmp_path / "case.toml").write_text(f"[geometry]\n{geometry}\n[flow]\nmach = 0.5\n")
+    with pytest.raises(CaseError, match=message):
+        load_steady_case(tmp_path)
+
+
+def test_the_solver_takes_the_quadrilaterals():
+    """cfd_core builds the quadrilaterals' dual (its cells fill the domain), and the wall's friction
+    comes from the cells cut into triangles: in a linear shear u = a y (exact in every triangle) the
+    traction at each wall node is -mu a (n_y, n_x), of one magnitude all round the wall."""
+    from aeroarma.cfd.friction import wall_friction
+    from aeroarma.cfd.solver import EulerSolver, SolverConfig
+    mesh = airfoil_c_grid(naca0012, surface_points=33, wake_nodes=21, normal_nodes=25, wall_spacing=1e-3,
+                          farfield_chords=20.0)
+    assert mesh.quadrilateral and len(mesh.simplices()) == 2 * len(mesh.elements)
+    solver = EulerSolver(mesh, SolverConfig(mach=0.3, model="navier_stokes", reynolds=1e5))
+    assert solver.volume.sum() == pytest.approx(polygon_area(mesh, 1, (1.0, 0.0)) - polygon_area(mesh, 0, (0.5, 0.0)),
+                                                rel=1e-12)
+    state = solver.state.copy()
+    rho, pressure = state[:, 0], 1.0 / 1.4
+    u = 0.2 * mesh.points[:, 1]
+    state[:, 1], state[:, 2], state[:, 3] = rho * u, 0.0, pressure / 0.4 + 0.5 * rho * u**2
+    solver.state = state
+    friction = wall_friction(solver)
+    wall = solver.wall_entries()
+    normal = np.zeros((len(mesh.points), 2))
+    np.add.at(normal, solver.boundary.node[wall], solver.boundary.normal[wall])
+    n = normal[friction.node] / np.linalg.norm(normal[friction.node], axis=1, keepdims=True)
+    m = -n[:, ::-1]
+    mu_a = np.sum(friction.traction * m) / np.sum(m * m)
+    assert mu_a > 0 and np.abs(friction.traction - mu_a * m).max() < 1e-9 * mu_a

@@ -76,6 +76,12 @@ int main() {
         TestMesh dart = quadrilaterals(2, 2);  // node 4, the middle, pulled past its cell's diagonal
         dart.x[2 * 4] = 0.05, dart.x[2 * 4 + 1] = 0.05;
         check_throws("a non-convex quadrilateral", "is not convex", [&] { dart.dual(); });
+        TestMesh reflex = quadrilaterals(1, 1, 4.0, 4.0);  // (0,0) (4,0) (1.9,1.9) (0,4): its dual parts all positive
+        reflex.x[2 * 3] = 1.9, reflex.x[2 * 3 + 1] = 1.9;
+        check_throws("a quadrilateral with a reflex corner", "is not convex", [&] { reflex.dual(); });
+        TestMesh repeated = quadrilaterals(2, 2);
+        repeated.elements[1] = repeated.elements[0];
+        check_throws("a quadrilateral repeating a node other than its last", "repeats a node", [&] { repeated.dual(); });
         TestMesh five = quadrilaterals(2, 2);
         five.element_nodes = 5;
         check_throws("five nodes per element", "5 nodes per element", [&] { five.dual(); });

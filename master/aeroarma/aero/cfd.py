@@ -316,8 +316,9 @@ def case_cfd_fmu(model, out_dir: Path) -> Path:
 
 
 def check_case(sections: dict, source: str, structure_kind) -> None:
-    """The [geometry] airfoil is known (a coordinate file read, its path resolved in place), and the
-    [geometry] must be a mesh of the geometry the case's structural model supplies."""
+    """The [geometry] airfoil is known (a coordinate file read, its path resolved in place), the
+    [geometry] must be a mesh of the geometry the case's structural model supplies, and a C-grid
+    must be of triangles (cfd.fmu builds the dual of simplices)."""
     from ..geometry.kinds import check_geometry
     check_geometry(sections["geometry"], source)
     check_cfd_geometry(sections, source, structure_kind)

@@ -54,8 +54,8 @@ def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, nor
         diagonal). The wall's flat triangles have diagonal edges whose dual faces face across the
         layers between nodes side by side along the wall, so that the upwind dissipation acts on
         the variation along the wall through a face of the cell's length: on the NACA 0012 at
-        alpha 10 and a first interval of 1e-4 chords, Euler's lift falls to half the
-        quadrilaterals' (docs/decisions.md, "Viscous flow").
+        alpha 10 and a first interval of 1e-4 chords, Euler's lift falls to 0.44-0.69 of
+        the quadrilaterals' (least squares, Green-Gauss; docs/decisions.md, "Viscous flow").
 
     Returns
     -------
@@ -66,8 +66,9 @@ def airfoil_c_grid(section, surface_points: int = 129, wake_nodes: int = 49, nor
     Raises
     ------
     ValueError
-        If a count is too small or a length not positive, naming it, or if grid lines cross (a
-        section whose rays do: the cells fold over).
+        If a count is too small, a length not positive or `cells` not one of the two, naming it,
+        or if grid lines cross (a section whose rays do: the cells fold over) or a quadrilateral is
+        not convex.
     """
     for name, value, least in (("surface_points", surface_points, 11), ("wake_nodes", wake_nodes, 3),
                                ("normal_nodes", normal_nodes, 3)):

@@ -26,10 +26,11 @@ __all__ = ["Mesh", "SolverConfig", "Boundary", "EulerSolver", "failed_update", "
 
 @dataclass
 class Mesh:
-    """A simplex mesh (triangles in 2D, tetrahedra in 3D) with tagged boundary faces.
+    """A mesh of triangles or quadrilaterals in 2D, tetrahedra in 3D, with tagged boundary faces.
 
     The arrays are taken as they are (EulerSolver checks them, cfd_core builds the median dual from
-    them); cfd.mesh makes them from gmsh, its nodes renumbered by reverse Cuthill-McKee.
+    them); cfd.mesh makes them from gmsh and cfd.c_grid and cfd.flat_plate in numpy, their nodes
+    renumbered by reverse Cuthill-McKee.
 
     Parameters
     ----------
@@ -39,8 +40,8 @@ class Mesh:
     elements : (ne, dim + 1) or, in 2D, (ne, 4) int array
         Node indices of each triangle or tetrahedron, or in 2D of each quadrilateral in order round
         it (a triangle among quadrilaterals with its last node repeated), all oriented alike (either
-        sign of the signed measure, one for the whole mesh). Quadrilaterals take a fixed wall only
-        (the moving mesh is built on simplices).
+        sign of the signed measure, one for the whole mesh). Quadrilaterals are for steady solves only (cfd.fmu
+        and the moving mesh are built on simplices).
     faces : (nf, dim) int array
         Node indices of each boundary face (an edge in 2D, a triangle in 3D); every face of the
         mesh's boundary must be among them, or the dual cells do not close.
