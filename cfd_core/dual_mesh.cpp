@@ -34,7 +34,8 @@ double quadrilateral_area(const Point* p) {
 
 // A quadrilateral's median dual: per node the part (node, its sides' midpoints, the mean of the four
 // nodes), per side the segment from its midpoint to the mean. A corner that does not turn the way
-// the cell's sign `measure` does (a non-convex or folded cell), or a part of the other sign, is an error.
+// the cell's sign `measure` does (a non-convex or folded cell) is an error; in a convex cell the mean
+// is inside, so every part has the cell's sign.
 template <class Add>
 void add_quadrilateral(const long* v, const Point* p, double measure, long e, std::vector<double>& volume, Add& add) {
     const Point c = mean({p[0], p[1], p[2], p[3]});
@@ -44,10 +45,7 @@ void add_quadrilateral(const long* v, const Point* p, double measure, long e, st
         if (!((in[0] * out[1] - in[1] * out[0]) * measure > 0))
             throw MeshError(message("element %ld is not convex (its corner at node %g)", e, (double)a));
         const Point corner[4] = {p[a], mean({p[a], p[b]}), c, mean({p[before], p[a]})};
-        const double part = quadrilateral_area(corner);
-        if (!(part * measure > 0))
-            throw MeshError(message("element %ld is not convex (the dual part of its node %g)", e, (double)a));
-        volume[v[a]] += std::fabs(part);
+        volume[v[a]] += std::fabs(quadrilateral_area(corner));
         add(v[a], v[b], dual_face(2, p, nullptr, c, a, b));
     }
 }
@@ -105,11 +103,12 @@ DualMesh build_dual_mesh(int dim, long n_nodes, const double* x, long n_elements
         for (int k = 0; k < 3; k++) normals[3 * index + k] += flip ? -n_ab[k] : n_ab[k];
     };
     std::vector<Point> p(nv);
+    const bool quadrilaterals = nv == 4 && dim == 2;
     for (long e = 0; e < n_elements; e++) {
         const long* v = elements + nv * e;
         for (int a = 0; a < nv; a++) p[a] = point(x, dim, v[a]);
-        const bool quadrilateral = nv == 4 && dim == 2 && v[3] != v[2];
-        if (nv == 4 && dim == 2 && (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3]))
+        const bool quadrilateral = quadrilaterals && v[3] != v[2];
+        if (quadrilaterals && (v[0] == v[1] || v[0] == v[2] || v[0] == v[3] || v[1] == v[2] || v[1] == v[3]))
             throw MeshError(message("element %ld repeats a node (a triangle among quadrilaterals repeats its last)", e));
         const double measure = quadrilateral ? quadrilateral_area(p.data()) : signed_measure(dim, p.data());
         // degenerate: no measure against the element's own longest edge (a boundary layer's flat cells

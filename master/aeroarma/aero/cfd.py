@@ -323,7 +323,7 @@ def check_case(sections: dict, source: str, structure_kind) -> None:
     check_geometry(sections["geometry"], source)
     check_cfd_geometry(sections, source, structure_kind)
     geometry = sections["geometry"]
-    if geometry.get("grid") == "c_grid" and geometry.get("cells", "quadrilaterals") == "quadrilaterals":
+    if geometry.get("grid") == "c_grid" and geometry["cells"] == "quadrilaterals":
         raise CaseError(f"{source}: [geometry] cells = 'quadrilaterals' is for steady flow (aeroarma steady): "
                         "cfd.fmu and its moving mesh build the dual of simplices; set cells = 'triangles'")
 

@@ -169,22 +169,23 @@ def _cells(grid: np.ndarray, n_cut: int, n_wall: int, cells: str) -> Mesh:
     index[ni - n_cut:, 0] = index[:n_cut, 0][::-1]  # the upper cut's nodes are the lower cut's
     quads = np.stack([index[:-1, :-1], index[1:, :-1], index[1:, 1:], index[:-1, 1:]], axis=-1).reshape(-1, 4)
     flat = grid.reshape(-1, 2)
-    d02 = np.linalg.norm(flat[quads[:, 0]] - flat[quads[:, 2]], axis=1)
-    d13 = np.linalg.norm(flat[quads[:, 1]] - flat[quads[:, 3]], axis=1)
-    short02 = (d02 <= d13)[:, None]
-    triangles = np.vstack([np.where(short02, quads[:, [0, 1, 2]], quads[:, [0, 1, 3]]),
-                           np.where(short02, quads[:, [0, 2, 3]], quads[:, [1, 2, 3]])])
-    # in grid order every cell is anticlockwise; a quadrilateral's every corner turns left (convex)
-    corners = [triangles] if cells == "triangles" else [quads[:, [k, (k + 1) % 4, (k + 2) % 4]] for k in range(4)]
-    bad = np.zeros(len(corners[0]), bool)
-    for corner in corners:
-        a, b, c = (flat[corner[:, k]] for k in range(3))
+    elements = quads
+    if cells == "triangles":
+        d02 = np.linalg.norm(flat[quads[:, 0]] - flat[quads[:, 2]], axis=1)
+        d13 = np.linalg.norm(flat[quads[:, 1]] - flat[quads[:, 3]], axis=1)
+        short02 = (d02 <= d13)[:, None]
+        elements = np.vstack([np.where(short02, quads[:, [0, 1, 2]], quads[:, [0, 1, 3]]),
+                              np.where(short02, quads[:, [0, 2, 3]], quads[:, [1, 2, 3]])])
+    # in grid order every cell is anticlockwise: each corner turns left (a quadrilateral: convex)
+    bad = np.zeros(len(elements), bool)
+    n = elements.shape[1]
+    for k in range(n):  # (a triangle's three corners are one test; a quadrilateral's four are convexity)
+        a, b, c = (flat[elements[:, (k + j) % n]] for j in range(3))
         bad |= np.cross(b - a, c - a) <= 0
     folded = np.flatnonzero(bad)
     if len(folded):
-        cell = (triangles if cells == "triangles" else quads)[folded[0]]
         raise ValueError(f"airfoil_c_grid: {len(folded)} cells fold over or are not convex (crossing grid lines), "
-                         f"the first at {flat[cell].mean(axis=0)}: the section's rays cross")
+                         f"the first at {flat[elements[folded[0]]].mean(axis=0)}: the section's rays cross")
     wall_i = np.arange(n_cut - 1, n_cut - 1 + n_wall - 1)
     wall = np.c_[index[wall_i, 0], index[wall_i + 1, 0]]
     outer = np.vstack([np.c_[index[:-1, -1], index[1:, -1]],
@@ -192,7 +193,7 @@ def _cells(grid: np.ndarray, n_cut: int, n_wall: int, cells: str) -> Mesh:
     used = np.unique(index)  # the upper cut's own row is not among them
     lookup = np.zeros(ni * nj, dtype=np.int64)
     lookup[used] = np.arange(len(used))
-    mesh = Mesh(flat[used], lookup[quads if cells == "quadrilaterals" else triangles], lookup[np.vstack([wall, outer])],
+    mesh = Mesh(flat[used], lookup[elements], lookup[np.vstack([wall, outer])],
                 np.r_[np.zeros(len(wall), int), np.ones(len(outer), int)],
                 {"wall": 0, "farfield": 1}, {"wall": "wall", "farfield": "farfield"})
     return rcm(mesh)

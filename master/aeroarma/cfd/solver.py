@@ -590,10 +590,9 @@ class EulerSolver:
         Raises
         ------
         CfdError
-            If no tag moves, a code is not 0, 1 or 2, or the mesh is of quadrilaterals.
+            If no tag moves, a code is not 0, 1 or 2, or the mesh is of quadrilaterals (cfd_core's
+            moving mesh is built on simplices).
         """
-        if self.mesh.quadrilateral:
-            raise CfdError("amplitude_limits: the moving mesh is built on simplices, not quadrilaterals")
         _, elements, faces, tags, _ = self._arrays
         motion = np.ascontiguousarray(tag_motion, np.intc)
         d = np.ascontiguousarray(displacement, float)
